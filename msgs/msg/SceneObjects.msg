@@ -1,0 +1,6 @@
+# The scene as segmentation reports it after one subscan set.
+
+std_msgs/Header header           # stamp: time of the subscan set; frame_id: the world frame
+uint32 set_id                    # the subscan set the scene was computed from
+float64 support_plane_z          # height of the support plane in the world frame, metres
+SceneObject[] objects

@@ -1,0 +1,70 @@
+//! Retrieval planner: strata, groups, convex hulls, approach and grasp selection, collision screening and transport height.
+//!
+//! The node's pure core: its parameters (defaults from the paper), knowing
+//! nothing of DDS. `main.rs` wires it to the graph.
+#![warn(missing_docs)]
+
+use retrieval_kit::NodeParams;
+use serde::{Deserialize, Serialize};
+
+/// Parameters of the `retrieval_planner` node (`config/retrieval_planner.yaml`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Params {
+    /// Grouping distance between object centroids in the x-y plane, metres.
+    pub d_t: f64,
+    /// Neighbour distance for lateral approaches (> d_t), metres.
+    pub d_a: f64,
+    /// Minimum a_z / a_x and a_z / a_y for a lateral approach.
+    pub rho_min: f64,
+    /// Minimum a_z for a lateral approach, metres.
+    pub lateral_height: f64,
+    /// Smallest approach cone for a lateral approach, radians.
+    pub alpha_min: f64,
+    /// Length the approach cone must be free for, metres.
+    pub l_min: f64,
+    /// Height difference that starts a new stratum, metres.
+    pub strata_gap: f64,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Self {
+            d_t: 0.12,
+            d_a: 0.20,
+            rho_min: 2.0,
+            lateral_height: 0.06,
+            alpha_min: 0.6,
+            l_min: 0.15,
+            strata_gap: 0.03,
+        }
+    }
+}
+
+impl NodeParams for Params {
+    fn validate(&self) -> Result<(), String> {
+        if self.d_t > 0.0 && self.d_a > self.d_t && self.rho_min > 0.0 && self.lateral_height > 0.0 && self.alpha_min > 0.0 && self.l_min > 0.0 && self.strata_gap > 0.0 {
+            Ok(())
+        } else {
+            Err("all distances and ratios must be > 0 and d_a > d_t".to_string())
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use retrieval_kit::ParamStore;
+
+    #[test]
+    fn defaults_are_valid() {
+        assert_eq!(Params::default().validate(), Ok(()));
+    }
+
+    #[test]
+    fn shipped_config_loads() {
+        let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/retrieval_planner.yaml");
+        let store = ParamStore::<Params>::load("retrieval_planner", "/retrieval_planner", &[&file], &[]).expect("config/retrieval_planner.yaml loads");
+        assert_eq!(store.get(), Params::default(), "config/retrieval_planner.yaml should state the defaults");
+    }
+}

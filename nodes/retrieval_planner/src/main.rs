@@ -1,0 +1,22 @@
+//! The `retrieval_planner` node: starts as a ROS 2 node with its parameters declared and
+//! stays up until SIGINT/SIGTERM.
+
+use std::process::ExitCode;
+
+use retrieval_planner::Params;
+use retrieval_kit::{RosNode, info, node::shutdown_signal};
+
+#[tokio::main(flavor = "multi_thread", worker_threads = 2)]
+async fn main() -> ExitCode {
+    let node = match RosNode::<Params>::start("retrieval_planner") {
+        Ok(n) => n,
+        Err(e) => {
+            eprintln!("[ERROR] [retrieval_planner]: cannot start: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    info!(node.logger, "parameters: {:?}", node.params.get());
+    shutdown_signal().await;
+    node.stop();
+    ExitCode::SUCCESS
+}

@@ -1,0 +1,288 @@
+//! `interop_probe`: the Rust side of the rclpy interop tests
+//! (`tests/python/test_interop.py`). Topics are relative, under `probe/`:
+//!
+//! - `probe/out/<Type>`: `Type::sample(1)` for every message type of
+//!   `retrieval_msgs`, republished every 0.5 s (results QoS);
+//! - `probe/in/<Type>`: a received message is compared with
+//!   `Type::sample(2)`; the verdict goes to `probe/verdicts`
+//!   (`std_msgs/String`, "in <Type> ok" or "in <Type> MISMATCH ...");
+//! - service `probe/plan_grasp` (`PlanGrasp`): answers
+//!   `plan = GraspPlan::sample(10 + number of objects)` and
+//!   `message = "objects: <ids>"`;
+//! - action `probe/scan_region` (`ScanRegion`): rejects a non-finite pose or a
+//!   non-positive size; otherwise sends `rows` feedbacks 0.2 s apart, then
+//!   succeeds with `subscans_completed = rows`, `set_id = cols`; honours cancel;
+//! - on "client" on `probe/commands`: calls the service `py/plan_grasp` with
+//!   `PlanGraspRequest::sample(3)` and expects `PlanGraspResponse::sample(4)`,
+//!   sends goal `rows = 3` to the action `py/scan_region`, and reports
+//!   "client service ok" / "client action ok" (or the mismatch) as verdicts.
+
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::time::Duration;
+
+use futures::StreamExt;
+use retrieval_kit::{NodeParams, RosNode, info, node::shutdown_signal, qos, warn};
+use retrieval_msgs::action::{ScanRegion, ScanRegionFeedback, ScanRegionGoal, ScanRegionResult};
+use retrieval_msgs::msg::GraspPlan;
+use retrieval_msgs::srv::{PlanGrasp, PlanGraspRequest, PlanGraspResponse};
+use retrieval_msgs::std_msgs::StringMsg;
+use retrieval_msgs::{RosType, Sample};
+use ros2_client::AsyncActionServer;
+use ros2_client::action::GoalEndStatus;
+use serde::{Deserialize, Serialize};
+use tokio::sync::mpsc;
+
+/// The probe has no parameters of its own.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct Params {}
+impl NodeParams for Params {}
+
+
+#[tokio::main(flavor = "multi_thread", worker_threads = 2)]
+async fn main() -> ExitCode {
+    let mut node = match RosNode::<Params>::start("interop_probe") {
+        Ok(n) => n,
+        Err(e) => {
+            eprintln!("[ERROR] [interop_probe]: cannot start: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    match run(&mut node).await {
+        Ok(()) => {
+            node.stop();
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            retrieval_kit::error!(node.logger, "{e}");
+            node.stop();
+            ExitCode::FAILURE
+        }
+    }
+}
+
+async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError> {
+    let verdict_pub = node.publisher::<StringMsg>("probe/verdicts", qos::commands())?;
+    let (tx, mut rx) = mpsc::unbounded_channel::<String>();
+    let logger = node.logger.clone();
+
+    let mut republish: Vec<Box<dyn Fn() + Send>> = Vec::new();
+    macro_rules! wire_type {
+        ($t:ty, $name:literal) => {{
+            let p = node.publisher::<$t>(concat!("probe/out/", $name), qos::results())?;
+            republish.push(Box::new(move || {
+                let _ = p.publish(<$t>::sample(1));
+            }));
+            let sub = node.subscription::<$t>(concat!("probe/in/", $name), qos::commands())?;
+            let tx = tx.clone();
+            let logger = logger.clone();
+            tokio::spawn(async move {
+                let mut s = Box::pin(sub.async_stream());
+                while let Some(item) = s.next().await {
+                    let verdict = match item {
+                        Ok((m, _)) if m == <$t>::sample(2) => format!("in {} ok", $name),
+                        Ok((m, _)) => format!("in {} MISMATCH: got {:?}", $name, m),
+                        Err(e) => format!("in {} MISMATCH: undecodable: {e:?}", $name),
+                    };
+                    info!(logger, "{verdict}");
+                    let _ = tx.send(verdict);
+                }
+            });
+            let _ = <$t as RosType>::ROS_NAME;
+        }};
+    }
+    retrieval_msgs::for_each_package_message!(wire_type);
+
+    // Service served by Rust.
+    let server = node.server::<PlanGrasp>("probe/plan_grasp")?;
+    {
+        let logger = logger.clone();
+        tokio::spawn(async move {
+            let mut requests = Box::pin(server.receive_request_stream());
+            while let Some(r) = requests.next().await {
+                match r {
+                    Ok((id, req)) => {
+                        let ids: Vec<String> = req.scene.objects.iter().map(|o| o.id.to_string()).collect();
+                        let resp = PlanGraspResponse {
+                            success: true,
+                            message: format!("objects: {}", ids.join(",")),
+                            plan: GraspPlan::sample(10 + req.scene.objects.len() as u64),
+                        };
+                        if let Err(e) = server.async_send_response(id, resp).await {
+                            warn!(logger, "cannot answer plan_grasp: {e:?}");
+                        }
+                    }
+                    Err(e) => warn!(logger, "bad plan_grasp request: {e:?}"),
+                }
+            }
+        });
+    }
+
+    // Action served by Rust.
+    let action = Arc::new(node.action_server::<ScanRegion>("probe/scan_region")?);
+    {
+        let action = Arc::clone(&action);
+        let logger = logger.clone();
+        tokio::spawn(async move {
+            loop {
+                let handle = match action.receive_new_goal().await {
+                    Ok(h) => h,
+                    Err(e) => {
+                        warn!(logger, "goal receive failed: {e:?}");
+                        continue;
+                    }
+                };
+                let Some(goal) = action.get_new_goal(handle.clone()) else { continue };
+                if let Err(reason) = check_goal(&goal) {
+                    info!(logger, "goal rejected: {reason}");
+                    let _ = action.reject_goal(handle).await;
+                    continue;
+                }
+                tokio::spawn(run_goal(Arc::clone(&action), handle, goal, logger.clone()));
+            }
+        });
+    }
+
+    // Clients of rclpy's service and action, on command.
+    let py_client = node.client::<PlanGrasp>("py/plan_grasp")?;
+    let py_action = node.action_client::<ScanRegion>("py/scan_region")?;
+    let commands = node.subscription::<StringMsg>("probe/commands", qos::commands())?;
+    let client_checks = async {
+        let mut s = Box::pin(commands.async_stream());
+        let mut done = false;
+        while let Some(item) = s.next().await {
+            if done || !matches!(&item, Ok((m, _)) if m.data == "client") {
+                continue;
+            }
+            done = true;
+            let v = call_py_service(&py_client).await;
+            let _ = tx.send(v);
+            let v = call_py_action(&py_action).await;
+            let _ = tx.send(v);
+        }
+    };
+    tokio::pin!(client_checks);
+
+    let shutdown = shutdown_signal();
+    tokio::pin!(shutdown);
+    let mut tick = tokio::time::interval(Duration::from_millis(500));
+    info!(logger, "probe ready");
+    loop {
+        tokio::select! {
+            _ = &mut shutdown => break,
+            _ = &mut client_checks => {}
+            _ = tick.tick() => republish.iter().for_each(|f| f()),
+            Some(v) = rx.recv() => {
+                let _ = verdict_pub.publish(StringMsg { data: v });
+            }
+        }
+    }
+    Ok(())
+}
+
+fn check_goal(goal: &ScanRegionGoal) -> Result<(), String> {
+    if !retrieval_geometry::pose_is_finite(&goal.world_from_region) {
+        return Err("world_from_region is not a finite pose".into());
+    }
+    if !(goal.length_x > 0.0 && goal.length_y > 0.0) {
+        return Err(format!("region size {} x {} is not positive", goal.length_x, goal.length_y));
+    }
+    Ok(())
+}
+
+async fn run_goal(
+    action: Arc<AsyncActionServer<ScanRegionGoal, ScanRegionResult, ScanRegionFeedback>>,
+    handle: ros2_client::action::NewGoalHandle<ScanRegionGoal>,
+    goal: ScanRegionGoal,
+    logger: retrieval_kit::log::Logger,
+) {
+    let Ok(accepted) = action.accept_goal(handle).await else { return };
+    let Ok(executing) = action.start_executing_goal(accepted).await else { return };
+    let total = goal.rows;
+    let mut done = 0;
+    let mut status = GoalEndStatus::Succeeded;
+    while done < total {
+        tokio::select! {
+            _ = tokio::time::sleep(Duration::from_millis(200)) => {
+                done += 1;
+                let fb = ScanRegionFeedback {
+                    subscans_done: done,
+                    subscans_total: total,
+                    #[allow(clippy::cast_precision_loss)]
+                    progress: done as f32 / total as f32,
+                    stage: format!("scanning {done}/{total}"),
+                };
+                let _ = action.publish_feedback(executing.clone(), fb).await;
+            }
+            cancel = action.receive_cancel_request() => {
+                if let Ok(cancel) = cancel
+                    && cancel.contains_goal(&executing.goal_id()) {
+                    let _ = action.respond_to_cancel_requests(&cancel, std::iter::once(executing.goal_id())).await;
+                    status = GoalEndStatus::Canceled;
+                    break;
+                }
+            }
+        }
+    }
+    let result = ScanRegionResult {
+        success: status == GoalEndStatus::Succeeded,
+        message: if status == GoalEndStatus::Succeeded { "done".into() } else { "canceled".into() },
+        set_id: goal.cols,
+        subscans_completed: done,
+        subscans_failed: 0,
+    };
+    let sent = tokio::time::timeout(Duration::from_secs(10), action.send_result_response(executing, status, result)).await;
+    if !matches!(sent, Ok(Ok(()))) {
+        warn!(logger, "result of a scan_region goal was not collected");
+    }
+}
+
+async fn call_py_service(client: &ros2_client::dds::Client<PlanGraspRequest, PlanGraspResponse>) -> String {
+    for _attempt in 0..5 {
+        match tokio::time::timeout(Duration::from_secs(4), client.async_call_service(PlanGraspRequest::sample(3))).await {
+            Ok(Ok(resp)) if resp == PlanGraspResponse::sample(4) => return "client service ok".into(),
+            Ok(Ok(resp)) => return format!("client service MISMATCH: {resp:?}"),
+            Ok(Err(e)) => return format!("client service MISMATCH: call failed: {e:?}"),
+            Err(_) => continue,
+        }
+    }
+    "client service MISMATCH: no answer in 20 s".into()
+}
+
+async fn call_py_action(client: &ros2_client::action::ActionClient<ScanRegionGoal, ScanRegionResult, ScanRegionFeedback>) -> String {
+    let goal = ScanRegionGoal { length_x: 0.3, length_y: 0.2, rows: 3, cols: 7, ..Default::default() };
+    let sent = tokio::time::timeout(Duration::from_secs(15), client.async_send_goal(goal)).await;
+    let goal_id = match sent {
+        Ok(Ok((id, resp))) if resp.accepted => id,
+        Ok(Ok(_)) => return "client action MISMATCH: goal rejected".into(),
+        Ok(Err(e)) => return format!("client action MISMATCH: send failed: {e:?}"),
+        Err(_) => return "client action MISMATCH: no goal response in 15 s".into(),
+    };
+    let feedback = async {
+        let mut n = 0u32;
+        let mut s = Box::pin(client.feedback_stream(goal_id));
+        while let Some(Ok(_fb)) = s.next().await {
+            n += 1;
+        }
+        n
+    };
+    let result = tokio::time::timeout(Duration::from_secs(15), client.async_request_result(goal_id));
+    let mut fb_count = 0;
+    tokio::pin!(feedback);
+    tokio::pin!(result);
+    let outcome = loop {
+        tokio::select! {
+            n = &mut feedback => fb_count = n,
+            r = &mut result => break r,
+        }
+    };
+    match outcome {
+        Ok(Ok((_status, r))) if r.success && r.subscans_completed == 3 && r.set_id == 7 => {
+            format!("client action ok ({fb_count} feedback seen while waiting)")
+        }
+        Ok(Ok((status, r))) => format!("client action MISMATCH: {status:?} {r:?}"),
+        Ok(Err(e)) => format!("client action MISMATCH: result failed: {e:?}"),
+        Err(_) => "client action MISMATCH: no result in 15 s".into(),
+    }
+}
