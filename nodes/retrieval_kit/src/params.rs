@@ -59,7 +59,7 @@ pub enum ParamError {
 /// Flattens a YAML mapping into dotted keys.
 pub fn flatten(prefix: &str, value: &Value, out: &mut BTreeMap<String, Value>) {
     match value {
-        Value::Mapping(m) if !m.is_empty() => {
+        Value::Mapping(m) => {
             for (k, v) in m {
                 let key = match k {
                     Value::String(s) => s.clone(),

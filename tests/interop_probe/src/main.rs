@@ -12,6 +12,8 @@
 //! - action `probe/scan_region` (`ScanRegion`): rejects a non-finite pose or a
 //!   non-positive size; otherwise sends `rows` feedbacks 0.2 s apart, then
 //!   succeeds with `subscans_completed = rows`, `set_id = cols`; honours cancel;
+//! - `probe/large_image`: a 1000 x 500 32FC1 image (2 MB) whose pixel (u, v)
+//!   is `v * 1000 + u` metres (results QoS), republished every 0.5 s;
 //! - on "client" on `probe/commands`: calls the service `py/plan_grasp` with
 //!   `PlanGraspRequest::sample(3)` and expects `PlanGraspResponse::sample(4)`,
 //!   sends goal `rows = 3` to the action `py/scan_region`, and reports
@@ -93,6 +95,14 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
         }};
     }
     retrieval_msgs::for_each_package_message!(wire_type);
+
+    let large = node.publisher::<retrieval_msgs::sensor_msgs::Image>("probe/large_image", qos::results())?;
+    #[allow(clippy::cast_precision_loss)]
+    let pixels: Vec<f32> = (0..500 * 1000).map(|i| i as f32).collect();
+    let image = retrieval_kit::image::to_image(retrieval_msgs::std_msgs::Header::now("probe"), 1000, 500, &pixels);
+    republish.push(Box::new(move || {
+        let _ = large.publish(image.clone());
+    }));
 
     // Service served by Rust.
     let server = node.server::<PlanGrasp>("probe/plan_grasp")?;
