@@ -27,23 +27,45 @@ fn main() {
     let mut srv_rs = String::new();
     for (name, text) in read_dir(&root.join("srv"), "srv") {
         let parts = split_parts(&text);
-        assert!(parts.len() == 2, "srv/{name}.srv: expected 2 parts separated by ---, got {}", parts.len());
+        assert!(
+            parts.len() == 2,
+            "srv/{name}.srv: expected 2 parts separated by ---, got {}",
+            parts.len()
+        );
         for (suffix, part) in ["Request", "Response"].iter().zip(&parts) {
             let def = parse_block(&name, part).unwrap_or_else(|e| panic!("srv/{name}.srv: {e}"));
             let rust = format!("{name}{suffix}");
-            emit_struct(&mut srv_rs, &rust, &format!("{PACKAGE}/srv/{name}_{suffix}"), &def);
+            emit_struct(
+                &mut srv_rs,
+                &rust,
+                &format!("{PACKAGE}/srv/{name}_{suffix}"),
+                &def,
+            );
             registry.push((format!("srv::{rust}"), rust, false));
         }
-        let _ = writeln!(srv_rs, "crate::ros_service!(\"{PACKAGE}\", {name}, {name}Request, {name}Response);\n");
+        let _ = writeln!(
+            srv_rs,
+            "crate::ros_service!(\"{PACKAGE}\", {name}, {name}Request, {name}Response);\n"
+        );
     }
     let mut action_rs = String::new();
     for (name, text) in read_dir(&root.join("action"), "action") {
         let parts = split_parts(&text);
-        assert!(parts.len() == 3, "action/{name}.action: expected 3 parts separated by ---, got {}", parts.len());
+        assert!(
+            parts.len() == 3,
+            "action/{name}.action: expected 3 parts separated by ---, got {}",
+            parts.len()
+        );
         for (suffix, part) in ["Goal", "Result", "Feedback"].iter().zip(&parts) {
-            let def = parse_block(&name, part).unwrap_or_else(|e| panic!("action/{name}.action: {e}"));
+            let def =
+                parse_block(&name, part).unwrap_or_else(|e| panic!("action/{name}.action: {e}"));
             let rust = format!("{name}{suffix}");
-            emit_struct(&mut action_rs, &rust, &format!("{PACKAGE}/action/{name}_{suffix}"), &def);
+            emit_struct(
+                &mut action_rs,
+                &rust,
+                &format!("{PACKAGE}/action/{name}_{suffix}"),
+                &def,
+            );
             registry.push((format!("action::{rust}"), rust, false));
         }
         let _ = writeln!(
@@ -149,21 +171,41 @@ fn parse_block(file: &str, text: &str) -> Result<BlockDef, String> {
         if let Some((name, value)) = rest.split_once('=') {
             let (rust_type, _, _) = map_type(file, ty)?;
             let value = value.trim().to_string();
-            let rust_type = if rust_type == "String" { "&'static str".to_string() } else { rust_type };
+            let rust_type = if rust_type == "String" {
+                "&'static str".to_string()
+            } else {
+                rust_type
+            };
             let value = if rust_type == "&'static str" && !value.starts_with('"') {
                 format!("{value:?}")
             } else {
                 value
             };
-            consts.push(ConstDef { name: name.trim().to_string(), rust_type, value });
+            consts.push(ConstDef {
+                name: name.trim().to_string(),
+                rust_type,
+                value,
+            });
             continue;
         }
-        let name = rest.split_whitespace().next().unwrap_or_default().to_string();
+        let name = rest
+            .split_whitespace()
+            .next()
+            .unwrap_or_default()
+            .to_string();
         if rest.split_whitespace().count() > 1 {
-            return Err(format!("line {}: default values are not supported: {raw:?}", lineno + 1));
+            return Err(format!(
+                "line {}: default values are not supported: {raw:?}",
+                lineno + 1
+            ));
         }
         let (rust_type, ros_type, is_bytes) = map_type(file, ty)?;
-        fields.push(FieldDef { name, rust_type, ros_type, is_bytes });
+        fields.push(FieldDef {
+            name,
+            rust_type,
+            ros_type,
+            is_bytes,
+        });
     }
     if fields.is_empty() {
         fields.push(FieldDef {
@@ -199,9 +241,14 @@ fn map_type(file: &str, ty: &str) -> Result<(String, String, bool), String> {
         "float64" => ("f64".to_string(), "double".to_string()),
         "string" => ("String".to_string(), "string".to_string()),
         "wstring" => return Err(format!("{file}: wstring is not supported")),
-        "Header" => ("crate::std_msgs::Header".to_string(), "std_msgs/Header".to_string()),
+        "Header" => (
+            "crate::std_msgs::Header".to_string(),
+            "std_msgs/Header".to_string(),
+        ),
         other => match other.split_once('/') {
-            Some((pkg, name)) if pkg == PACKAGE => (format!("crate::msg::{name}"), other.to_string()),
+            Some((pkg, name)) if pkg == PACKAGE => {
+                (format!("crate::msg::{name}"), other.to_string())
+            }
             Some((pkg, name)) => (format!("crate::{pkg}::{name}"), other.to_string()),
             None => (format!("crate::msg::{other}"), format!("{PACKAGE}/{other}")),
         },
@@ -212,7 +259,11 @@ fn map_type(file: &str, ty: &str) -> Result<(String, String, bool), String> {
         Some("[]") => (format!("Vec<{rust}>"), format!("sequence<{ros}>"), is_byte),
         Some(a) if a.starts_with("[<=") => {
             let n = a.trim_start_matches("[<=").trim_end_matches(']');
-            (format!("Vec<{rust}>"), format!("sequence<{ros}, {n}>"), is_byte)
+            (
+                format!("Vec<{rust}>"),
+                format!("sequence<{ros}, {n}>"),
+                is_byte,
+            )
         }
         Some(a) => {
             let n: usize = a
@@ -221,7 +272,9 @@ fn map_type(file: &str, ty: &str) -> Result<(String, String, bool), String> {
                 .parse()
                 .map_err(|_| format!("{file}: bad array {a}"))?;
             if n > 32 {
-                return Err(format!("{file}: fixed arrays over 32 elements need serde-big-array"));
+                return Err(format!(
+                    "{file}: fixed arrays over 32 elements need serde-big-array"
+                ));
             }
             (format!("[{rust}; {n}]"), format!("{ros}[{n}]"), false)
         }
@@ -230,12 +283,17 @@ fn map_type(file: &str, ty: &str) -> Result<(String, String, bool), String> {
 
 fn rust_ident(name: &str) -> String {
     const KEYWORDS: &[&str] = &[
-        "type", "match", "fn", "struct", "enum", "impl", "mod", "move", "ref", "self", "loop", "use",
-        "where", "box", "in", "as", "break", "const", "continue", "crate", "else", "extern", "false",
-        "for", "if", "let", "mut", "pub", "return", "static", "super", "trait", "true", "unsafe",
-        "while", "async", "await", "dyn", "abstract", "final", "override", "priv", "virtual", "yield",
+        "type", "match", "fn", "struct", "enum", "impl", "mod", "move", "ref", "self", "loop",
+        "use", "where", "box", "in", "as", "break", "const", "continue", "crate", "else", "extern",
+        "false", "for", "if", "let", "mut", "pub", "return", "static", "super", "trait", "true",
+        "unsafe", "while", "async", "await", "dyn", "abstract", "final", "override", "priv",
+        "virtual", "yield",
     ];
-    if KEYWORDS.contains(&name) { format!("r#{name}") } else { name.to_string() }
+    if KEYWORDS.contains(&name) {
+        format!("r#{name}")
+    } else {
+        name.to_string()
+    }
 }
 
 fn emit_struct(out: &mut String, rust_name: &str, ros_name: &str, def: &BlockDef) {
@@ -246,13 +304,23 @@ fn emit_struct(out: &mut String, rust_name: &str, ros_name: &str, def: &BlockDef
         if f.is_bytes {
             let _ = writeln!(out, "        #[serde(with = \"serde_bytes\")]");
         }
-        let _ = writeln!(out, "        {}: {} = \"{}\",", rust_ident(&f.name), f.rust_type, f.ros_type);
+        let _ = writeln!(
+            out,
+            "        {}: {} = \"{}\",",
+            rust_ident(&f.name),
+            f.rust_type,
+            f.ros_type
+        );
     }
     let _ = writeln!(out, "    }}\n}}");
     if !def.consts.is_empty() {
         let _ = writeln!(out, "impl {rust_name} {{");
         for c in &def.consts {
-            let _ = writeln!(out, "    pub const {}: {} = {};", c.name, c.rust_type, c.value);
+            let _ = writeln!(
+                out,
+                "    pub const {}: {} = {};",
+                c.name, c.rust_type, c.value
+            );
         }
         let _ = writeln!(out, "}}");
     }

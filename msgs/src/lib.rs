@@ -170,16 +170,37 @@ mod tests {
             "retrieval_msgs/action/ScanRegion_Result",
             "retrieval_msgs/action/ScanRegion_Feedback",
         ] {
-            assert!(names.contains(&expected), "{expected} missing from {names:?}");
+            assert!(
+                names.contains(&expected),
+                "{expected} missing from {names:?}"
+            );
         }
     }
 
     #[test]
     fn field_order_follows_the_msg_file() {
-        let fields: Vec<_> = msg::SceneObject::fields().iter().map(|f| f.name()).collect();
+        let fields: Vec<_> = msg::SceneObject::fields()
+            .iter()
+            .map(|f| f.name())
+            .collect();
         assert_eq!(
             &fields[..14],
-            &["id", "status", "x", "y", "z", "phi", "theta", "psi", "a1", "a2", "a3", "e1", "e2", "fit_residual"]
+            &[
+                "id",
+                "status",
+                "x",
+                "y",
+                "z",
+                "phi",
+                "theta",
+                "psi",
+                "a1",
+                "a2",
+                "a3",
+                "e1",
+                "e2",
+                "fit_residual"
+            ]
         );
         assert_eq!(msg::SceneObject::STATUS_UNIDENTIFIED, 1);
         assert_eq!(msg::GraspPlan::GRASP_PINCH, 3);

@@ -64,7 +64,10 @@ impl Sample for String {
 
 impl<T: Sample> Sample for Vec<T> {
     fn sample(seed: u64) -> Self {
-        vec![T::sample(child_seed(seed, 101)), T::sample(child_seed(seed, 102))]
+        vec![
+            T::sample(child_seed(seed, 101)),
+            T::sample(child_seed(seed, 102)),
+        ]
     }
 }
 

@@ -127,7 +127,12 @@ pub mod geometry_msgs {
     }
     impl Default for Quaternion {
         fn default() -> Self {
-            Self { x: 0.0, y: 0.0, z: 0.0, w: 1.0 }
+            Self {
+                x: 0.0,
+                y: 0.0,
+                z: 0.0,
+                w: 1.0,
+            }
         }
     }
     crate::ros_message! {

@@ -250,9 +250,12 @@ def test_malformed_subscans_are_dropped_with_reasons_and_the_node_keeps_serving(
     from diagnostic_msgs.msg import DiagnosticArray
     from retrieval_msgs.msg import Subscan, SubscanSet
 
+    from rcl_interfaces.msg import Log
+
     procs.start("segmentation")
-    diag = []
+    diag, rosout = [], []
     ros.node.create_subscription(DiagnosticArray, "/diagnostics", diag.append, reliable(50))
+    ros.node.create_subscription(Log, "/rosout", rosout.append, reliable(100))
     pub = ros.node.create_publisher(SubscanSet, "/subscan_sets", reliable(10, transient=True))
     assert ros.spin_until(lambda: pub.get_subscription_count() > 0, 30)
 
@@ -282,6 +285,8 @@ def test_malformed_subscans_are_dropped_with_reasons_and_the_node_keeps_serving(
     assert "resolution_x = NaN" in log
     assert "holds no subscans" in log
     assert "subscan set 5: 1 subscans, 12 pixels accepted" in log
+    # The same reasons reach /rosout, as warnings of the node.
+    assert ros.spin_until(lambda: any(m.name == "segmentation" and m.level == Log.WARN and "subscan set 2 dropped" in m.msg for m in rosout), 10)
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])

@@ -19,7 +19,14 @@ use ros2_client::{Name, ServiceMapping, ServiceTypeName};
 use serde::{Deserialize, Serialize};
 
 /// The nodes, in start order.
-const NODES: &[&str] = &["scene_sim", "gus", "image_coordinator", "segmentation", "retrieval_planner", "motion_coordinator"];
+const NODES: &[&str] = &[
+    "scene_sim",
+    "gus",
+    "image_coordinator",
+    "segmentation",
+    "retrieval_planner",
+    "motion_coordinator",
+];
 
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -34,10 +41,14 @@ struct Options {
 }
 
 fn options() -> Result<Options, String> {
-    let exe_dir = std::env::current_exe().ok().and_then(|e| e.parent().map(Path::to_path_buf)).unwrap_or_default();
+    let exe_dir = std::env::current_exe()
+        .ok()
+        .and_then(|e| e.parent().map(Path::to_path_buf))
+        .unwrap_or_default();
     let mut o = Options {
         check: false,
-        config_dir: retrieval_kit::node::default_config_dir().unwrap_or_else(|| PathBuf::from("config")),
+        config_dir: retrieval_kit::node::default_config_dir()
+            .unwrap_or_else(|| PathBuf::from("config")),
         bin_dir: exe_dir,
         timeout: Duration::from_secs(30),
     };
@@ -46,9 +57,15 @@ fn options() -> Result<Options, String> {
         match a.as_str() {
             "--check" => o.check = true,
             "--bin-dir" => o.bin_dir = args.next().ok_or("--bin-dir needs a value")?.into(),
-            "--config-dir" => o.config_dir = args.next().ok_or("--config-dir needs a value")?.into(),
+            "--config-dir" => {
+                o.config_dir = args.next().ok_or("--config-dir needs a value")?.into()
+            }
             "--timeout" => {
-                let s: f64 = args.next().ok_or("--timeout needs a value")?.parse().map_err(|e| format!("--timeout: {e}"))?;
+                let s: f64 = args
+                    .next()
+                    .ok_or("--timeout needs a value")?
+                    .parse()
+                    .map_err(|e| format!("--timeout: {e}"))?;
                 o.timeout = Duration::from_secs_f64(s.max(1.0));
             }
             "--ros-args" => break,
@@ -75,7 +92,10 @@ fn spawn(o: &Options, node: &str) -> Result<Child, String> {
 
 fn stop(children: &mut [(String, Child)]) -> bool {
     for (_, c) in children.iter() {
-        let _ = Command::new("kill").arg("-INT").arg(c.id().to_string()).status();
+        let _ = Command::new("kill")
+            .arg("-INT")
+            .arg(c.id().to_string())
+            .status();
     }
     let deadline = Instant::now() + Duration::from_secs(10);
     let mut clean = true;
@@ -83,7 +103,9 @@ fn stop(children: &mut [(String, Child)]) -> bool {
         let status = loop {
             match c.try_wait() {
                 Ok(Some(s)) => break Some(s),
-                Ok(None) if Instant::now() < deadline => std::thread::sleep(Duration::from_millis(50)),
+                Ok(None) if Instant::now() < deadline => {
+                    std::thread::sleep(Duration::from_millis(50))
+                }
                 _ => {
                     let _ = c.kill();
                     break c.wait().ok();
@@ -92,7 +114,10 @@ fn stop(children: &mut [(String, Child)]) -> bool {
         };
         let ok = status.is_some_and(|s| s.success());
         clean &= ok;
-        eprintln!("[retrieval_launch] {name}: {}", status.map_or("killed".to_string(), |s| s.to_string()));
+        eprintln!(
+            "[retrieval_launch] {name}: {}",
+            status.map_or("killed".to_string(), |s| s.to_string())
+        );
     }
     clean
 }
@@ -133,22 +158,27 @@ async fn main() -> ExitCode {
     for (name, child) in &children {
         let started = Instant::now();
         let q = retrieval_kit::qos::services();
-        let client = Name::new(&format!("/{name}"), "list_parameters").map_err(|e| format!("{e:?}")).and_then(|n| {
-            node.node
-                .create_client::<ListParametersRequest, ListParametersResponse>(
-                    ServiceMapping::Enhanced,
-                    &n,
-                    &ServiceTypeName::new("rcl_interfaces", "ListParameters"),
-                    q.clone(),
-                    q,
-                )
-                .map_err(|e| format!("{e:?}"))
-        });
+        let client = Name::new(&format!("/{name}"), "list_parameters")
+            .map_err(|e| format!("{e:?}"))
+            .and_then(|n| {
+                node.node
+                    .create_client::<ListParametersRequest, ListParametersResponse>(
+                        ServiceMapping::Enhanced,
+                        &n,
+                        &ServiceTypeName::new("rcl_interfaces", "ListParameters"),
+                        q.clone(),
+                        q,
+                    )
+                    .map_err(|e| format!("{e:?}"))
+            });
         let answer = match client {
             Ok(c) => {
                 let mut got = None;
                 while got.is_none() && started.elapsed() < o.timeout {
-                    let call = c.async_call_service(ListParametersRequest { prefixes: vec![], depth: 0 });
+                    let call = c.async_call_service(ListParametersRequest {
+                        prefixes: vec![],
+                        depth: 0,
+                    });
                     if let Ok(Ok(r)) = tokio::time::timeout(Duration::from_secs(3), call).await {
                         got = Some(r.result.names.len());
                     }
@@ -163,10 +193,16 @@ async fn main() -> ExitCode {
         alive.push((name.clone(), child.id(), answer, started.elapsed()));
     }
 
-    println!("\n{:<20} {:>8} {:>12} {:>10}  status", "node", "pid", "parameters", "answer");
+    println!(
+        "\n{:<20} {:>8} {:>12} {:>10}  status",
+        "node", "pid", "parameters", "answer"
+    );
     for (name, pid, answer, t) in &alive {
         match answer {
-            Some(n) => println!("{name:<20} {pid:>8} {n:>12} {:>8.0}ms  alive", t.as_secs_f64() * 1000.0),
+            Some(n) => println!(
+                "{name:<20} {pid:>8} {n:>12} {:>8.0}ms  alive",
+                t.as_secs_f64() * 1000.0
+            ),
             None => println!("{name:<20} {pid:>8} {:>12} {:>10}  NOT ANSWERING", "-", "-"),
         }
     }
@@ -183,5 +219,9 @@ async fn main() -> ExitCode {
     }
     let clean = stop(&mut children);
     node.stop();
-    if all_alive && clean { ExitCode::SUCCESS } else { ExitCode::FAILURE }
+    if all_alive && clean {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    }
 }

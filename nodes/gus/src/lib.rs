@@ -34,7 +34,11 @@ impl Default for Params {
 
 impl NodeParams for Params {
     fn validate(&self) -> Result<(), String> {
-        if self.camera_rate_hz > 0.0 && self.resolution_x > 0.0 && self.resolution_z > 0.0 && self.imaging_height > 0.0 {
+        if self.camera_rate_hz > 0.0
+            && self.resolution_x > 0.0
+            && self.resolution_z > 0.0
+            && self.imaging_height > 0.0
+        {
             Ok(())
         } else {
             Err("rates, resolutions and the imaging height must be > 0".to_string())
@@ -55,7 +59,12 @@ mod tests {
     #[test]
     fn shipped_config_loads() {
         let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/gus.yaml");
-        let store = ParamStore::<Params>::load("gus", "/gus", &[&file], &[]).expect("config/gus.yaml loads");
-        assert_eq!(store.get(), Params::default(), "config/gus.yaml should state the defaults");
+        let store = ParamStore::<Params>::load("gus", "/gus", &[&file], &[])
+            .expect("config/gus.yaml loads");
+        assert_eq!(
+            store.get(),
+            Params::default(),
+            "config/gus.yaml should state the defaults"
+        );
     }
 }

@@ -40,7 +40,14 @@ impl Default for Params {
 
 impl NodeParams for Params {
     fn validate(&self) -> Result<(), String> {
-        if self.imaging_width > 0.0 && self.imaging_length > 0.0 && self.imaging_height > 0.0 && self.default_velocity > 0.0 && matches!(self.default_directions, 1 | 2 | 4) && self.overlap >= 0.0 && self.overlap < self.imaging_width {
+        if self.imaging_width > 0.0
+            && self.imaging_length > 0.0
+            && self.imaging_height > 0.0
+            && self.default_velocity > 0.0
+            && matches!(self.default_directions, 1 | 2 | 4)
+            && self.overlap >= 0.0
+            && self.overlap < self.imaging_width
+        {
             Ok(())
         } else {
             Err("imaging volume and velocity must be > 0, directions 1, 2 or 4, overlap in [0, imaging_width)".to_string())
@@ -60,8 +67,15 @@ mod tests {
 
     #[test]
     fn shipped_config_loads() {
-        let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/image_coordinator.yaml");
-        let store = ParamStore::<Params>::load("image_coordinator", "/image_coordinator", &[&file], &[]).expect("config/image_coordinator.yaml loads");
-        assert_eq!(store.get(), Params::default(), "config/image_coordinator.yaml should state the defaults");
+        let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../config/image_coordinator.yaml");
+        let store =
+            ParamStore::<Params>::load("image_coordinator", "/image_coordinator", &[&file], &[])
+                .expect("config/image_coordinator.yaml loads");
+        assert_eq!(
+            store.get(),
+            Params::default(),
+            "config/image_coordinator.yaml should state the defaults"
+        );
     }
 }

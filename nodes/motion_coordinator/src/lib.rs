@@ -34,7 +34,12 @@ impl Default for Params {
 
 impl NodeParams for Params {
     fn validate(&self) -> Result<(), String> {
-        if self.approach_speed > 0.0 && self.transport_speed > 0.0 && self.contact_threshold > 0.0 && self.drop_off.len() == 3 && self.drop_off.iter().all(|v| v.is_finite()) {
+        if self.approach_speed > 0.0
+            && self.transport_speed > 0.0
+            && self.contact_threshold > 0.0
+            && self.drop_off.len() == 3
+            && self.drop_off.iter().all(|v| v.is_finite())
+        {
             Ok(())
         } else {
             Err("speeds and threshold must be > 0, drop_off three finite numbers".to_string())
@@ -54,8 +59,15 @@ mod tests {
 
     #[test]
     fn shipped_config_loads() {
-        let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/motion_coordinator.yaml");
-        let store = ParamStore::<Params>::load("motion_coordinator", "/motion_coordinator", &[&file], &[]).expect("config/motion_coordinator.yaml loads");
-        assert_eq!(store.get(), Params::default(), "config/motion_coordinator.yaml should state the defaults");
+        let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../config/motion_coordinator.yaml");
+        let store =
+            ParamStore::<Params>::load("motion_coordinator", "/motion_coordinator", &[&file], &[])
+                .expect("config/motion_coordinator.yaml loads");
+        assert_eq!(
+            store.get(),
+            Params::default(),
+            "config/motion_coordinator.yaml should state the defaults"
+        );
     }
 }

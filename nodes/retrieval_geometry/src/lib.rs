@@ -32,7 +32,11 @@ pub fn euler_zyz(r: &Rot3) -> (f64, f64, f64) {
     let m = r.matrix();
     let theta = m[(2, 2)].clamp(-1.0, 1.0).acos();
     if theta.sin().abs() < 1e-9 {
-        let phi = if m[(2, 2)] > 0.0 { m[(1, 0)].atan2(m[(0, 0)]) } else { -m[(1, 0)].atan2(-m[(0, 0)]) };
+        let phi = if m[(2, 2)] > 0.0 {
+            m[(1, 0)].atan2(m[(0, 0)])
+        } else {
+            -m[(1, 0)].atan2(-m[(0, 0)])
+        };
         (phi, theta, 0.0)
     } else {
         let phi = m[(1, 2)].atan2(m[(0, 2)]);
@@ -43,25 +47,54 @@ pub fn euler_zyz(r: &Rot3) -> (f64, f64, f64) {
 
 /// A pose message as an isometry (a zero quaternion becomes the identity).
 pub fn iso_from_pose(p: &Pose) -> Iso3 {
-    let q = nalgebra::Quaternion::new(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z);
-    let rot = if q.norm() > 1e-12 { UnitQuaternion::from_quaternion(q) } else { UnitQuaternion::identity() };
-    Iso3::from_parts(Translation3::new(p.position.x, p.position.y, p.position.z), rot)
+    let q = nalgebra::Quaternion::new(
+        p.orientation.w,
+        p.orientation.x,
+        p.orientation.y,
+        p.orientation.z,
+    );
+    let rot = if q.norm() > 1e-12 {
+        UnitQuaternion::from_quaternion(q)
+    } else {
+        UnitQuaternion::identity()
+    };
+    Iso3::from_parts(
+        Translation3::new(p.position.x, p.position.y, p.position.z),
+        rot,
+    )
 }
 
 /// An isometry as a pose message.
 pub fn pose_from_iso(t: &Iso3) -> Pose {
     let q = t.rotation;
     Pose {
-        position: Point { x: t.translation.x, y: t.translation.y, z: t.translation.z },
-        orientation: Quaternion { x: q.i, y: q.j, z: q.k, w: q.w },
+        position: Point {
+            x: t.translation.x,
+            y: t.translation.y,
+            z: t.translation.z,
+        },
+        orientation: Quaternion {
+            x: q.i,
+            y: q.j,
+            z: q.k,
+            w: q.w,
+        },
     }
 }
 
 /// Whether every number of a pose is finite.
 pub fn pose_is_finite(p: &Pose) -> bool {
-    [p.position.x, p.position.y, p.position.z, p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w]
-        .iter()
-        .all(|v| v.is_finite())
+    [
+        p.position.x,
+        p.position.y,
+        p.position.z,
+        p.orientation.x,
+        p.orientation.y,
+        p.orientation.z,
+        p.orientation.w,
+    ]
+    .iter()
+    .all(|v| v.is_finite())
 }
 
 #[cfg(test)]
@@ -82,7 +115,12 @@ mod tests {
 
     #[test]
     fn zyz_roundtrip() {
-        for &(a, b, c) in &[(0.3, 0.7, -1.2), (-2.0, 2.5, 0.4), (1.0, 0.0, 0.0), (0.5, std::f64::consts::PI, 0.0)] {
+        for &(a, b, c) in &[
+            (0.3, 0.7, -1.2),
+            (-2.0, 2.5, 0.4),
+            (1.0, 0.0, 0.0),
+            (0.5, std::f64::consts::PI, 0.0),
+        ] {
             let r = rotation_zyz(a, b, c);
             let (p, t, s) = euler_zyz(&r);
             let r2 = rotation_zyz(p, t, s);
@@ -92,13 +130,26 @@ mod tests {
 
     #[test]
     fn pose_roundtrip() {
-        let t = Iso3::from_parts(Translation3::new(1.0, 2.0, 3.0), UnitQuaternion::from_euler_angles(0.1, 0.2, 0.3));
+        let t = Iso3::from_parts(
+            Translation3::new(1.0, 2.0, 3.0),
+            UnitQuaternion::from_euler_angles(0.1, 0.2, 0.3),
+        );
         let back = iso_from_pose(&pose_from_iso(&t));
         assert!((back.to_homogeneous() - t.to_homogeneous()).norm() < 1e-12);
         assert!(pose_is_finite(&pose_from_iso(&t)));
         let mut p = pose_from_iso(&t);
         p.position.x = f64::NAN;
         assert!(!pose_is_finite(&p));
-        assert_eq!(iso_from_pose(&Pose { orientation: Quaternion { w: 0.0, ..Default::default() }, ..Default::default() }).rotation, UnitQuaternion::identity());
+        assert_eq!(
+            iso_from_pose(&Pose {
+                orientation: Quaternion {
+                    w: 0.0,
+                    ..Default::default()
+                },
+                ..Default::default()
+            })
+            .rotation,
+            UnitQuaternion::identity()
+        );
     }
 }

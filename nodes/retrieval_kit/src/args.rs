@@ -49,7 +49,10 @@ fn assignment(flag: &str, s: &str) -> Result<(String, String), ArgsError> {
     s.split_once(":=")
         .map(|(a, b)| (a.to_string(), b.to_string()))
         .filter(|(a, _)| !a.is_empty())
-        .ok_or_else(|| ArgsError::NotAssignment { flag: flag.to_string(), got: s.to_string() })
+        .ok_or_else(|| ArgsError::NotAssignment {
+            flag: flag.to_string(),
+            got: s.to_string(),
+        })
 }
 
 /// Parses a command line (without the program name).
@@ -66,7 +69,11 @@ pub fn parse<I: IntoIterator<Item = String>>(args: I) -> Result<RosArgs, ArgsErr
             }
             continue;
         }
-        let mut value = |flag: &str| it.next().ok_or_else(|| ArgsError::MissingValue { flag: flag.to_string() });
+        let mut value = |flag: &str| {
+            it.next().ok_or_else(|| ArgsError::MissingValue {
+                flag: flag.to_string(),
+            })
+        };
         match a.as_str() {
             "--" => in_ros = false,
             "--ros-args" => {}
@@ -85,8 +92,12 @@ pub fn parse<I: IntoIterator<Item = String>>(args: I) -> Result<RosArgs, ArgsErr
                 }
             }
             "--log-level" => out.log_level = Some(value(&a)?),
-            "--enable-rosout-logs" | "--disable-rosout-logs" | "--enable-stdout-logs"
-            | "--disable-stdout-logs" | "--enable-external-lib-logs" | "--disable-external-lib-logs" => {}
+            "--enable-rosout-logs"
+            | "--disable-rosout-logs"
+            | "--enable-stdout-logs"
+            | "--disable-stdout-logs"
+            | "--enable-external-lib-logs"
+            | "--disable-external-lib-logs" => {}
             other => return Err(ArgsError::Unknown(other.to_string())),
         }
     }
@@ -96,7 +107,11 @@ pub fn parse<I: IntoIterator<Item = String>>(args: I) -> Result<RosArgs, ArgsErr
 /// Normalises a namespace: leading `/`, no trailing `/` (except the root).
 pub fn normalize_namespace(ns: &str) -> String {
     let trimmed = ns.trim_matches('/');
-    if trimmed.is_empty() { "/".to_string() } else { format!("/{trimmed}") }
+    if trimmed.is_empty() {
+        "/".to_string()
+    } else {
+        format!("/{trimmed}")
+    }
 }
 
 #[cfg(test)]
@@ -110,9 +125,23 @@ mod tests {
     #[test]
     fn full_command_line() {
         let a = parse(v(&[
-            "--scene", "x.yaml", "--ros-args", "-p", "rate:=5", "--params-file", "c.yaml", "-r",
-            "scans:=/robot/scans", "-r", "__node:=gus2", "-r", "__ns:=/lab", "--log-level", "debug",
-            "--", "tail",
+            "--scene",
+            "x.yaml",
+            "--ros-args",
+            "-p",
+            "rate:=5",
+            "--params-file",
+            "c.yaml",
+            "-r",
+            "scans:=/robot/scans",
+            "-r",
+            "__node:=gus2",
+            "-r",
+            "__ns:=/lab",
+            "--log-level",
+            "debug",
+            "--",
+            "tail",
         ]))
         .expect("parses");
         assert_eq!(a.params, vec![("rate".into(), "5".into())]);
@@ -126,9 +155,18 @@ mod tests {
 
     #[test]
     fn errors_are_reported() {
-        assert_eq!(parse(v(&["--ros-args", "-p"])), Err(ArgsError::MissingValue { flag: "-p".into() }));
-        assert!(matches!(parse(v(&["--ros-args", "-p", "novalue"])), Err(ArgsError::NotAssignment { .. })));
-        assert!(matches!(parse(v(&["--ros-args", "--bogus"])), Err(ArgsError::Unknown(_))));
+        assert_eq!(
+            parse(v(&["--ros-args", "-p"])),
+            Err(ArgsError::MissingValue { flag: "-p".into() })
+        );
+        assert!(matches!(
+            parse(v(&["--ros-args", "-p", "novalue"])),
+            Err(ArgsError::NotAssignment { .. })
+        ));
+        assert!(matches!(
+            parse(v(&["--ros-args", "--bogus"])),
+            Err(ArgsError::Unknown(_))
+        ));
     }
 
     #[test]

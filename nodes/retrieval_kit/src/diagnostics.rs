@@ -29,14 +29,31 @@ impl InputHealth {
     /// The status entry `node: input`.
     pub fn status(&self, node: &str, input: &str) -> DiagnosticStatus {
         DiagnosticStatus {
-            level: if self.rejected > 0 { DiagnosticStatus::WARN } else { DiagnosticStatus::OK },
+            level: if self.rejected > 0 {
+                DiagnosticStatus::WARN
+            } else {
+                DiagnosticStatus::OK
+            },
             name: format!("{node}: {input}"),
-            message: if self.rejected == 0 { "ok".into() } else { format!("last rejected: {}", self.last_rejection) },
+            message: if self.rejected == 0 {
+                "ok".into()
+            } else {
+                format!("last rejected: {}", self.last_rejection)
+            },
             hardware_id: node.to_string(),
             values: vec![
-                KeyValue { key: "accepted".into(), value: self.accepted.to_string() },
-                KeyValue { key: "rejected".into(), value: self.rejected.to_string() },
-                KeyValue { key: "last_rejection".into(), value: self.last_rejection.clone() },
+                KeyValue {
+                    key: "accepted".into(),
+                    value: self.accepted.to_string(),
+                },
+                KeyValue {
+                    key: "rejected".into(),
+                    value: self.rejected.to_string(),
+                },
+                KeyValue {
+                    key: "last_rejection".into(),
+                    value: self.last_rejection.clone(),
+                },
             ],
         }
     }
@@ -44,7 +61,10 @@ impl InputHealth {
 
 /// A `DiagnosticArray` of the given statuses, stamped now.
 pub fn array(statuses: Vec<DiagnosticStatus>) -> DiagnosticArray {
-    DiagnosticArray { header: Header::now(""), status: statuses }
+    DiagnosticArray {
+        header: Header::now(""),
+        status: statuses,
+    }
 }
 
 #[cfg(test)]

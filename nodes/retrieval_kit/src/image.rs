@@ -91,22 +91,46 @@ impl HeightImage {
 }
 
 /// Checks the geometry of an image of `bytes_per_pixel` in `encoding`.
-pub fn check_layout(img: &Image, encoding: &'static str, bytes_per_pixel: u32, max_pixels: u64) -> Result<(), ImageError> {
+pub fn check_layout(
+    img: &Image,
+    encoding: &'static str,
+    bytes_per_pixel: u32,
+    max_pixels: u64,
+) -> Result<(), ImageError> {
     if img.encoding != encoding {
-        return Err(ImageError::Encoding { got: img.encoding.clone(), want: encoding });
+        return Err(ImageError::Encoding {
+            got: img.encoding.clone(),
+            want: encoding,
+        });
     }
     if img.width == 0 || img.height == 0 {
-        return Err(ImageError::Empty { width: img.width, height: img.height });
+        return Err(ImageError::Empty {
+            width: img.width,
+            height: img.height,
+        });
     }
     if u64::from(img.width) * u64::from(img.height) > max_pixels {
-        return Err(ImageError::TooLarge { width: img.width, height: img.height, limit: max_pixels });
+        return Err(ImageError::TooLarge {
+            width: img.width,
+            height: img.height,
+            limit: max_pixels,
+        });
     }
     if u64::from(img.step) < u64::from(img.width) * u64::from(bytes_per_pixel) {
-        return Err(ImageError::Step { step: img.step, width: img.width, bytes_per_pixel });
+        return Err(ImageError::Step {
+            step: img.step,
+            width: img.width,
+            bytes_per_pixel,
+        });
     }
     let expected = u64::from(img.step) * u64::from(img.height);
     if img.data.len() as u64 != expected {
-        return Err(ImageError::DataLength { len: img.data.len(), step: img.step, height: img.height, expected });
+        return Err(ImageError::DataLength {
+            len: img.data.len(),
+            step: img.step,
+            height: img.height,
+            expected,
+        });
     }
     Ok(())
 }
@@ -119,19 +143,40 @@ pub fn height_image(img: &Image, max_pixels: u64) -> Result<HeightImage, ImageEr
     for row in img.data.chunks_exact(step).take(h) {
         for px in row[..4 * w].chunks_exact(4) {
             let b = [px[0], px[1], px[2], px[3]];
-            data.push(if img.is_bigendian != 0 { f32::from_be_bytes(b) } else { f32::from_le_bytes(b) });
+            data.push(if img.is_bigendian != 0 {
+                f32::from_be_bytes(b)
+            } else {
+                f32::from_le_bytes(b)
+            });
         }
     }
-    Ok(HeightImage { width: w, height: h, data })
+    Ok(HeightImage {
+        width: w,
+        height: h,
+        data,
+    })
 }
 
 /// Encodes row-major metres as a 32FC1 image (little endian).
-pub fn to_image(header: retrieval_msgs::std_msgs::Header, width: u32, height: u32, data: &[f32]) -> Image {
+pub fn to_image(
+    header: retrieval_msgs::std_msgs::Header,
+    width: u32,
+    height: u32,
+    data: &[f32],
+) -> Image {
     let mut bytes = Vec::with_capacity(data.len() * 4);
     for v in data {
         bytes.extend_from_slice(&v.to_le_bytes());
     }
-    Image { header, height, width, encoding: "32FC1".into(), is_bigendian: 0, step: width * 4, data: bytes }
+    Image {
+        header,
+        height,
+        width,
+        encoding: "32FC1".into(),
+        is_bigendian: 0,
+        step: width * 4,
+        data: bytes,
+    }
 }
 
 #[cfg(test)]
@@ -157,21 +202,39 @@ mod tests {
         i.step = 8;
         i.is_bigendian = 1;
         i.data = [1.0f32.to_be_bytes(), [0; 4], 2.0f32.to_be_bytes(), [0; 4]].concat();
-        assert_eq!(height_image(&i, DEFAULT_MAX_PIXELS).expect("valid").data, vec![1.0, 2.0]);
+        assert_eq!(
+            height_image(&i, DEFAULT_MAX_PIXELS).expect("valid").data,
+            vec![1.0, 2.0]
+        );
     }
 
     #[test]
     fn malformed_images_are_rejected() {
         let mut i = img(2, 2, &[0.0; 4]);
         i.data.pop();
-        assert!(matches!(height_image(&i, DEFAULT_MAX_PIXELS), Err(ImageError::DataLength { len: 15, .. })));
+        assert!(matches!(
+            height_image(&i, DEFAULT_MAX_PIXELS),
+            Err(ImageError::DataLength { len: 15, .. })
+        ));
         let mut i = img(2, 2, &[0.0; 4]);
         i.encoding = "16UC1".into();
-        assert!(matches!(height_image(&i, DEFAULT_MAX_PIXELS), Err(ImageError::Encoding { .. })));
+        assert!(matches!(
+            height_image(&i, DEFAULT_MAX_PIXELS),
+            Err(ImageError::Encoding { .. })
+        ));
         let mut i = img(2, 2, &[0.0; 4]);
         i.step = 4;
-        assert!(matches!(height_image(&i, DEFAULT_MAX_PIXELS), Err(ImageError::Step { .. })));
-        assert!(matches!(height_image(&img(0, 0, &[]), DEFAULT_MAX_PIXELS), Err(ImageError::Empty { .. })));
-        assert!(matches!(height_image(&img(2, 2, &[0.0; 4]), 3), Err(ImageError::TooLarge { .. })));
+        assert!(matches!(
+            height_image(&i, DEFAULT_MAX_PIXELS),
+            Err(ImageError::Step { .. })
+        ));
+        assert!(matches!(
+            height_image(&img(0, 0, &[]), DEFAULT_MAX_PIXELS),
+            Err(ImageError::Empty { .. })
+        ));
+        assert!(matches!(
+            height_image(&img(2, 2, &[0.0; 4]), 3),
+            Err(ImageError::TooLarge { .. })
+        ));
     }
 }

@@ -66,11 +66,19 @@ impl std::fmt::Debug for Logger {
 impl Logger {
     /// A logger that writes to stderr only.
     pub fn stderr(name: &str) -> Self {
-        Self { name: name.into(), rosout: None, min_level: Arc::new(AtomicU8::new(Level::Info as u8)) }
+        Self {
+            name: name.into(),
+            rosout: None,
+            min_level: Arc::new(AtomicU8::new(Level::Info as u8)),
+        }
     }
 
     pub(crate) fn with_rosout(name: &str, handle: NodeLoggingHandle, level: Level) -> Self {
-        Self { name: name.into(), rosout: Some(Arc::new(handle)), min_level: Arc::new(AtomicU8::new(level as u8)) }
+        Self {
+            name: name.into(),
+            rosout: Some(Arc::new(handle)),
+            min_level: Arc::new(AtomicU8::new(level as u8)),
+        }
     }
 
     /// Logs `msg` at `level` from `file:line`.

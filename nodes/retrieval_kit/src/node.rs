@@ -8,7 +8,8 @@ use std::path::{Path, PathBuf};
 
 use retrieval_msgs::{RosAction, RosService, RosType};
 use ros2_client::{
-    AsyncActionServer, Context, ContextOptions, Message, Name, NodeName, NodeOptions, QosProfile, ServiceMapping,
+    AsyncActionServer, Context, ContextOptions, Message, Name, NodeName, NodeOptions, QosProfile,
+    ServiceMapping,
     action::ActionClient,
     dds::{Client, Publisher, Server, Subscription},
 };
@@ -52,7 +53,12 @@ pub fn domain_from_env() -> Result<u16, NodeError> {
     match std::env::var("ROS_DOMAIN_ID") {
         Err(_) => Ok(0),
         Ok(s) if s.trim().is_empty() => Ok(0),
-        Ok(s) => s.trim().parse::<u16>().ok().filter(|d| *d <= 232).ok_or(NodeError::Domain(s)),
+        Ok(s) => s
+            .trim()
+            .parse::<u16>()
+            .ok()
+            .filter(|d| *d <= 232)
+            .ok_or(NodeError::Domain(s)),
     }
 }
 
@@ -99,7 +105,9 @@ pub struct RosNode<P: NodeParams> {
 
 impl<P: NodeParams> std::fmt::Debug for RosNode<P> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("RosNode").field("name", &self.fully_qualified_name()).finish()
+        f.debug_struct("RosNode")
+            .field("name", &self.fully_qualified_name())
+            .finish()
     }
 }
 
@@ -112,9 +120,16 @@ impl<P: NodeParams> RosNode<P> {
     /// Starts a node from an explicit command line (without the program name).
     pub fn from_args(default_name: &str, argv: Vec<String>) -> Result<Self, NodeError> {
         let args = args::parse(argv)?;
-        let base_name = args.node_name.clone().unwrap_or_else(|| default_name.to_string());
+        let base_name = args
+            .node_name
+            .clone()
+            .unwrap_or_else(|| default_name.to_string());
         let namespace = args::normalize_namespace(
-            &args.namespace.clone().or_else(|| std::env::var("ROS_NAMESPACE").ok()).unwrap_or_default(),
+            &args
+                .namespace
+                .clone()
+                .or_else(|| std::env::var("ROS_NAMESPACE").ok())
+                .unwrap_or_default(),
         );
         let fq = expand_name(&base_name, &namespace, &base_name);
         let mut files: Vec<PathBuf> = Vec::new();
@@ -129,8 +144,11 @@ impl<P: NodeParams> RosNode<P> {
         let params = ParamStore::<P>::load(&base_name, &fq, &file_refs, &args.params)?;
 
         let domain = domain_from_env()?;
-        let context = Context::with_options(ContextOptions::new().domain_id(domain)).map_err(create_err)?;
-        let mut options = NodeOptions::new().enable_rosout(true).start_parameter_services(true);
+        let context =
+            Context::with_options(ContextOptions::new().domain_id(domain)).map_err(create_err)?;
+        let mut options = NodeOptions::new()
+            .enable_rosout(true)
+            .start_parameter_services(true);
         for (name, value) in params.declarations()? {
             options = options.declare_parameter(&name, value);
         }
@@ -139,17 +157,35 @@ impl<P: NodeParams> RosNode<P> {
         options = options
             .parameter_validator(Box::new(move |name, value| check.check(name, value)))
             .parameter_set_action(Box::new(move |name, value| apply.apply(name, value)));
-        let node_name = NodeName::new(&namespace, &base_name)
-            .map_err(|e| NodeError::Name { name: fq.clone(), reason: format!("{e:?}") })?;
+        let node_name = NodeName::new(&namespace, &base_name).map_err(|e| NodeError::Name {
+            name: fq.clone(),
+            reason: format!("{e:?}"),
+        })?;
         let node = context.new_node(node_name, options).map_err(create_err)?;
-        let level = args.log_level.as_deref().and_then(Level::parse).unwrap_or(Level::Info);
+        let level = args
+            .log_level
+            .as_deref()
+            .and_then(Level::parse)
+            .unwrap_or(Level::Info);
         let logger = Logger::with_rosout(&base_name, node.logging_handle(), level);
-        let mut this = Self { node, params, logger, args, namespace, base_name, _context: context };
+        let mut this = Self {
+            node,
+            params,
+            logger,
+            args,
+            namespace,
+            base_name,
+            _context: context,
+        };
         let spinner = this.node.spinner().map_err(create_err)?;
         tokio::spawn(async move {
             let _ = spinner.spin().await;
         });
-        crate::info!(this.logger, "node {} started on ROS domain {domain}", this.fully_qualified_name());
+        crate::info!(
+            this.logger,
+            "node {} started on ROS domain {domain}",
+            this.fully_qualified_name()
+        );
         Ok(this)
     }
 
@@ -176,17 +212,31 @@ impl<P: NodeParams> RosNode<P> {
             .args
             .remaps
             .iter()
-            .find(|(from, _)| from == name || expand_name(from, &self.namespace, &self.base_name) == expanded)
+            .find(|(from, _)| {
+                from == name || expand_name(from, &self.namespace, &self.base_name) == expanded
+            })
             .map(|(_, to)| expand_name(to, &self.namespace, &self.base_name))
             .unwrap_or(expanded);
-        Name::parse(&remapped).map_err(|e| NodeError::Name { name: remapped.clone(), reason: format!("{e:?}") })
+        Name::parse(&remapped).map_err(|e| NodeError::Name {
+            name: remapped.clone(),
+            reason: format!("{e:?}"),
+        })
     }
 
     /// A publisher of `T` on `topic`.
-    pub fn publisher<T: Message + RosType>(&mut self, topic: &str, qos: QosProfile) -> Result<Publisher<T>, NodeError> {
+    pub fn publisher<T: Message + RosType>(
+        &mut self,
+        topic: &str,
+        qos: QosProfile,
+    ) -> Result<Publisher<T>, NodeError> {
         let name = self.resolve(topic)?;
-        let t = self.node.create_topic(&name, T::message_type_name(), &qos).map_err(create_err)?;
-        self.node.create_publisher(&t, Some(qos)).map_err(create_err)
+        let t = self
+            .node
+            .create_topic(&name, T::message_type_name(), &qos)
+            .map_err(create_err)?;
+        self.node
+            .create_publisher(&t, Some(qos))
+            .map_err(create_err)
     }
 
     /// A subscription to `T` on `topic`.
@@ -196,25 +246,48 @@ impl<P: NodeParams> RosNode<P> {
         qos: QosProfile,
     ) -> Result<Subscription<T>, NodeError> {
         let name = self.resolve(topic)?;
-        let t = self.node.create_topic(&name, T::message_type_name(), &qos).map_err(create_err)?;
-        self.node.create_subscription(&t, Some(qos)).map_err(create_err)
+        let t = self
+            .node
+            .create_topic(&name, T::message_type_name(), &qos)
+            .map_err(create_err)?;
+        self.node
+            .create_subscription(&t, Some(qos))
+            .map_err(create_err)
     }
 
     /// A server of service `S` at `name`.
-    pub fn server<S: RosService>(&mut self, name: &str) -> Result<Server<S::Request, S::Response>, NodeError> {
+    pub fn server<S: RosService>(
+        &mut self,
+        name: &str,
+    ) -> Result<Server<S::Request, S::Response>, NodeError> {
         let n = self.resolve(name)?;
         let q = crate::qos::services();
         self.node
-            .create_server::<S::Request, S::Response>(ServiceMapping::Enhanced, &n, &S::service_type_name(), q.clone(), q)
+            .create_server::<S::Request, S::Response>(
+                ServiceMapping::Enhanced,
+                &n,
+                &S::service_type_name(),
+                q.clone(),
+                q,
+            )
             .map_err(create_err)
     }
 
     /// A client of service `S` at `name`.
-    pub fn client<S: RosService>(&mut self, name: &str) -> Result<Client<S::Request, S::Response>, NodeError> {
+    pub fn client<S: RosService>(
+        &mut self,
+        name: &str,
+    ) -> Result<Client<S::Request, S::Response>, NodeError> {
         let n = self.resolve(name)?;
         let q = crate::qos::services();
         self.node
-            .create_client::<S::Request, S::Response>(ServiceMapping::Enhanced, &n, &S::service_type_name(), q.clone(), q)
+            .create_client::<S::Request, S::Response>(
+                ServiceMapping::Enhanced,
+                &n,
+                &S::service_type_name(),
+                q.clone(),
+                q,
+            )
             .map_err(create_err)
     }
 
@@ -265,7 +338,10 @@ pub async fn shutdown_signal() {
     #[cfg(unix)]
     {
         use tokio::signal::unix::{SignalKind, signal};
-        match (signal(SignalKind::interrupt()), signal(SignalKind::terminate())) {
+        match (
+            signal(SignalKind::interrupt()),
+            signal(SignalKind::terminate()),
+        ) {
             (Ok(mut int), Ok(mut term)) => {
                 tokio::select! {
                     _ = int.recv() => {}

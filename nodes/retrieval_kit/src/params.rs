@@ -23,7 +23,9 @@ use serde_yaml::{Mapping, Value};
 use thiserror::Error;
 
 /// A node's typed parameter struct.
-pub trait NodeParams: Serialize + DeserializeOwned + Default + Clone + Send + Sync + 'static {
+pub trait NodeParams:
+    Serialize + DeserializeOwned + Default + Clone + Send + Sync + 'static
+{
     /// Rejects values that make no sense together or alone (with the reason).
     fn validate(&self) -> Result<(), String> {
         Ok(())
@@ -63,9 +65,16 @@ pub fn flatten(prefix: &str, value: &Value, out: &mut BTreeMap<String, Value>) {
             for (k, v) in m {
                 let key = match k {
                     Value::String(s) => s.clone(),
-                    other => serde_yaml::to_string(other).unwrap_or_default().trim().to_string(),
+                    other => serde_yaml::to_string(other)
+                        .unwrap_or_default()
+                        .trim()
+                        .to_string(),
                 };
-                let full = if prefix.is_empty() { key } else { format!("{prefix}.{key}") };
+                let full = if prefix.is_empty() {
+                    key
+                } else {
+                    format!("{prefix}.{key}")
+                };
                 flatten(&full, v, out);
             }
         }
@@ -86,7 +95,9 @@ pub fn unflatten(flat: &BTreeMap<String, Value>) -> Value {
             if i + 1 == parts.len() {
                 node.insert(key, v.clone());
             } else {
-                let entry = node.entry(key).or_insert_with(|| Value::Mapping(Mapping::new()));
+                let entry = node
+                    .entry(key)
+                    .or_insert_with(|| Value::Mapping(Mapping::new()));
                 if !entry.is_mapping() {
                     *entry = Value::Mapping(Mapping::new());
                 }
@@ -106,8 +117,13 @@ pub fn to_parameter(value: &Value, like: Option<&Value>) -> Result<ParameterValu
     let wants_float = matches!(like, Some(Value::Number(n)) if n.is_f64());
     Ok(match value {
         Value::Bool(b) => ParameterValue::Boolean(*b),
-        Value::Number(n) if n.is_f64() || wants_float => ParameterValue::Double(n.as_f64().unwrap_or(f64::NAN)),
-        Value::Number(n) => ParameterValue::Integer(n.as_i64().ok_or_else(|| format!("{n} does not fit in int64"))?),
+        Value::Number(n) if n.is_f64() || wants_float => {
+            ParameterValue::Double(n.as_f64().unwrap_or(f64::NAN))
+        }
+        Value::Number(n) => ParameterValue::Integer(
+            n.as_i64()
+                .ok_or_else(|| format!("{n} does not fit in int64"))?,
+        ),
         Value::String(s) => ParameterValue::String(s.clone()),
         Value::Null => ParameterValue::NotSet,
         Value::Sequence(seq) => {
@@ -119,7 +135,11 @@ pub fn to_parameter(value: &Value, like: Option<&Value>) -> Result<ParameterValu
             } else if seq.iter().all(|v| v.as_f64().is_some()) {
                 ParameterValue::DoubleArray(seq.iter().filter_map(Value::as_f64).collect())
             } else if seq.iter().all(Value::is_string) {
-                ParameterValue::StringArray(seq.iter().filter_map(|v| v.as_str().map(str::to_string)).collect())
+                ParameterValue::StringArray(
+                    seq.iter()
+                        .filter_map(|v| v.as_str().map(str::to_string))
+                        .collect(),
+                )
             } else {
                 return Err("a list must hold values of one type".into());
             }
@@ -136,11 +156,23 @@ pub fn from_parameter(value: &ParameterValue) -> Value {
         ParameterValue::Integer(i) => Value::Number((*i).into()),
         ParameterValue::Double(d) => Value::Number((*d).into()),
         ParameterValue::String(s) => Value::String(s.clone()),
-        ParameterValue::ByteArray(b) => Value::Sequence(b.iter().map(|x| Value::Number(u64::from(*x).into())).collect()),
-        ParameterValue::BooleanArray(b) => Value::Sequence(b.iter().map(|x| Value::Bool(*x)).collect()),
-        ParameterValue::IntegerArray(a) => Value::Sequence(a.iter().map(|x| Value::Number((*x).into())).collect()),
-        ParameterValue::DoubleArray(a) => Value::Sequence(a.iter().map(|x| Value::Number((*x).into())).collect()),
-        ParameterValue::StringArray(a) => Value::Sequence(a.iter().map(|x| Value::String(x.clone())).collect()),
+        ParameterValue::ByteArray(b) => Value::Sequence(
+            b.iter()
+                .map(|x| Value::Number(u64::from(*x).into()))
+                .collect(),
+        ),
+        ParameterValue::BooleanArray(b) => {
+            Value::Sequence(b.iter().map(|x| Value::Bool(*x)).collect())
+        }
+        ParameterValue::IntegerArray(a) => {
+            Value::Sequence(a.iter().map(|x| Value::Number((*x).into())).collect())
+        }
+        ParameterValue::DoubleArray(a) => {
+            Value::Sequence(a.iter().map(|x| Value::Number((*x).into())).collect())
+        }
+        ParameterValue::StringArray(a) => {
+            Value::Sequence(a.iter().map(|x| Value::String(x.clone())).collect())
+        }
     }
 }
 
@@ -171,10 +203,17 @@ fn typed<P: NodeParams>(flat: &BTreeMap<String, Value>) -> Result<P, String> {
 
 /// Picks the `ros__parameters` of `node` from a parsed parameter file.
 fn section_for<'a>(doc: &'a Value, base_name: &str, fq_name: &str) -> Vec<&'a Value> {
-    let Value::Mapping(m) = doc else { return Vec::new() };
+    let Value::Mapping(m) = doc else {
+        return Vec::new();
+    };
     let mut out = Vec::new();
     // Wildcards first so that a node's own section wins.
-    for key in ["/**", "**"].iter().copied().chain([base_name, fq_name, fq_name.trim_start_matches('/')]) {
+    for key in
+        ["/**", "**"]
+            .iter()
+            .copied()
+            .chain([base_name, fq_name, fq_name.trim_start_matches('/')])
+    {
         if let Some(section) = m.get(Value::String(key.to_string()))
             && let Some(p) = section.get("ros__parameters")
             && !out.iter().any(|x: &&Value| std::ptr::eq(*x, p))
@@ -195,7 +234,11 @@ pub struct ParamStore<P> {
 
 impl<P> Clone for ParamStore<P> {
     fn clone(&self) -> Self {
-        Self { typed: Arc::clone(&self.typed), flat: Arc::clone(&self.flat), defaults: self.defaults.clone() }
+        Self {
+            typed: Arc::clone(&self.typed),
+            flat: Arc::clone(&self.flat),
+            defaults: self.defaults.clone(),
+        }
     }
 }
 
@@ -207,16 +250,21 @@ impl<P: NodeParams> ParamStore<P> {
         files: &[&Path],
         overrides: &[(String, String)],
     ) -> Result<Self, ParamError> {
-        let default_value = serde_yaml::to_value(P::default()).map_err(|e| ParamError::Invalid(e.to_string()))?;
+        let default_value =
+            serde_yaml::to_value(P::default()).map_err(|e| ParamError::Invalid(e.to_string()))?;
         let mut defaults = BTreeMap::new();
         flatten("", &default_value, &mut defaults);
         let known = || defaults.keys().cloned().collect::<Vec<_>>().join(", ");
         let mut flat = defaults.clone();
         for path in files {
-            let text = std::fs::read_to_string(path)
-                .map_err(|e| ParamError::File { path: path.display().to_string(), reason: e.to_string() })?;
-            let doc: Value = serde_yaml::from_str(&text)
-                .map_err(|e| ParamError::File { path: path.display().to_string(), reason: e.to_string() })?;
+            let text = std::fs::read_to_string(path).map_err(|e| ParamError::File {
+                path: path.display().to_string(),
+                reason: e.to_string(),
+            })?;
+            let doc: Value = serde_yaml::from_str(&text).map_err(|e| ParamError::File {
+                path: path.display().to_string(),
+                reason: e.to_string(),
+            })?;
             for section in section_for(&doc, base_name, fq_name) {
                 let mut entries = BTreeMap::new();
                 flatten("", section, &mut entries);
@@ -225,7 +273,11 @@ impl<P: NodeParams> ParamStore<P> {
                         continue;
                     }
                     if !defaults.contains_key(&k) {
-                        return Err(ParamError::Unknown { name: k, source_desc: path.display().to_string(), known: known() });
+                        return Err(ParamError::Unknown {
+                            name: k,
+                            source_desc: path.display().to_string(),
+                            known: known(),
+                        });
                     }
                     flat.insert(k, v);
                 }
@@ -233,13 +285,21 @@ impl<P: NodeParams> ParamStore<P> {
         }
         for (k, raw) in overrides {
             if !defaults.contains_key(k) {
-                return Err(ParamError::Unknown { name: k.clone(), source_desc: "-p".into(), known: known() });
+                return Err(ParamError::Unknown {
+                    name: k.clone(),
+                    source_desc: "-p".into(),
+                    known: known(),
+                });
             }
             let v: Value = serde_yaml::from_str(raw).unwrap_or_else(|_| Value::String(raw.clone()));
             flat.insert(k.clone(), v);
         }
         let p = typed::<P>(&flat).map_err(ParamError::Invalid)?;
-        Ok(Self { typed: Arc::new(RwLock::new(p)), flat: Arc::new(Mutex::new(flat)), defaults })
+        Ok(Self {
+            typed: Arc::new(RwLock::new(p)),
+            flat: Arc::new(Mutex::new(flat)),
+            defaults,
+        })
     }
 
     /// The current typed parameters.
@@ -252,7 +312,10 @@ impl<P: NodeParams> ParamStore<P> {
 
     /// Every parameter as a ROS value, for declaration.
     pub fn declarations(&self) -> Result<Vec<(String, ParameterValue)>, ParamError> {
-        let flat = self.flat.lock().map_err(|_| ParamError::Invalid("parameter lock poisoned".into()))?;
+        let flat = self
+            .flat
+            .lock()
+            .map_err(|_| ParamError::Invalid("parameter lock poisoned".into()))?;
         flat.iter()
             .map(|(k, v)| {
                 to_parameter(v, self.defaults.get(k))
@@ -269,16 +332,29 @@ impl<P: NodeParams> ParamStore<P> {
         };
         let declared = to_parameter(default, Some(default))?;
         if !same_kind(&declared, value) {
-            return Err(format!("parameter {name} is of type {}, not {}", kind_name(&declared), kind_name(value)));
+            return Err(format!(
+                "parameter {name} is of type {}, not {}",
+                kind_name(&declared),
+                kind_name(value)
+            ));
         }
-        let mut flat = self.flat.lock().map_err(|_| "parameter lock poisoned".to_string())?.clone();
+        let mut flat = self
+            .flat
+            .lock()
+            .map_err(|_| "parameter lock poisoned".to_string())?
+            .clone();
         flat.insert(name.to_string(), from_parameter(value));
-        typed::<P>(&flat).map(|_| ()).map_err(|e| format!("{name}: {e}"))
+        typed::<P>(&flat)
+            .map(|_| ())
+            .map_err(|e| format!("{name}: {e}"))
     }
 
     /// Applies a runtime set that [`Self::check`] accepted.
     pub fn apply(&self, name: &str, value: &ParameterValue) -> Result<(), String> {
-        let mut flat = self.flat.lock().map_err(|_| "parameter lock poisoned".to_string())?;
+        let mut flat = self
+            .flat
+            .lock()
+            .map_err(|_| "parameter lock poisoned".to_string())?;
         let mut candidate = flat.clone();
         candidate.insert(name.to_string(), from_parameter(value));
         let p = typed::<P>(&candidate)?;
@@ -317,17 +393,27 @@ mod tests {
     }
     impl Default for P {
         fn default() -> Self {
-            Self { rate: 60.0, count: 3, name: "a".into(), hand: Hand::default() }
+            Self {
+                rate: 60.0,
+                count: 3,
+                name: "a".into(),
+                hand: Hand::default(),
+            }
         }
     }
     impl NodeParams for P {
         fn validate(&self) -> Result<(), String> {
-            if self.rate > 0.0 { Ok(()) } else { Err(format!("rate must be > 0, got {}", self.rate)) }
+            if self.rate > 0.0 {
+                Ok(())
+            } else {
+                Err(format!("rate must be > 0, got {}", self.rate))
+            }
         }
     }
 
     fn write(text: &str) -> std::path::PathBuf {
-        let dir = std::env::temp_dir().join(format!("kit-params-{}-{}", std::process::id(), text.len()));
+        let dir =
+            std::env::temp_dir().join(format!("kit-params-{}-{}", std::process::id(), text.len()));
         std::fs::create_dir_all(&dir).expect("dir");
         let f = dir.join("p.yaml");
         std::fs::write(&f, text).expect("write");
@@ -336,8 +422,11 @@ mod tests {
 
     #[test]
     fn precedence_file_then_override() {
-        let f = write("/**:\n  ros__parameters:\n    count: 9\nnode:\n  ros__parameters:\n    rate: 30\n    hand:\n      finger_length: 0.2\n");
-        let s = ParamStore::<P>::load("node", "/node", &[&f], &[("name".into(), "zz".into())]).expect("load");
+        let f = write(
+            "/**:\n  ros__parameters:\n    count: 9\nnode:\n  ros__parameters:\n    rate: 30\n    hand:\n      finger_length: 0.2\n",
+        );
+        let s = ParamStore::<P>::load("node", "/node", &[&f], &[("name".into(), "zz".into())])
+            .expect("load");
         let p = s.get();
         assert_eq!(p.rate, 30.0);
         assert_eq!(p.count, 9);
@@ -352,7 +441,10 @@ mod tests {
     #[test]
     fn unknown_and_invalid_are_rejected() {
         let f = write("node:\n  ros__parameters:\n    bogus: 1\n");
-        assert!(matches!(ParamStore::<P>::load("node", "/node", &[&f], &[]), Err(ParamError::Unknown { .. })));
+        assert!(matches!(
+            ParamStore::<P>::load("node", "/node", &[&f], &[]),
+            Err(ParamError::Unknown { .. })
+        ));
         let e = ParamStore::<P>::load("node", "/node", &[], &[("rate".into(), "-1".into())]);
         assert!(matches!(e, Err(ParamError::Invalid(m)) if m.contains("rate must be > 0")));
         let e = ParamStore::<P>::load("node", "/node", &[], &[("count".into(), "many".into())]);
@@ -364,9 +456,14 @@ mod tests {
         let s = ParamStore::<P>::load("node", "/node", &[], &[]).expect("load");
         assert!(s.check("rate", &ParameterValue::Double(10.0)).is_ok());
         assert!(s.check("rate", &ParameterValue::Double(-1.0)).is_err());
-        assert!(s.check("rate", &ParameterValue::String("x".into())).unwrap_err().contains("type double"));
+        assert!(
+            s.check("rate", &ParameterValue::String("x".into()))
+                .unwrap_err()
+                .contains("type double")
+        );
         assert!(s.check("nope", &ParameterValue::Integer(1)).is_err());
-        s.apply("hand.finger_length", &ParameterValue::Double(0.3)).expect("apply");
+        s.apply("hand.finger_length", &ParameterValue::Double(0.3))
+            .expect("apply");
         assert_eq!(s.get().hand.finger_length, 0.3);
     }
 }

@@ -43,7 +43,14 @@ impl Default for Params {
 
 impl NodeParams for Params {
     fn validate(&self) -> Result<(), String> {
-        if self.d_t > 0.0 && self.d_a > self.d_t && self.rho_min > 0.0 && self.lateral_height > 0.0 && self.alpha_min > 0.0 && self.l_min > 0.0 && self.strata_gap > 0.0 {
+        if self.d_t > 0.0
+            && self.d_a > self.d_t
+            && self.rho_min > 0.0
+            && self.lateral_height > 0.0
+            && self.alpha_min > 0.0
+            && self.l_min > 0.0
+            && self.strata_gap > 0.0
+        {
             Ok(())
         } else {
             Err("all distances and ratios must be > 0 and d_a > d_t".to_string())
@@ -63,8 +70,15 @@ mod tests {
 
     #[test]
     fn shipped_config_loads() {
-        let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/retrieval_planner.yaml");
-        let store = ParamStore::<Params>::load("retrieval_planner", "/retrieval_planner", &[&file], &[]).expect("config/retrieval_planner.yaml loads");
-        assert_eq!(store.get(), Params::default(), "config/retrieval_planner.yaml should state the defaults");
+        let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../config/retrieval_planner.yaml");
+        let store =
+            ParamStore::<Params>::load("retrieval_planner", "/retrieval_planner", &[&file], &[])
+                .expect("config/retrieval_planner.yaml loads");
+        assert_eq!(
+            store.get(),
+            Params::default(),
+            "config/retrieval_planner.yaml should state the defaults"
+        );
     }
 }

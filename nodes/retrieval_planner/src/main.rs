@@ -3,8 +3,8 @@
 
 use std::process::ExitCode;
 
-use retrieval_planner::Params;
 use retrieval_kit::{RosNode, info, node::shutdown_signal};
+use retrieval_planner::Params;
 
 #[tokio::main(flavor = "multi_thread", worker_threads = 2)]
 async fn main() -> ExitCode {

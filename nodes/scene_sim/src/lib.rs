@@ -54,8 +54,14 @@ mod tests {
 
     #[test]
     fn shipped_config_loads() {
-        let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/scene_sim.yaml");
-        let store = ParamStore::<Params>::load("scene_sim", "/scene_sim", &[&file], &[]).expect("config/scene_sim.yaml loads");
-        assert_eq!(store.get(), Params::default(), "config/scene_sim.yaml should state the defaults");
+        let file =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/scene_sim.yaml");
+        let store = ParamStore::<Params>::load("scene_sim", "/scene_sim", &[&file], &[])
+            .expect("config/scene_sim.yaml loads");
+        assert_eq!(
+            store.get(),
+            Params::default(),
+            "config/scene_sim.yaml should state the defaults"
+        );
     }
 }

@@ -3,8 +3,8 @@
 
 use std::process::ExitCode;
 
-use scene_sim::Params;
 use retrieval_kit::{RosNode, info, node::shutdown_signal};
+use scene_sim::Params;
 
 #[tokio::main(flavor = "multi_thread", worker_threads = 2)]
 async fn main() -> ExitCode {

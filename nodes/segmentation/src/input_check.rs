@@ -46,10 +46,18 @@ pub enum InputError {
 
 fn check_subscan(index: usize, s: &Subscan, params: &Params) -> Result<usize, InputError> {
     #[allow(clippy::cast_sign_loss)]
-    let img = height_image(&s.range_image, params.max_pixels as u64).map_err(|source| InputError::Image { index, source })?;
-    for (field, value) in [("resolution_x", s.resolution_x), ("resolution_y", s.resolution_y)] {
+    let img = height_image(&s.range_image, params.max_pixels as u64)
+        .map_err(|source| InputError::Image { index, source })?;
+    for (field, value) in [
+        ("resolution_x", s.resolution_x),
+        ("resolution_y", s.resolution_y),
+    ] {
         if !(value.is_finite() && value > 0.0) {
-            return Err(InputError::NotFinite { index, field, value });
+            return Err(InputError::NotFinite {
+                index,
+                field,
+                value,
+            });
         }
     }
     if !retrieval_geometry::pose_is_finite(&s.world_from_image) {
@@ -66,7 +74,11 @@ pub fn check_subscan_set(set: &SubscanSet, params: &Params) -> Result<usize, Inp
     if set.subscans.is_empty() {
         return Err(InputError::Empty);
     }
-    set.subscans.iter().enumerate().map(|(i, s)| check_subscan(i, s, params)).sum()
+    set.subscans
+        .iter()
+        .enumerate()
+        .map(|(i, s)| check_subscan(i, s, params))
+        .sum()
 }
 
 #[cfg(test)]
@@ -81,7 +93,10 @@ mod tests {
             resolution_y: 0.000485,
             ..Default::default()
         };
-        SubscanSet { subscans: vec![s], ..Default::default() }
+        SubscanSet {
+            subscans: vec![s],
+            ..Default::default()
+        }
     }
 
     #[test]
@@ -92,18 +107,36 @@ mod tests {
     #[test]
     fn each_fault_has_its_reason() {
         let p = Params::default();
-        assert_eq!(check_subscan_set(&SubscanSet::default(), &p), Err(InputError::Empty));
+        assert_eq!(
+            check_subscan_set(&SubscanSet::default(), &p),
+            Err(InputError::Empty)
+        );
         let mut s = good();
         s.subscans[0].range_image.data.truncate(3);
-        assert!(matches!(check_subscan_set(&s, &p), Err(InputError::Image { index: 0, .. })));
+        assert!(matches!(
+            check_subscan_set(&s, &p),
+            Err(InputError::Image { index: 0, .. })
+        ));
         let mut s = good();
         s.subscans[0].resolution_y = f64::NAN;
-        assert!(matches!(check_subscan_set(&s, &p), Err(InputError::NotFinite { field: "resolution_y", .. })));
+        assert!(matches!(
+            check_subscan_set(&s, &p),
+            Err(InputError::NotFinite {
+                field: "resolution_y",
+                ..
+            })
+        ));
         let mut s = good();
         s.subscans[0].world_from_image.position.z = f64::INFINITY;
-        assert_eq!(check_subscan_set(&s, &p), Err(InputError::Pose { index: 0 }));
+        assert_eq!(
+            check_subscan_set(&s, &p),
+            Err(InputError::Pose { index: 0 })
+        );
         let mut s = good();
         s.subscans[0].range_image = to_image(Default::default(), 1, 1, &[f32::NAN]);
-        assert_eq!(check_subscan_set(&s, &p), Err(InputError::NoReturns { index: 0 }));
+        assert_eq!(
+            check_subscan_set(&s, &p),
+            Err(InputError::NoReturns { index: 0 })
+        );
     }
 }

@@ -34,10 +34,17 @@ impl Default for Params {
 
 impl NodeParams for Params {
     fn validate(&self) -> Result<(), String> {
-        if self.height_threshold >= 0.0 && self.min_region_area >= 1 && self.erosion_radius >= 0 && self.max_pixels > 0 {
+        if self.height_threshold >= 0.0
+            && self.min_region_area >= 1
+            && self.erosion_radius >= 0
+            && self.max_pixels > 0
+        {
             Ok(())
         } else {
-            Err("height_threshold >= 0, min_region_area >= 1, erosion_radius >= 0, max_pixels > 0".to_string())
+            Err(
+                "height_threshold >= 0, min_region_area >= 1, erosion_radius >= 0, max_pixels > 0"
+                    .to_string(),
+            )
         }
     }
 }
@@ -54,9 +61,15 @@ mod tests {
 
     #[test]
     fn shipped_config_loads() {
-        let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/segmentation.yaml");
-        let store = ParamStore::<Params>::load("segmentation", "/segmentation", &[&file], &[]).expect("config/segmentation.yaml loads");
-        assert_eq!(store.get(), Params::default(), "config/segmentation.yaml should state the defaults");
+        let file =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/segmentation.yaml");
+        let store = ParamStore::<Params>::load("segmentation", "/segmentation", &[&file], &[])
+            .expect("config/segmentation.yaml loads");
+        assert_eq!(
+            store.get(),
+            Params::default(),
+            "config/segmentation.yaml should state the defaults"
+        );
     }
 }
 

@@ -41,7 +41,6 @@ use tokio::sync::mpsc;
 struct Params {}
 impl NodeParams for Params {}
 
-
 #[tokio::main(flavor = "multi_thread", worker_threads = 2)]
 async fn main() -> ExitCode {
     let mut node = match RosNode::<Params>::start("interop_probe") {
@@ -96,10 +95,16 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
     }
     retrieval_msgs::for_each_package_message!(wire_type);
 
-    let large = node.publisher::<retrieval_msgs::sensor_msgs::Image>("probe/large_image", qos::results())?;
+    let large =
+        node.publisher::<retrieval_msgs::sensor_msgs::Image>("probe/large_image", qos::results())?;
     #[allow(clippy::cast_precision_loss)]
     let pixels: Vec<f32> = (0..500 * 1000).map(|i| i as f32).collect();
-    let image = retrieval_kit::image::to_image(retrieval_msgs::std_msgs::Header::now("probe"), 1000, 500, &pixels);
+    let image = retrieval_kit::image::to_image(
+        retrieval_msgs::std_msgs::Header::now("probe"),
+        1000,
+        500,
+        &pixels,
+    );
     republish.push(Box::new(move || {
         let _ = large.publish(image.clone());
     }));
@@ -113,7 +118,8 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
             while let Some(r) = requests.next().await {
                 match r {
                     Ok((id, req)) => {
-                        let ids: Vec<String> = req.scene.objects.iter().map(|o| o.id.to_string()).collect();
+                        let ids: Vec<String> =
+                            req.scene.objects.iter().map(|o| o.id.to_string()).collect();
                         let resp = PlanGraspResponse {
                             success: true,
                             message: format!("objects: {}", ids.join(",")),
@@ -143,7 +149,9 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
                         continue;
                     }
                 };
-                let Some(goal) = action.get_new_goal(handle.clone()) else { continue };
+                let Some(goal) = action.get_new_goal(handle.clone()) else {
+                    continue;
+                };
                 if let Err(reason) = check_goal(&goal) {
                     info!(logger, "goal rejected: {reason}");
                     let _ = action.reject_goal(handle).await;
@@ -196,7 +204,10 @@ fn check_goal(goal: &ScanRegionGoal) -> Result<(), String> {
         return Err("world_from_region is not a finite pose".into());
     }
     if !(goal.length_x > 0.0 && goal.length_y > 0.0) {
-        return Err(format!("region size {} x {} is not positive", goal.length_x, goal.length_y));
+        return Err(format!(
+            "region size {} x {} is not positive",
+            goal.length_x, goal.length_y
+        ));
     }
     Ok(())
 }
@@ -207,8 +218,12 @@ async fn run_goal(
     goal: ScanRegionGoal,
     logger: retrieval_kit::log::Logger,
 ) {
-    let Ok(accepted) = action.accept_goal(handle).await else { return };
-    let Ok(executing) = action.start_executing_goal(accepted).await else { return };
+    let Ok(accepted) = action.accept_goal(handle).await else {
+        return;
+    };
+    let Ok(executing) = action.start_executing_goal(accepted).await else {
+        return;
+    };
     let total = goal.rows;
     let mut done = 0;
     let mut status = GoalEndStatus::Succeeded;
@@ -237,21 +252,38 @@ async fn run_goal(
     }
     let result = ScanRegionResult {
         success: status == GoalEndStatus::Succeeded,
-        message: if status == GoalEndStatus::Succeeded { "done".into() } else { "canceled".into() },
+        message: if status == GoalEndStatus::Succeeded {
+            "done".into()
+        } else {
+            "canceled".into()
+        },
         set_id: goal.cols,
         subscans_completed: done,
         subscans_failed: 0,
     };
-    let sent = tokio::time::timeout(Duration::from_secs(10), action.send_result_response(executing, status, result)).await;
+    let sent = tokio::time::timeout(
+        Duration::from_secs(10),
+        action.send_result_response(executing, status, result),
+    )
+    .await;
     if !matches!(sent, Ok(Ok(()))) {
         warn!(logger, "result of a scan_region goal was not collected");
     }
 }
 
-async fn call_py_service(client: &ros2_client::dds::Client<PlanGraspRequest, PlanGraspResponse>) -> String {
+async fn call_py_service(
+    client: &ros2_client::dds::Client<PlanGraspRequest, PlanGraspResponse>,
+) -> String {
     for _attempt in 0..5 {
-        match tokio::time::timeout(Duration::from_secs(4), client.async_call_service(PlanGraspRequest::sample(3))).await {
-            Ok(Ok(resp)) if resp == PlanGraspResponse::sample(4) => return "client service ok".into(),
+        match tokio::time::timeout(
+            Duration::from_secs(4),
+            client.async_call_service(PlanGraspRequest::sample(3)),
+        )
+        .await
+        {
+            Ok(Ok(resp)) if resp == PlanGraspResponse::sample(4) => {
+                return "client service ok".into();
+            }
             Ok(Ok(resp)) => return format!("client service MISMATCH: {resp:?}"),
             Ok(Err(e)) => return format!("client service MISMATCH: call failed: {e:?}"),
             Err(_) => continue,
@@ -260,8 +292,20 @@ async fn call_py_service(client: &ros2_client::dds::Client<PlanGraspRequest, Pla
     "client service MISMATCH: no answer in 20 s".into()
 }
 
-async fn call_py_action(client: &ros2_client::action::ActionClient<ScanRegionGoal, ScanRegionResult, ScanRegionFeedback>) -> String {
-    let goal = ScanRegionGoal { length_x: 0.3, length_y: 0.2, rows: 3, cols: 7, ..Default::default() };
+async fn call_py_action(
+    client: &ros2_client::action::ActionClient<
+        ScanRegionGoal,
+        ScanRegionResult,
+        ScanRegionFeedback,
+    >,
+) -> String {
+    let goal = ScanRegionGoal {
+        length_x: 0.3,
+        length_y: 0.2,
+        rows: 3,
+        cols: 7,
+        ..Default::default()
+    };
     let sent = tokio::time::timeout(Duration::from_secs(15), client.async_send_goal(goal)).await;
     let goal_id = match sent {
         Ok(Ok((id, resp))) if resp.accepted => id,
@@ -277,7 +321,10 @@ async fn call_py_action(client: &ros2_client::action::ActionClient<ScanRegionGoa
         }
         n
     };
-    let result = tokio::time::timeout(Duration::from_secs(15), client.async_request_result(goal_id));
+    let result = tokio::time::timeout(
+        Duration::from_secs(15),
+        client.async_request_result(goal_id),
+    );
     let mut fb_count = 0;
     tokio::pin!(feedback);
     tokio::pin!(result);
