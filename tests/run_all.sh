@@ -7,6 +7,10 @@ set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$repo"
 
+echo "== rustfmt and clippy"
+cargo fmt --all --check
+cargo clippy --workspace --all-targets --locked -- -D warnings
+
 echo "== cargo build (release)"
 cargo build --workspace --release --locked 2>&1 | tail -n 3
 echo "== cargo test"

@@ -154,10 +154,10 @@ async fn main() -> ExitCode {
         tokio::time::sleep(Duration::from_millis(300)).await;
     }
 
-    let mut alive = Vec::new();
+    // One list_parameters client per node, all asked at once.
+    let q = retrieval_kit::qos::services();
+    let mut clients = Vec::new();
     for (name, child) in &children {
-        let started = Instant::now();
-        let q = retrieval_kit::qos::services();
         let client = Name::new(&format!("/{name}"), "list_parameters")
             .map_err(|e| format!("{e:?}"))
             .and_then(|n| {
@@ -167,31 +167,39 @@ async fn main() -> ExitCode {
                         &n,
                         &ServiceTypeName::new("rcl_interfaces", "ListParameters"),
                         q.clone(),
-                        q,
+                        q.clone(),
                     )
                     .map_err(|e| format!("{e:?}"))
             });
-        let answer = match client {
-            Ok(c) => {
-                let mut got = None;
-                while got.is_none() && started.elapsed() < o.timeout {
-                    let call = c.async_call_service(ListParametersRequest {
-                        prefixes: vec![],
-                        depth: 0,
-                    });
-                    if let Ok(Ok(r)) = tokio::time::timeout(Duration::from_secs(3), call).await {
-                        got = Some(r.result.names.len());
-                    }
-                }
-                got
-            }
-            Err(e) => {
-                eprintln!("[retrieval_launch] {name}: {e}");
-                None
-            }
-        };
-        alive.push((name.clone(), child.id(), answer, started.elapsed()));
+        clients.push((name.clone(), child.id(), client));
     }
+    let started = Instant::now();
+    let timeout = o.timeout;
+    let alive: Vec<(String, u32, Option<usize>, Duration)> =
+        futures::future::join_all(clients.iter().map(|(name, pid, client)| async move {
+            let answer = match client {
+                Ok(c) => {
+                    let mut got = None;
+                    while got.is_none() && started.elapsed() < timeout {
+                        let call = c.async_call_service(ListParametersRequest {
+                            prefixes: vec![],
+                            depth: 0,
+                        });
+                        if let Ok(Ok(r)) = tokio::time::timeout(Duration::from_secs(3), call).await
+                        {
+                            got = Some(r.result.names.len());
+                        }
+                    }
+                    got
+                }
+                Err(e) => {
+                    eprintln!("[retrieval_launch] {name}: {e}");
+                    None
+                }
+            };
+            (name.clone(), *pid, answer, started.elapsed())
+        }))
+        .await;
 
     println!(
         "\n{:<20} {:>8} {:>12} {:>10}  status",

@@ -19,6 +19,13 @@ use crate::args::{self, ArgsError, RosArgs};
 use crate::log::{Level, Logger};
 use crate::params::{NodeParams, ParamError, ParamStore};
 
+/// The async server of action `A`.
+pub type ActionServerOf<A> =
+    AsyncActionServer<<A as RosAction>::Goal, <A as RosAction>::Result, <A as RosAction>::Feedback>;
+/// The client of action `A`.
+pub type ActionClientOf<A> =
+    ActionClient<<A as RosAction>::Goal, <A as RosAction>::Result, <A as RosAction>::Feedback>;
+
 /// Why a node could not start or create an endpoint.
 #[derive(Debug, Error)]
 pub enum NodeError {
@@ -295,7 +302,7 @@ impl<P: NodeParams> RosNode<P> {
     pub fn action_server<A: RosAction>(
         &mut self,
         name: &str,
-    ) -> Result<AsyncActionServer<A::Goal, A::Result, A::Feedback>, NodeError> {
+    ) -> Result<ActionServerOf<A>, NodeError> {
         let n = self.resolve(name)?;
         let server = self
             .node
@@ -313,7 +320,7 @@ impl<P: NodeParams> RosNode<P> {
     pub fn action_client<A: RosAction>(
         &mut self,
         name: &str,
-    ) -> Result<ActionClient<A::Goal, A::Result, A::Feedback>, NodeError> {
+    ) -> Result<ActionClientOf<A>, NodeError> {
         let n = self.resolve(name)?;
         self.node
             .create_action_client::<A::Goal, A::Result, A::Feedback>(

@@ -458,7 +458,8 @@ mod tests {
         assert!(s.check("rate", &ParameterValue::Double(-1.0)).is_err());
         assert!(
             s.check("rate", &ParameterValue::String("x".into()))
-                .unwrap_err()
+                .err()
+                .unwrap_or_default()
                 .contains("type double")
         );
         assert!(s.check("nope", &ParameterValue::Integer(1)).is_err());
