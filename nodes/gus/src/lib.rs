@@ -49,7 +49,6 @@ impl NodeParams for Params {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use retrieval_kit::ParamStore;
 
     #[test]
     fn defaults_are_valid() {
@@ -57,14 +56,11 @@ mod tests {
     }
 
     #[test]
-    fn shipped_config_loads() {
+    fn shipped_config_states_the_defaults() {
         let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/gus.yaml");
-        let store = ParamStore::<Params>::load("gus", "/gus", &[&file], &[])
-            .expect("config/gus.yaml loads");
         assert_eq!(
-            store.get(),
-            Params::default(),
-            "config/gus.yaml should state the defaults"
+            retrieval_kit::params::check_shipped_config::<Params>("gus", &file),
+            Ok(())
         );
     }
 }

@@ -58,7 +58,6 @@ impl NodeParams for Params {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use retrieval_kit::ParamStore;
 
     #[test]
     fn defaults_are_valid() {
@@ -66,16 +65,12 @@ mod tests {
     }
 
     #[test]
-    fn shipped_config_loads() {
+    fn shipped_config_states_the_defaults() {
         let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("../../config/image_coordinator.yaml");
-        let store =
-            ParamStore::<Params>::load("image_coordinator", "/image_coordinator", &[&file], &[])
-                .expect("config/image_coordinator.yaml loads");
         assert_eq!(
-            store.get(),
-            Params::default(),
-            "config/image_coordinator.yaml should state the defaults"
+            retrieval_kit::params::check_shipped_config::<Params>("image_coordinator", &file),
+            Ok(())
         );
     }
 }

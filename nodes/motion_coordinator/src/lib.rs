@@ -50,7 +50,6 @@ impl NodeParams for Params {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use retrieval_kit::ParamStore;
 
     #[test]
     fn defaults_are_valid() {
@@ -58,16 +57,12 @@ mod tests {
     }
 
     #[test]
-    fn shipped_config_loads() {
+    fn shipped_config_states_the_defaults() {
         let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("../../config/motion_coordinator.yaml");
-        let store =
-            ParamStore::<Params>::load("motion_coordinator", "/motion_coordinator", &[&file], &[])
-                .expect("config/motion_coordinator.yaml loads");
         assert_eq!(
-            store.get(),
-            Params::default(),
-            "config/motion_coordinator.yaml should state the defaults"
+            retrieval_kit::params::check_shipped_config::<Params>("motion_coordinator", &file),
+            Ok(())
         );
     }
 }

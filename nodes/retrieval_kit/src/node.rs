@@ -230,17 +230,25 @@ impl<P: NodeParams> RosNode<P> {
         })
     }
 
+    /// The DDS topic of `T` at `topic`, resolved and remapped.
+    fn topic<T: RosType>(
+        &self,
+        topic: &str,
+        qos: &QosProfile,
+    ) -> Result<ros2_client::dds::rustdds::Topic, NodeError> {
+        let name = self.resolve(topic)?;
+        self.node
+            .create_topic(&name, T::message_type_name(), qos)
+            .map_err(create_err)
+    }
+
     /// A publisher of `T` on `topic`.
     pub fn publisher<T: Message + RosType>(
         &mut self,
         topic: &str,
         qos: QosProfile,
     ) -> Result<Publisher<T>, NodeError> {
-        let name = self.resolve(topic)?;
-        let t = self
-            .node
-            .create_topic(&name, T::message_type_name(), &qos)
-            .map_err(create_err)?;
+        let t = self.topic::<T>(topic, &qos)?;
         self.node
             .create_publisher(&t, Some(qos))
             .map_err(create_err)
@@ -252,11 +260,7 @@ impl<P: NodeParams> RosNode<P> {
         topic: &str,
         qos: QosProfile,
     ) -> Result<Subscription<T>, NodeError> {
-        let name = self.resolve(topic)?;
-        let t = self
-            .node
-            .create_topic(&name, T::message_type_name(), &qos)
-            .map_err(create_err)?;
+        let t = self.topic::<T>(topic, &qos)?;
         self.node
             .create_subscription(&t, Some(qos))
             .map_err(create_err)

@@ -367,6 +367,27 @@ impl<P: NodeParams> ParamStore<P> {
     }
 }
 
+/// Checks that a shipped parameter file loads for `node` and states exactly
+/// the struct's defaults (the test every node crate runs on its
+/// `config/<node>.yaml`).
+pub fn check_shipped_config<P: NodeParams + PartialEq + std::fmt::Debug>(
+    node: &str,
+    file: &Path,
+) -> Result<(), String> {
+    let store = ParamStore::<P>::load(node, &format!("/{node}"), &[file], &[])
+        .map_err(|e| e.to_string())?;
+    let loaded = store.get();
+    if loaded == P::default() {
+        Ok(())
+    } else {
+        Err(format!(
+            "{} states {loaded:?}, the defaults are {:?}",
+            file.display(),
+            P::default()
+        ))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

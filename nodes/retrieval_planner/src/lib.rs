@@ -61,7 +61,6 @@ impl NodeParams for Params {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use retrieval_kit::ParamStore;
 
     #[test]
     fn defaults_are_valid() {
@@ -69,16 +68,12 @@ mod tests {
     }
 
     #[test]
-    fn shipped_config_loads() {
+    fn shipped_config_states_the_defaults() {
         let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("../../config/retrieval_planner.yaml");
-        let store =
-            ParamStore::<Params>::load("retrieval_planner", "/retrieval_planner", &[&file], &[])
-                .expect("config/retrieval_planner.yaml loads");
         assert_eq!(
-            store.get(),
-            Params::default(),
-            "config/retrieval_planner.yaml should state the defaults"
+            retrieval_kit::params::check_shipped_config::<Params>("retrieval_planner", &file),
+            Ok(())
         );
     }
 }

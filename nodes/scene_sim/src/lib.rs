@@ -45,7 +45,6 @@ impl NodeParams for Params {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use retrieval_kit::ParamStore;
 
     #[test]
     fn defaults_are_valid() {
@@ -53,15 +52,12 @@ mod tests {
     }
 
     #[test]
-    fn shipped_config_loads() {
+    fn shipped_config_states_the_defaults() {
         let file =
             std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/scene_sim.yaml");
-        let store = ParamStore::<Params>::load("scene_sim", "/scene_sim", &[&file], &[])
-            .expect("config/scene_sim.yaml loads");
         assert_eq!(
-            store.get(),
-            Params::default(),
-            "config/scene_sim.yaml should state the defaults"
+            retrieval_kit::params::check_shipped_config::<Params>("scene_sim", &file),
+            Ok(())
         );
     }
 }

@@ -52,7 +52,6 @@ impl NodeParams for Params {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use retrieval_kit::ParamStore;
 
     #[test]
     fn defaults_are_valid() {
@@ -60,15 +59,12 @@ mod tests {
     }
 
     #[test]
-    fn shipped_config_loads() {
+    fn shipped_config_states_the_defaults() {
         let file =
             std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/segmentation.yaml");
-        let store = ParamStore::<Params>::load("segmentation", "/segmentation", &[&file], &[])
-            .expect("config/segmentation.yaml loads");
         assert_eq!(
-            store.get(),
-            Params::default(),
-            "config/segmentation.yaml should state the defaults"
+            retrieval_kit::params::check_shipped_config::<Params>("segmentation", &file),
+            Ok(())
         );
     }
 }
