@@ -139,14 +139,20 @@ impl<P: NodeParams> RosNode<P> {
                 .unwrap_or_default(),
         );
         let fq = expand_name(&base_name, &namespace, &base_name);
+        let explicit: Vec<PathBuf> = args.params_files.iter().map(PathBuf::from).collect();
+        let same_file = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+            (Ok(x), Ok(y)) => x == y,
+            _ => a == b,
+        };
         let mut files: Vec<PathBuf> = Vec::new();
         if let Some(dir) = default_config_dir() {
             let f = dir.join(format!("{default_name}.yaml"));
-            if f.is_file() {
+            // A file also given with --params-file is read once, at its place there.
+            if f.is_file() && !explicit.iter().any(|e| same_file(e, &f)) {
                 files.push(f);
             }
         }
-        files.extend(args.params_files.iter().map(PathBuf::from));
+        files.extend(explicit);
         let file_refs: Vec<&Path> = files.iter().map(PathBuf::as_path).collect();
         let params = ParamStore::<P>::load(&base_name, &fq, &file_refs, &args.params)?;
 

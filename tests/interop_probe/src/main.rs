@@ -25,11 +25,11 @@ use std::time::Duration;
 
 use futures::StreamExt;
 use retrieval_kit::{NodeParams, RosNode, info, node::shutdown_signal, qos, warn};
+use retrieval_msgs::Sample;
 use retrieval_msgs::action::{ScanRegion, ScanRegionFeedback, ScanRegionGoal, ScanRegionResult};
 use retrieval_msgs::msg::GraspPlan;
 use retrieval_msgs::srv::{PlanGrasp, PlanGraspRequest, PlanGraspResponse};
 use retrieval_msgs::std_msgs::StringMsg;
-use retrieval_msgs::{RosType, Sample};
 use ros2_client::AsyncActionServer;
 use ros2_client::action::GoalEndStatus;
 use serde::{Deserialize, Serialize};
@@ -90,7 +90,6 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
                     let _ = tx.send(verdict);
                 }
             });
-            let _ = <$t as RosType>::ROS_NAME;
         }};
     }
     retrieval_msgs::for_each_package_message!(wire_type);
