@@ -1,8 +1,16 @@
 //! GUS range-image assembly: turns the stream of stripe frames into one range image per subscan.
 //!
-//! The node's pure core: its parameters (defaults from the paper), knowing
-//! nothing of DDS. `main.rs` wires it to the graph.
+//! The node's pure core, knowing nothing of DDS: [`stripe_detect`] finds the
+//! stripe in each column of a camera frame with a sub-pixel peak,
+//! [`assembly`] triangulates it (with the projection correction) and bins it
+//! into the subscan's range image. `main.rs` wires it to the graph.
 #![warn(missing_docs)]
+
+pub mod assembly;
+pub mod stripe_detect;
+
+pub use assembly::{Assembler, FrameError, SubscanGeometry};
+use retrieval_geometry::scanner_head::ScannerHead;
 
 use retrieval_kit::NodeParams;
 use serde::{Deserialize, Serialize};
@@ -11,38 +19,43 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Params {
-    /// Frame rate of the camera, Hz.
+    /// Frame rate of the camera, Hz (the paper's 60 Hz).
     pub camera_rate_hz: f64,
-    /// Metres per pixel across the stripe (the paper's 0.23 mm).
-    pub resolution_x: f64,
-    /// Metres per height level (the paper's 0.672 mm).
-    pub resolution_z: f64,
-    /// Height of the imaging volume, metres (the paper's 172 mm).
-    pub imaging_height: f64,
+    /// Software projection correction (exact triangulation); false = the orthographic assumption.
+    pub projection_correction: bool,
+    /// Grey level a column's brightest pixel needs to count as the stripe (1..255).
+    pub min_peak: i64,
+    /// Seconds to wait after STOP for frames still on their way.
+    pub late_frame_grace: f64,
+    /// Seconds after START without STOP before the subscan is reported as failed.
+    pub subscan_timeout: f64,
+    /// Geometry of the scanner head (its calibration; the same as the simulator's).
+    pub scanner: ScannerHead,
 }
 
 impl Default for Params {
     fn default() -> Self {
         Self {
             camera_rate_hz: 60.0,
-            resolution_x: 0.00023,
-            resolution_z: 0.000672,
-            imaging_height: 0.172,
+            projection_correction: true,
+            min_peak: 40,
+            late_frame_grace: 0.3,
+            subscan_timeout: 60.0,
+            scanner: ScannerHead::default(),
         }
     }
 }
 
 impl NodeParams for Params {
     fn validate(&self) -> Result<(), String> {
-        if self.camera_rate_hz > 0.0
-            && self.resolution_x > 0.0
-            && self.resolution_z > 0.0
-            && self.imaging_height > 0.0
+        if !(self.camera_rate_hz > 0.0
+            && (1..=255).contains(&self.min_peak)
+            && self.late_frame_grace >= 0.0
+            && self.subscan_timeout > 0.0)
         {
-            Ok(())
-        } else {
-            Err("rates, resolutions and the imaging height must be > 0".to_string())
+            return Err("camera_rate_hz > 0, min_peak in 1..=255, late_frame_grace >= 0, subscan_timeout > 0".into());
         }
+        self.scanner.validate()
     }
 }
 

@@ -9,6 +9,14 @@
 //! axes in the world frame.
 #![warn(missing_docs)]
 
+pub mod puma560;
+pub mod rng;
+pub mod scanner_head;
+pub mod superquadric;
+
+pub use rng::SplitMix64;
+pub use superquadric::Superquadric;
+
 use nalgebra::{Isometry3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use retrieval_msgs::geometry_msgs::{Point, Pose, Quaternion};
 
@@ -79,6 +87,18 @@ pub fn pose_from_iso(t: &Iso3) -> Pose {
             z: q.k,
             w: q.w,
         },
+    }
+}
+
+/// A 2D point or vector in the plane of support.
+pub type Vec2 = nalgebra::Vector2<f64>;
+
+/// Fails with `name = value is not a finite positive number` unless `value > 0`.
+pub fn require_positive(name: &str, value: f64) -> Result<(), String> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(format!("{name} = {value} is not a finite positive number"))
     }
 }
 

@@ -1,11 +1,20 @@
-//! Scene and robot simulator: stands in for the scanner arm (a PUMA 560 carrying the laser-stripe scanner), the hand arm, the tactile sensors and the scene.
+//! Scene and robot simulator: stands in for the scanner arm (a PUMA 560
+//! carrying the laser-stripe scanner), the scanner itself and the scene.
 //!
-//! The node's pure core: its parameters (defaults from the paper), knowing
-//! nothing of DDS. `main.rs` wires it to the graph.
+//! The node's pure core, knowing nothing of DDS: [`scene`] loads scene files,
+//! [`stripe_render`] renders the scanner camera's view of the laser stripe,
+//! [`scanner_arm`] drives the arm along straight fixed-velocity lines.
+//! `main.rs` wires it to the graph.
 #![warn(missing_docs)]
 
+pub mod scanner_arm;
+pub mod scene;
+pub mod stripe_render;
+
+use retrieval_geometry::scanner_head::ScannerHead;
 use retrieval_kit::NodeParams;
 use serde::{Deserialize, Serialize};
+pub use stripe_render::SensorNoise;
 
 /// Parameters of the `scene_sim` node (`config/scene_sim.yaml`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -17,27 +26,78 @@ pub struct Params {
     pub time_scale: f64,
     /// Frame rate of the scanner's camera, Hz (the paper's 60 Hz video sampling).
     pub camera_rate_hz: f64,
-    /// Scene to load (config/scenes/*.yaml); empty = none yet.
+    /// Scene to load: a path, or a name in config/scenes/ without .yaml.
     pub scene_file: String,
+    /// Seed of the sensor noise.
+    pub seed: i64,
+    /// Scanner arm base pose in the world: [x, y, z, yaw], metres and radians.
+    pub scanner_arm_base: Vec<f64>,
+    /// Flange to scanner laser source, metres.
+    pub scanner_tool_length: f64,
+    /// Safe position of the scanner (laser source), world metres [x, y, z].
+    pub scanner_safe_position: Vec<f64>,
+    /// Closest |q5| to the wrist singularity the arm accepts, radians.
+    pub wrist_margin: f64,
+    /// Rate of /tf while the arm is idle, Hz.
+    pub tf_rate_hz: f64,
+    /// Geometry of the scanner head.
+    pub scanner: ScannerHead,
+    /// Sensor imperfections.
+    pub noise: SensorNoise,
 }
 
 impl Default for Params {
     fn default() -> Self {
         Self {
             world_frame: "world".into(),
-            time_scale: 1.0,
+            time_scale: 4.0,
             camera_rate_hz: 60.0,
-            scene_file: String::new(),
+            scene_file: "demo".into(),
+            seed: 1,
+            scanner_arm_base: vec![0.0, 0.55, 0.35, 0.0],
+            scanner_tool_length: 0.10,
+            scanner_safe_position: vec![0.0, 0.25, 0.6],
+            wrist_margin: 0.05,
+            tf_rate_hz: 10.0,
+            scanner: ScannerHead::default(),
+            noise: SensorNoise::default(),
         }
     }
 }
 
 impl NodeParams for Params {
     fn validate(&self) -> Result<(), String> {
-        if self.time_scale > 0.0 && self.camera_rate_hz > 0.0 {
-            Ok(())
-        } else {
-            Err("time_scale and camera_rate_hz must be > 0".to_string())
+        if !(self.time_scale > 0.0 && self.camera_rate_hz > 0.0 && self.tf_rate_hz > 0.0) {
+            return Err("time_scale, camera_rate_hz and tf_rate_hz must be > 0".to_string());
+        }
+        if self.scanner_arm_base.len() != 4 || !self.scanner_arm_base.iter().all(|v| v.is_finite())
+        {
+            return Err("scanner_arm_base must be four finite numbers [x, y, z, yaw]".into());
+        }
+        if self.scanner_safe_position.len() != 3
+            || !self.scanner_safe_position.iter().all(|v| v.is_finite())
+        {
+            return Err("scanner_safe_position must be three finite numbers".into());
+        }
+        if !(self.scanner_tool_length >= 0.0 && self.wrist_margin >= 0.0) {
+            return Err("scanner_tool_length and wrist_margin must be >= 0".into());
+        }
+        self.scanner.validate()?;
+        self.noise.validate()
+    }
+}
+
+impl Params {
+    /// The scene file path: as given when it names a file, else
+    /// `<config_dir>/scenes/<name>.yaml`.
+    pub fn scene_path(&self, config_dir: Option<&std::path::Path>) -> std::path::PathBuf {
+        let p = std::path::PathBuf::from(&self.scene_file);
+        if p.is_file() {
+            return p;
+        }
+        match config_dir {
+            Some(d) => d.join("scenes").join(format!("{}.yaml", self.scene_file)),
+            None => p,
         }
     }
 }
