@@ -1,22 +1,281 @@
-//! The `gus` node: starts as a ROS 2 node with its parameters declared and
-//! stays up until SIGINT/SIGTERM.
+//! The `gus` node: range-image assembly.
+//!
+//! Subscribes to `scan_trigger` (START opens a subscan, STOP closes it) and
+//! `stripe_frames`; publishes one `Subscan` per START/STOP pair on
+//! `subscans`, with `frames_received` next to `frames_expected` so that a
+//! lost frame is never a silent hole. Frames that arrive before their START
+//! are held briefly; frames still on their way at STOP get
+//! `late_frame_grace` seconds. Malformed frames and triggers are logged with
+//! the reason and dropped; counts are on `/diagnostics`.
 
 use std::process::ExitCode;
+use std::time::{Duration, Instant};
 
-use gus::Params;
-use retrieval_kit::{RosNode, info, node::shutdown_signal};
+use futures::StreamExt;
+use gus::{Assembler, Params, SubscanGeometry};
+use retrieval_geometry::{iso_from_pose, pose_from_iso, pose_is_finite};
+use retrieval_kit::diagnostics::{self, InputHealth};
+use retrieval_kit::{RosNode, info, node::shutdown_signal, qos, warn};
+use retrieval_msgs::diagnostic_msgs::DiagnosticArray;
+use retrieval_msgs::msg::{ScanTrigger, StripeFrame, Subscan};
+use retrieval_msgs::std_msgs::Header;
+
+struct Open {
+    trigger: ScanTrigger,
+    asm: Assembler,
+    opened: Instant,
+    stop_deadline: Option<Instant>,
+}
 
 #[tokio::main(flavor = "multi_thread", worker_threads = 2)]
 async fn main() -> ExitCode {
-    let node = match RosNode::<Params>::start("gus") {
+    let mut node = match RosNode::<Params>::start("gus") {
         Ok(n) => n,
         Err(e) => {
             eprintln!("[ERROR] [gus]: cannot start: {e}");
             return ExitCode::FAILURE;
         }
     };
-    info!(node.logger, "parameters: {:?}", node.params.get());
-    shutdown_signal().await;
+    let endpoints = (
+        node.subscription::<ScanTrigger>("scan_trigger", qos::commands()),
+        node.subscription::<StripeFrame>("stripe_frames", qos::sensor_stream()),
+        node.publisher::<Subscan>("subscans", qos::commands()),
+        node.publisher::<DiagnosticArray>("/diagnostics", qos::diagnostics()),
+    );
+    let (triggers, frames, out, diag) = match endpoints {
+        (Ok(t), Ok(f), Ok(o), Ok(d)) => (t, f, o, d),
+        (Err(e), ..) | (_, Err(e), ..) | (_, _, Err(e), _) | (.., Err(e)) => {
+            retrieval_kit::error!(node.logger, "cannot create endpoints: {e}");
+            node.stop();
+            return ExitCode::FAILURE;
+        }
+    };
+    let mut trig_health = InputHealth::default();
+    let mut frame_health = InputHealth::default();
+    let mut open: Option<Open> = None;
+    let mut early: Vec<StripeFrame> = Vec::new();
+    let mut trig_stream = Box::pin(triggers.async_stream());
+    let mut frame_stream = Box::pin(frames.async_stream());
+    let mut tick = tokio::time::interval(Duration::from_millis(50));
+    let mut diag_tick = tokio::time::interval(Duration::from_secs(1));
+    let shutdown = shutdown_signal();
+    tokio::pin!(shutdown);
+    let res_z = node.params.get().scanner.resolution_z();
+    let publish = |o: Open, logger: &retrieval_kit::log::Logger, why: &str| {
+        let t = &o.trigger;
+        let g = o.asm.geometry();
+        #[allow(clippy::cast_possible_truncation)]
+        let msg = Subscan {
+            header: Header {
+                stamp: t.header.stamp.clone(),
+                frame_id: t.header.frame_id.clone(),
+            },
+            set_id: t.set_id,
+            subscan_index: t.subscan_index,
+            grid_row: t.grid_row,
+            grid_col: t.grid_col,
+            direction_index: t.direction_index,
+            range_image: retrieval_kit::image::to_image(
+                Header::now(&t.header.frame_id),
+                g.columns as u32,
+                g.rows as u32,
+                &o.asm.data,
+            ),
+            world_from_image: pose_from_iso(&g.world_from_image),
+            resolution_x: g.resolution_x,
+            resolution_y: g.resolution_y,
+            resolution_z: res_z,
+            scan_direction: t.scan_direction.clone(),
+            scan_velocity: t.scan_velocity,
+            frames_expected: t.frames_expected,
+            frames_received: o.asm.frames_received,
+        };
+        let valid = o.asm.data.iter().filter(|v| v.is_finite()).count();
+        info!(
+            logger,
+            "subscan {}/{} ({why}): {} of {} frames, {} x {} px, {:.1} % with a return",
+            t.set_id,
+            t.subscan_index,
+            o.asm.frames_received,
+            t.frames_expected,
+            g.columns,
+            g.rows,
+            100.0 * valid as f64 / o.asm.data.len().max(1) as f64
+        );
+        let _ = out.publish(msg);
+    };
+    loop {
+        let params = node.params.get();
+        tokio::select! {
+            _ = &mut shutdown => break,
+            _ = diag_tick.tick() => {
+                let _ = diag.publish(diagnostics::array(vec![
+                    trig_health.status("gus", "scan_trigger"),
+                    frame_health.status("gus", "stripe_frames"),
+                ]));
+            }
+            _ = tick.tick() => {
+                let now = Instant::now();
+                let due = open.as_ref().is_some_and(|o| {
+                    o.stop_deadline.is_some_and(|d| now >= d)
+                        || now.duration_since(o.opened).as_secs_f64() > params.subscan_timeout
+                });
+                if due && let Some(o) = open.take() {
+                    let why = if o.stop_deadline.is_some() { "stopped" } else { "timed out without STOP" };
+                    publish(o, &node.logger, why);
+                }
+            }
+            item = trig_stream.next() => {
+                let Some(item) = item else { break };
+                let t = match item {
+                    Ok((t, _)) => t,
+                    Err(e) => {
+                        trig_health.reject(format!("undecodable trigger: {e:?}"));
+                        warn!(node.logger, "undecodable trigger dropped: {e:?}");
+                        continue;
+                    }
+                };
+                match t.command {
+                    ScanTrigger::START => match geometry_of(&t) {
+                        Ok(g) => {
+                            trig_health.accept();
+                            if let Some(o) = open.take() {
+                                publish(o, &node.logger, "superseded by a new START");
+                            }
+                            #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+                            let asm = Assembler::new(g, params.scanner.clone(), params.projection_correction, params.min_peak as u8);
+                            let mut o = Open { trigger: t, asm, opened: Instant::now(), stop_deadline: None };
+                            for f in std::mem::take(&mut early) {
+                                if f.set_id == o.trigger.set_id && f.subscan_index == o.trigger.subscan_index {
+                                    add(&mut o, &f, &mut frame_health, &node.logger);
+                                }
+                            }
+                            open = Some(o);
+                        }
+                        Err(reason) => {
+                            trig_health.reject(reason.clone());
+                            warn!(node.logger, "START trigger {}/{} dropped: {reason}", t.set_id, t.subscan_index);
+                        }
+                    },
+                    ScanTrigger::STOP => {
+                        match open.as_mut() {
+                            Some(o) if o.trigger.set_id == t.set_id && o.trigger.subscan_index == t.subscan_index => {
+                                trig_health.accept();
+                                o.stop_deadline = Some(Instant::now() + Duration::from_secs_f64(params.late_frame_grace));
+                                if o.asm.frames_received >= o.trigger.frames_expected
+                                    && let Some(o) = open.take() {
+                                    publish(o, &node.logger, "stopped");
+                                }
+                            }
+                            _ => {
+                                trig_health.reject(format!("STOP for {}/{} with no such subscan open", t.set_id, t.subscan_index));
+                                warn!(node.logger, "STOP {}/{} ignored: no such subscan is open", t.set_id, t.subscan_index);
+                            }
+                        }
+                    }
+                    c => {
+                        trig_health.reject(format!("unknown trigger command {c}"));
+                        warn!(node.logger, "trigger with unknown command {c} dropped");
+                    }
+                }
+            }
+            item = frame_stream.next() => {
+                let Some(item) = item else { break };
+                let f = match item {
+                    Ok((f, _)) => f,
+                    Err(e) => {
+                        frame_health.reject(format!("undecodable frame: {e:?}"));
+                        warn!(node.logger, "undecodable stripe frame dropped: {e:?}");
+                        continue;
+                    }
+                };
+                match open.as_mut() {
+                    Some(o) if o.trigger.set_id == f.set_id && o.trigger.subscan_index == f.subscan_index => {
+                        add(o, &f, &mut frame_health, &node.logger);
+                        if o.stop_deadline.is_some() && o.asm.frames_received >= o.trigger.frames_expected
+                            && let Some(o) = open.take() {
+                            publish(o, &node.logger, "stopped");
+                        }
+                    }
+                    _ => {
+                        // Before its START (topics are not ordered with each other): hold a few.
+                        if early.len() >= 64 {
+                            early.remove(0);
+                        }
+                        early.push(f);
+                    }
+                }
+            }
+        }
+    }
     node.stop();
     ExitCode::SUCCESS
+}
+
+fn add(
+    o: &mut Open,
+    f: &StripeFrame,
+    health: &mut InputHealth,
+    logger: &retrieval_kit::log::Logger,
+) {
+    let img = &f.image;
+    let checked = o
+        .asm
+        .check_frame(
+            img.width,
+            img.height,
+            img.step,
+            &img.encoding,
+            img.data.len(),
+        )
+        .and_then(|()| {
+            if pose_is_finite(&f.world_from_scanner) {
+                Ok(())
+            } else {
+                Err(gus::FrameError::Pose)
+            }
+        })
+        .and_then(|()| {
+            o.asm.add_frame(
+                &img.data,
+                img.step as usize,
+                &iso_from_pose(&f.world_from_scanner),
+            )
+        });
+    match checked {
+        Ok(_) => health.accept(),
+        Err(e) => {
+            health.reject(e.to_string());
+            warn!(
+                logger,
+                "stripe frame {}/{}/{} dropped: {e}", f.set_id, f.subscan_index, f.frame_index
+            );
+        }
+    }
+}
+
+fn geometry_of(t: &ScanTrigger) -> Result<SubscanGeometry, String> {
+    if !pose_is_finite(&t.world_from_image) {
+        return Err("world_from_image is not a finite pose".into());
+    }
+    for (name, v) in [
+        ("resolution_x", t.resolution_x),
+        ("resolution_y", t.resolution_y),
+    ] {
+        retrieval_geometry::require_positive(name, v)?;
+    }
+    let pixels = u64::from(t.columns) * u64::from(t.frames_expected);
+    if t.columns == 0 || t.frames_expected == 0 || pixels > 16 * 1024 * 1024 {
+        return Err(format!(
+            "a {} x {} range image is empty or too large",
+            t.columns, t.frames_expected
+        ));
+    }
+    Ok(SubscanGeometry {
+        world_from_image: iso_from_pose(&t.world_from_image),
+        resolution_x: t.resolution_x,
+        resolution_y: t.resolution_y,
+        columns: t.columns as usize,
+        rows: t.frames_expected as usize,
+    })
 }

@@ -1,56 +1,124 @@
-//! Image coordinator: decomposes a region into n x m subscans, drives the scanner arm along them, triggers GUS and collects the subscan set.
+//! Image coordinator: decomposes a region into n x m subscans, drives the
+//! scanner arm along them, triggers GUS and collects the subscan set.
 //!
-//! The node's pure core: its parameters (defaults from the paper), knowing
-//! nothing of DDS. `main.rs` wires it to the graph.
+//! The node's pure core, knowing nothing of DDS: [`decompose`] turns a
+//! region into subscan lines, [`reach`] checks them against the scanner
+//! arm's kinematics. `main.rs` wires it to the graph.
 #![warn(missing_docs)]
 
+pub mod decompose;
+pub mod reach;
+
+use retrieval_geometry::scanner_head::ScannerHead;
 use retrieval_kit::NodeParams;
 use serde::{Deserialize, Serialize};
+
+pub use decompose::{Limits, RegionRequest, SubscanPlan, decompose};
 
 /// Parameters of the `image_coordinator` node (`config/image_coordinator.yaml`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Params {
-    /// Width (X) of one subscan's imaging volume, metres (the paper's 135 mm).
-    pub imaging_width: f64,
-    /// Length (Y) of one subscan at the reference velocity, metres (the paper's 164 mm).
+    /// Longest subscan line, metres (the paper's 164 mm imaging length).
     pub imaging_length: f64,
-    /// Height (Z) of the imaging volume, metres (the paper's 172 mm).
-    pub imaging_height: f64,
+    /// Height up to which neighbouring stripes must overlap, metres.
+    pub coverage_height: f64,
+    /// Camera frame rate, Hz (the paper's 60 Hz).
+    pub camera_rate_hz: f64,
     /// Scan velocity when a goal gives none, m/s (the paper's 4 cm/s).
     pub default_velocity: f64,
     /// Scan directions when a goal gives none (1, 2 or 4).
     pub default_directions: i64,
-    /// Overlap between neighbouring subscans, metres.
-    pub overlap: f64,
+    /// Fastest scan velocity accepted, m/s.
+    pub max_velocity: f64,
+    /// Largest region side accepted, metres.
+    pub max_length: f64,
+    /// Most subscans in one set.
+    pub max_subscans: i64,
+    /// Retries of a subscan that failed or lost frames.
+    pub max_retries: i64,
+    /// Seconds to wait for GUS's range image after STOP.
+    pub subscan_timeout: f64,
+    /// Simulated-to-wall time ratio of the arm (to bound waits; 1 on hardware).
+    pub time_scale: f64,
+    /// Scanner arm base [x, y, z, yaw] (the same as the arm's), for the reach check.
+    pub scanner_arm_base: Vec<f64>,
+    /// Flange to laser source, metres (the same as the arm's).
+    pub scanner_tool_length: f64,
+    /// Closest |q5| to the wrist singularity accepted, radians.
+    pub wrist_margin: f64,
+    /// Geometry of the scanner head.
+    pub scanner: ScannerHead,
 }
 
 impl Default for Params {
     fn default() -> Self {
         Self {
-            imaging_width: 0.135,
             imaging_length: 0.164,
-            imaging_height: 0.172,
+            coverage_height: 0.06,
+            camera_rate_hz: 60.0,
             default_velocity: 0.04,
             default_directions: 2,
-            overlap: 0.01,
+            max_velocity: 0.5,
+            max_length: 1.0,
+            max_subscans: 64,
+            max_retries: 2,
+            subscan_timeout: 10.0,
+            time_scale: 4.0,
+            scanner_arm_base: vec![0.0, 0.55, 0.35, 0.0],
+            scanner_tool_length: 0.10,
+            wrist_margin: 0.05,
+            scanner: ScannerHead::default(),
         }
     }
 }
 
 impl NodeParams for Params {
     fn validate(&self) -> Result<(), String> {
-        if self.imaging_width > 0.0
-            && self.imaging_length > 0.0
-            && self.imaging_height > 0.0
-            && self.default_velocity > 0.0
-            && matches!(self.default_directions, 1 | 2 | 4)
-            && self.overlap >= 0.0
-            && self.overlap < self.imaging_width
+        let positive = [
+            ("imaging_length", self.imaging_length),
+            ("camera_rate_hz", self.camera_rate_hz),
+            ("default_velocity", self.default_velocity),
+            ("max_velocity", self.max_velocity),
+            ("max_length", self.max_length),
+            ("subscan_timeout", self.subscan_timeout),
+            ("time_scale", self.time_scale),
+        ];
+        for (name, v) in positive {
+            retrieval_geometry::require_positive(name, v)?;
+        }
+        if !matches!(self.default_directions, 1 | 2 | 4) {
+            return Err("default_directions must be 1, 2 or 4".into());
+        }
+        if !(self.coverage_height >= 0.0
+            && self.max_subscans >= 1
+            && self.max_retries >= 0
+            && self.wrist_margin >= 0.0)
         {
-            Ok(())
-        } else {
-            Err("imaging volume and velocity must be > 0, directions 1, 2 or 4, overlap in [0, imaging_width)".to_string())
+            return Err(
+                "coverage_height >= 0, max_subscans >= 1, max_retries >= 0, wrist_margin >= 0"
+                    .into(),
+            );
+        }
+        if self.scanner_arm_base.len() != 4 || !self.scanner_arm_base.iter().all(|v| v.is_finite())
+        {
+            return Err("scanner_arm_base must be four finite numbers".into());
+        }
+        self.scanner.validate()
+    }
+}
+
+impl Params {
+    /// The decomposition limits.
+    pub fn limits(&self) -> Limits {
+        Limits {
+            imaging_length: self.imaging_length,
+            coverage_height: self.coverage_height,
+            frame_rate: self.camera_rate_hz,
+            max_length: self.max_length,
+            max_velocity: self.max_velocity,
+            #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+            max_subscans: self.max_subscans as u32,
         }
     }
 }

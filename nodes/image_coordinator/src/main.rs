@@ -1,22 +1,412 @@
-//! The `image_coordinator` node: starts as a ROS 2 node with its parameters declared and
-//! stays up until SIGINT/SIGTERM.
+//! The `image_coordinator` node: the `scan_region` action.
+//!
+//! A goal's region is decomposed into subscans ([`image_coordinator::decompose`])
+//! and checked against the scanner arm's reach; then, for each subscan: START
+//! on `scan_trigger`, the line on the arm's `scanner_arm/move_linear` action,
+//! STOP, and GUS's range image from `subscans`. A subscan that failed or lost
+//! frames is retried up to `max_retries` times. The complete set goes out on
+//! `subscan_sets`; the arm returns to its safe position. An impossible goal
+//! is accepted and aborted at once with the reason in the result.
 
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
+use std::time::Duration;
 
-use image_coordinator::Params;
-use retrieval_kit::{RosNode, info, node::shutdown_signal};
+use futures::StreamExt;
+use image_coordinator::reach::{check_reach, scanner_arm, tool_pose};
+use image_coordinator::{Params, RegionRequest, SubscanPlan, decompose};
+use retrieval_geometry::{iso_from_pose, pose_from_iso};
+use retrieval_kit::log::Logger;
+use retrieval_kit::node::{ActionClientOf, ActionServerOf, shutdown_signal};
+use retrieval_kit::{RosNode, error, info, qos, warn};
+use retrieval_msgs::action::{
+    MoveLinear, MoveLinearGoal, ScanRegion, ScanRegionFeedback, ScanRegionGoal, ScanRegionResult,
+};
+use retrieval_msgs::geometry_msgs::Vector3;
+use retrieval_msgs::msg::{ScanTrigger, Subscan, SubscanSet};
+use retrieval_msgs::std_msgs::Header;
+use ros2_client::action::GoalEndStatus;
+use ros2_client::dds::Publisher;
+use tokio::sync::{Mutex, mpsc};
+
+struct Shared {
+    params: retrieval_kit::ParamStore<Params>,
+    arm: ActionClientOf<MoveLinear>,
+    triggers: Publisher<ScanTrigger>,
+    sets: Publisher<SubscanSet>,
+    subscans: Mutex<mpsc::UnboundedReceiver<Subscan>>,
+    busy: AtomicBool,
+    next_set: AtomicU32,
+    logger: Logger,
+}
 
 #[tokio::main(flavor = "multi_thread", worker_threads = 2)]
 async fn main() -> ExitCode {
-    let node = match RosNode::<Params>::start("image_coordinator") {
+    let mut node = match RosNode::<Params>::start("image_coordinator") {
         Ok(n) => n,
         Err(e) => {
             eprintln!("[ERROR] [image_coordinator]: cannot start: {e}");
             return ExitCode::FAILURE;
         }
     };
-    info!(node.logger, "parameters: {:?}", node.params.get());
-    shutdown_signal().await;
+    let code = match run(&mut node).await {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            error!(node.logger, "{e}");
+            ExitCode::FAILURE
+        }
+    };
     node.stop();
-    ExitCode::SUCCESS
+    code
+}
+
+async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError> {
+    let server = Arc::new(node.action_server::<ScanRegion>("scan_region")?);
+    let arm = node.action_client::<MoveLinear>("scanner_arm/move_linear")?;
+    let triggers = node.publisher::<ScanTrigger>("scan_trigger", qos::commands())?;
+    let sets = node.publisher::<SubscanSet>("subscan_sets", qos::results())?;
+    let subscans = node.subscription::<Subscan>("subscans", qos::commands())?;
+    let (tx, rx) = mpsc::unbounded_channel();
+    let logger = node.logger.clone();
+    tokio::spawn({
+        let logger = logger.clone();
+        async move {
+            let mut s = Box::pin(subscans.async_stream());
+            while let Some(item) = s.next().await {
+                match item {
+                    Ok((m, _)) => {
+                        let _ = tx.send(m);
+                    }
+                    Err(e) => warn!(logger, "undecodable subscan dropped: {e:?}"),
+                }
+            }
+        }
+    });
+    // Ids unique across restarts of the node: seconds since the epoch, then counting.
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let first_set = (std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs())
+        .unwrap_or(0)
+        % 1_000_000) as u32
+        * 100;
+    let shared = Arc::new(Shared {
+        params: node.params.clone(),
+        arm,
+        triggers,
+        sets,
+        subscans: Mutex::new(rx),
+        busy: AtomicBool::new(false),
+        next_set: AtomicU32::new(first_set.max(1)),
+        logger: logger.clone(),
+    });
+    let shutdown = shutdown_signal();
+    tokio::pin!(shutdown);
+    loop {
+        tokio::select! {
+            _ = &mut shutdown => break,
+            handle = server.receive_new_goal() => {
+                let Ok(handle) = handle else { continue };
+                let Some(goal) = server.get_new_goal(handle.clone()) else { continue };
+                if shared.busy.swap(true, Ordering::SeqCst) {
+                    warn!(logger, "scan_region goal rejected: a scan is already running");
+                    let _ = server.reject_goal(handle).await;
+                    continue;
+                }
+                let (server, shared) = (Arc::clone(&server), Arc::clone(&shared));
+                tokio::spawn(async move {
+                    let Ok(accepted) = server.accept_goal(handle).await else {
+                        shared.busy.store(false, Ordering::SeqCst);
+                        return;
+                    };
+                    let Ok(executing) = server.start_executing_goal(accepted).await else {
+                        shared.busy.store(false, Ordering::SeqCst);
+                        return;
+                    };
+                    let result = scan(&server, &executing, &goal, &shared).await;
+                    shared.busy.store(false, Ordering::SeqCst);
+                    let status = if result.success { GoalEndStatus::Succeeded } else { GoalEndStatus::Aborted };
+                    if result.success {
+                        info!(shared.logger, "scan {} done: {} subscans", result.set_id, result.subscans_completed);
+                    } else {
+                        warn!(shared.logger, "scan aborted: {}", result.message);
+                    }
+                    let sent = tokio::time::timeout(Duration::from_secs(10), server.send_result_response(executing, status, result)).await;
+                    if !matches!(sent, Ok(Ok(()))) {
+                        warn!(shared.logger, "the result of a scan_region goal was not collected");
+                    }
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+fn aborted(message: String, set_id: u32, done: u32, failed: u32) -> ScanRegionResult {
+    ScanRegionResult {
+        success: false,
+        message,
+        set_id,
+        subscans_completed: done,
+        subscans_failed: failed,
+    }
+}
+
+async fn scan(
+    server: &ActionServerOf<ScanRegion>,
+    executing: &ros2_client::action::ExecutingGoalHandle<ScanRegionGoal>,
+    goal: &ScanRegionGoal,
+    shared: &Shared,
+) -> ScanRegionResult {
+    let p = shared.params.get();
+    if !retrieval_geometry::pose_is_finite(&goal.world_from_region) {
+        return aborted("world_from_region is not a finite pose".into(), 0, 0, 0);
+    }
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let req = RegionRequest {
+        world_from_region: iso_from_pose(&goal.world_from_region),
+        length_x: goal.length_x,
+        length_y: goal.length_y,
+        rows: goal.rows,
+        cols: goal.cols,
+        velocity: if goal.scan_velocity == 0.0 {
+            p.default_velocity
+        } else {
+            goal.scan_velocity
+        },
+        directions: if goal.directions == 0 {
+            p.default_directions as u32
+        } else {
+            goal.directions
+        },
+    };
+    let plans = match decompose(&req, &p.scanner, &p.limits()) {
+        Ok(plans) => plans,
+        Err(e) => return aborted(e, 0, 0, 0),
+    };
+    let arm = scanner_arm(&p.scanner_arm_base, p.scanner_tool_length);
+    if let Err(e) = check_reach(&arm, &plans, p.wrist_margin) {
+        return aborted(e, 0, 0, 0);
+    }
+    let set_id = shared.next_set.fetch_add(1, Ordering::SeqCst);
+    #[allow(clippy::cast_possible_truncation)]
+    let total = plans.len() as u32;
+    info!(
+        shared.logger,
+        "scan {set_id}: {total} subscans at {} m/s from {} direction(s)",
+        req.velocity,
+        req.directions
+    );
+    let mut collected = Vec::with_capacity(plans.len());
+    let mut rx = shared.subscans.lock().await;
+    while rx.try_recv().is_ok() {}
+    for plan in &plans {
+        let mut last_error = String::new();
+        let mut got = None;
+        #[allow(clippy::cast_sign_loss)]
+        for attempt in 0..=(p.max_retries as u32) {
+            let fb = ScanRegionFeedback {
+                subscans_done: plan.index,
+                subscans_total: total,
+                #[allow(clippy::cast_precision_loss)]
+                progress: plan.index as f32 / total as f32,
+                stage: format!(
+                    "scanning {}/{total}{}",
+                    plan.index + 1,
+                    if attempt > 0 {
+                        format!(" (retry {attempt})")
+                    } else {
+                        String::new()
+                    }
+                ),
+            };
+            let _ = server.publish_feedback(executing.clone(), fb).await;
+            match one_subscan(plan, set_id, shared, &p, &mut rx).await {
+                Ok(s) => {
+                    got = Some(s);
+                    break;
+                }
+                Err(e) => {
+                    warn!(shared.logger, "scan {set_id} subscan {}: {e}", plan.index);
+                    last_error = e;
+                }
+            }
+        }
+        match got {
+            Some(s) => collected.push(s),
+            None => {
+                let _ = move_arm(
+                    shared,
+                    MoveLinearGoal {
+                        to_safe_position: true,
+                        ..Default::default()
+                    },
+                    60.0,
+                )
+                .await;
+                return aborted(
+                    format!(
+                        "subscan {} failed after {} retries: {last_error}",
+                        plan.index, p.max_retries
+                    ),
+                    set_id,
+                    u32::try_from(collected.len()).unwrap_or(0),
+                    total - u32::try_from(collected.len()).unwrap_or(0),
+                );
+            }
+        }
+    }
+    if let Err(e) = move_arm(
+        shared,
+        MoveLinearGoal {
+            to_safe_position: true,
+            ..Default::default()
+        },
+        60.0,
+    )
+    .await
+    {
+        warn!(
+            shared.logger,
+            "the scanner did not return to its safe position: {e}"
+        );
+    }
+    let set = SubscanSet {
+        header: Header::now("world"),
+        set_id,
+        world_from_region: goal.world_from_region.clone(),
+        length_x: goal.length_x,
+        length_y: goal.length_y,
+        subscans: collected,
+    };
+    let _ = shared.sets.publish(set);
+    let _ = server
+        .publish_feedback(
+            executing.clone(),
+            ScanRegionFeedback {
+                subscans_done: total,
+                subscans_total: total,
+                progress: 1.0,
+                stage: "done".into(),
+            },
+        )
+        .await;
+    ScanRegionResult {
+        success: true,
+        message: format!("{total} subscans published as set {set_id}"),
+        set_id,
+        subscans_completed: total,
+        subscans_failed: 0,
+    }
+}
+
+fn trigger(command: u8, plan: &SubscanPlan, set_id: u32, velocity: f64) -> ScanTrigger {
+    let d = plan.scan_direction;
+    ScanTrigger {
+        header: Header::now("world"),
+        command,
+        set_id,
+        subscan_index: plan.index,
+        grid_row: plan.grid_row,
+        grid_col: plan.grid_col,
+        direction_index: plan.direction_index,
+        world_from_image: pose_from_iso(&plan.world_from_image),
+        scan_direction: Vector3 {
+            x: d.x,
+            y: d.y,
+            z: d.z,
+        },
+        scan_velocity: velocity,
+        resolution_x: plan.resolution_x,
+        resolution_y: plan.resolution_y,
+        columns: plan.columns,
+        frames_expected: plan.frames_expected,
+    }
+}
+
+async fn one_subscan(
+    plan: &SubscanPlan,
+    set_id: u32,
+    shared: &Shared,
+    p: &Params,
+    rx: &mut mpsc::UnboundedReceiver<Subscan>,
+) -> Result<Subscan, String> {
+    let velocity = plan.resolution_y * p.camera_rate_hz;
+    let _ = shared
+        .triggers
+        .publish(trigger(ScanTrigger::START, plan, set_id, velocity));
+    let goal = MoveLinearGoal {
+        start: pose_from_iso(&tool_pose(&plan.start_head)),
+        end: pose_from_iso(&tool_pose(&plan.end_head)),
+        velocity,
+        laser_on: true,
+        to_safe_position: false,
+        set_id,
+        subscan_index: plan.index,
+    };
+    let line_time = plan.length / velocity / p.time_scale;
+    let moved = move_arm(shared, goal, line_time * 3.0 + 30.0).await;
+    let _ = shared
+        .triggers
+        .publish(trigger(ScanTrigger::STOP, plan, set_id, velocity));
+    moved?;
+    let wait = tokio::time::timeout(Duration::from_secs_f64(p.subscan_timeout), async {
+        while let Some(s) = rx.recv().await {
+            if s.set_id == set_id && s.subscan_index == plan.index {
+                return Some(s);
+            }
+        }
+        None
+    })
+    .await;
+    match wait {
+        Ok(Some(s)) if s.frames_received == s.frames_expected => Ok(s),
+        Ok(Some(s)) => Err(format!(
+            "GUS assembled {} of {} frames",
+            s.frames_received, s.frames_expected
+        )),
+        Ok(None) => Err("the subscans topic closed".into()),
+        Err(_) => Err(format!(
+            "no range image from GUS within {} s",
+            p.subscan_timeout
+        )),
+    }
+}
+
+/// Sends one goal to the arm and waits for its result.
+async fn move_arm(shared: &Shared, goal: MoveLinearGoal, timeout: f64) -> Result<(), String> {
+    let mut goal_id = None;
+    for _ in 0..4 {
+        match tokio::time::timeout(
+            Duration::from_secs(8),
+            shared.arm.async_send_goal(goal.clone()),
+        )
+        .await
+        {
+            Ok(Ok((id, resp))) if resp.accepted => {
+                goal_id = Some(id);
+                break;
+            }
+            Ok(Ok(_)) => return Err("the scanner arm refused the motion (busy)".into()),
+            Ok(Err(e)) => return Err(format!("cannot reach the scanner arm: {e:?}")),
+            Err(_) => continue,
+        }
+    }
+    let Some(id) = goal_id else {
+        return Err("the scanner arm's move_linear action does not answer".into());
+    };
+    match tokio::time::timeout(
+        Duration::from_secs_f64(timeout),
+        shared.arm.async_request_result(id),
+    )
+    .await
+    {
+        Ok(Ok((_, r))) if r.success => Ok(()),
+        Ok(Ok((_, r))) => Err(format!("the scanner arm failed: {}", r.message)),
+        Ok(Err(e)) => Err(format!("no result from the scanner arm: {e:?}")),
+        Err(_) => Err(format!(
+            "the scanner arm did not finish within {timeout:.0} s"
+        )),
+    }
 }

@@ -195,6 +195,25 @@ impl ScannerHead {
     }
 }
 
+/// The number of camera frames a straight line of `length` at `velocity`
+/// produces at `rate` Hz: one at the start and one per `velocity / rate`
+/// metres (the Y resolution).
+#[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+pub fn frames_for_line(length: f64, velocity: f64, rate: f64) -> u32 {
+    ((length / (velocity / rate)) + 1e-6).floor() as u32 + 1
+}
+
+/// The head pose that scans along `scan_direction` (unit, horizontal) with
+/// its laser source at `position`: head y along the motion, z up, x across.
+pub fn head_pose(position: Vec3, scan_direction: Vec3) -> Iso3 {
+    let y = Vec3::new(scan_direction.x, scan_direction.y, 0.0).normalize();
+    let yaw = y.y.atan2(y.x) - std::f64::consts::FRAC_PI_2;
+    Iso3::from_parts(
+        nalgebra::Translation3::from(position),
+        UnitQuaternion::from_axis_angle(&Vec3::z_axis(), yaw),
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -15,12 +15,7 @@ pub struct LineSample {
     pub joints: Joints,
 }
 
-/// The number of camera frames a line of `length` at `velocity` produces at
-/// `rate` Hz: one at the start and one per `velocity / rate` metres.
-#[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-pub fn frames_for_line(length: f64, velocity: f64, rate: f64) -> u32 {
-    ((length / (velocity / rate)) + 1e-6).floor() as u32 + 1
-}
+pub use retrieval_geometry::scanner_head::frames_for_line;
 
 /// The arm and its state.
 #[derive(Debug, Clone)]
