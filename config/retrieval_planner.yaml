@@ -15,3 +15,33 @@ retrieval_planner:
     l_min: 0.15
     # Height difference that starts a new stratum, metres.
     strata_gap: 0.03
+    # Leeway epsilon of the vertical-axis test |r_n . z| >= 1 - epsilon.
+    vertical_epsilon: 0.05
+    # Directory for a figure (PNG) of each plan; empty = none.
+    figure_dir: ""
+    # The PENN hand's geometry.
+    hand:
+      # Finger length from the palm to the fingertip, metres.
+      finger_length: 0.09
+      # Finger width (across the closing direction), metres.
+      finger_width: 0.02
+      # Finger thickness (along the closing direction), metres.
+      finger_thickness: 0.015
+      # Largest opening between opposing fingertips, metres.
+      max_aperture: 0.13
+      # Smallest width an enclosure (cylindrical, spherical) holds; below it a pinch, metres.
+      min_enclosure_width: 0.02
+      # Smallest width a pinch holds, metres.
+      min_pinch_width: 0.004
+      # Distance between the two coupled fingers at zero spread, metres.
+      finger_spacing: 0.04
+      # Largest spread of the coupled fingers, radians.
+      max_spread: 1.5707963267948966
+      # Radius of the palm, metres.
+      palm_radius: 0.045
+      # Palm to wrist centre, metres.
+      palm_to_wrist: 0.10
+      # Clearance kept around the object while the fingers open, metres.
+      clearance: 0.01
+      # Largest horizontal aspect ratio that still takes a spherical grasp.
+      spherical_aspect: 1.3

@@ -1,8 +1,25 @@
 //! Retrieval planner: strata, groups, convex hulls, approach and grasp selection, collision screening and transport height.
 //!
-//! The node's pure core: its parameters (defaults from the paper), knowing
-//! nothing of DDS. `main.rs` wires it to the graph.
+//! The node's pure core, knowing nothing of DDS, one file per step of the
+//! paper's section 3: [`object_frame`], [`strata`], [`groups`],
+//! [`convex_hull`], [`grasp`] (with [`hand`]), [`collision`], [`lateral`],
+//! and [`plan`] which composes them into the next action. `main.rs` wires it
+//! to the graph.
 #![warn(missing_docs)]
+
+pub mod collision;
+pub mod convex_hull;
+pub mod grasp;
+pub mod groups;
+pub mod hand;
+pub mod lateral;
+pub mod object_frame;
+pub mod plan;
+pub mod strata;
+
+pub use hand::HandModel;
+pub use object_frame::PlannerObject;
+pub use plan::{Approach, PlanOutcome, plan_next};
 
 use retrieval_kit::NodeParams;
 use serde::{Deserialize, Serialize};
@@ -25,6 +42,12 @@ pub struct Params {
     pub l_min: f64,
     /// Height difference that starts a new stratum, metres.
     pub strata_gap: f64,
+    /// Leeway epsilon of the vertical-axis test |r_n . z| >= 1 - epsilon.
+    pub vertical_epsilon: f64,
+    /// Directory for a figure (PNG) of each plan; empty = none.
+    pub figure_dir: String,
+    /// The PENN hand's geometry.
+    pub hand: HandModel,
 }
 
 impl Default for Params {
@@ -37,6 +60,9 @@ impl Default for Params {
             alpha_min: 0.6,
             l_min: 0.15,
             strata_gap: 0.03,
+            vertical_epsilon: 0.05,
+            figure_dir: String::new(),
+            hand: HandModel::default(),
         }
     }
 }
@@ -50,10 +76,15 @@ impl NodeParams for Params {
             && self.alpha_min > 0.0
             && self.l_min > 0.0
             && self.strata_gap > 0.0
+            && self.vertical_epsilon > 0.0
+            && self.vertical_epsilon < 1.0
         {
-            Ok(())
+            self.hand.validate()
         } else {
-            Err("all distances and ratios must be > 0 and d_a > d_t".to_string())
+            Err(
+                "all distances and ratios must be > 0, d_a > d_t, vertical_epsilon in (0, 1)"
+                    .to_string(),
+            )
         }
     }
 }

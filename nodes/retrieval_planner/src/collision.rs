@@ -1,0 +1,226 @@
+//! Collision screening in the plane (paper section 3.4): conservative boxes
+//! of the finger trajectories during enclosure, clipped against the boxes of
+//! the neighbouring objects (fitted and unidentified). Each box carries the
+//! height range it occupies, so a finger above a low neighbour is no collision.
+
+use retrieval_geometry::{Vec2, Vec3};
+
+use crate::grasp::{GraspType, plane_axes};
+use crate::hand::HandModel;
+use crate::object_frame::ObjectFrame;
+
+/// An oriented rectangle in the plane with a height range.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Box2 {
+    /// Centre.
+    pub centre: Vec2,
+    /// Unit direction of the first half extent.
+    pub axis: Vec2,
+    /// Half extents along `axis` and its perpendicular.
+    pub half: Vec2,
+    /// Lowest and highest z occupied.
+    pub z: (f64, f64),
+}
+
+impl Box2 {
+    /// The four corners.
+    pub fn corners(&self) -> [Vec2; 4] {
+        let u = self.axis * self.half.x;
+        let v = Vec2::new(-self.axis.y, self.axis.x) * self.half.y;
+        [
+            self.centre + u + v,
+            self.centre - u + v,
+            self.centre - u - v,
+            self.centre + u - v,
+        ]
+    }
+
+    /// A world axis-aligned box.
+    pub fn aabb(lo: Vec3, hi: Vec3) -> Self {
+        Self {
+            centre: Vec2::new((lo.x + hi.x) / 2.0, (lo.y + hi.y) / 2.0),
+            axis: Vec2::x(),
+            half: Vec2::new((hi.x - lo.x) / 2.0, (hi.y - lo.y) / 2.0),
+            z: (lo.z, hi.z),
+        }
+    }
+
+    /// Whether the two boxes overlap in the plane and in height (separating axes).
+    pub fn overlaps(&self, other: &Box2) -> bool {
+        if self.z.1 < other.z.0 || other.z.1 < self.z.0 {
+            return false;
+        }
+        let (a, b) = (self.corners(), other.corners());
+        for axis in [
+            self.axis,
+            Vec2::new(-self.axis.y, self.axis.x),
+            other.axis,
+            Vec2::new(-other.axis.y, other.axis.x),
+        ] {
+            let (amin, amax) = a
+                .iter()
+                .map(|p| p.dot(&axis))
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+                    (l.min(v), h.max(v))
+                });
+            let (bmin, bmax) = b
+                .iter()
+                .map(|p| p.dot(&axis))
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+                    (l.min(v), h.max(v))
+                });
+            if amax < bmin || bmax < amin {
+                return false;
+            }
+        }
+        true
+    }
+}
+
+/// The footprint box of a fitted object: its horizontal semi-axes about its
+/// centre, from the plane to its top.
+pub fn footprint(f: &ObjectFrame, plane_z: f64) -> Box2 {
+    let (minor, major, dir) = f.horizontal;
+    Box2 {
+        centre: Vec2::new(f.centre.x, f.centre.y),
+        axis: dir,
+        half: Vec2::new(major, minor),
+        z: (plane_z, f.top_z),
+    }
+}
+
+/// Conservative boxes swept by the fingers (and the palm) of a top grasp
+/// with hand rotation axes `(x, y)` in the plane, from fully open to contact.
+/// Fingers close along the tool y on the object's narrow side (the thumb on
+/// one side, the coupled fingers on the other); for a spherical grasp the
+/// coupled fingers spread to 120 degrees about the thumb.
+pub fn finger_boxes(
+    f: &ObjectFrame,
+    t: GraspType,
+    rot: &retrieval_geometry::Rot3,
+    hand: &HandModel,
+) -> Vec<Box2> {
+    let (tx, ty) = plane_axes(rot);
+    let c = Vec2::new(f.centre.x, f.centre.y);
+    let (minor, major, _) = f.horizontal;
+    let depth = f.height.min(hand.finger_length);
+    let z = (f.top_z - depth, f.top_z + hand.clearance);
+    let open_half = (minor + hand.clearance + hand.finger_thickness)
+        .min(hand.max_aperture / 2.0 + hand.finger_thickness);
+    // A finger sweeping radially along `dir` from `open_half` in to the surface at `contact`.
+    let sweep = |dir: Vec2, contact: f64| {
+        let mid = (open_half + contact) / 2.0;
+        Box2 {
+            centre: c + dir * mid,
+            axis: dir,
+            half: Vec2::new(
+                (open_half - contact) / 2.0 + hand.finger_thickness / 2.0,
+                hand.finger_width / 2.0,
+            ),
+            z: (z.0, z.1),
+        }
+    };
+    let mut out = Vec::new();
+    match t {
+        GraspType::Spherical => {
+            let r = major;
+            for k in 0..3 {
+                let a = f64::from(k) * 2.0 * std::f64::consts::PI / 3.0;
+                let dir = tx * a.sin() + ty * (-a.cos());
+                out.push(sweep(dir, r));
+            }
+        }
+        GraspType::Cylindrical => {
+            out.push(sweep(-ty, minor));
+            let s = hand.finger_spacing / 2.0;
+            for side in [-1.0, 1.0] {
+                let mut b = sweep(ty, minor);
+                b.centre += tx * side * s.min(major);
+                out.push(b);
+            }
+        }
+        GraspType::Pinch => {
+            out.push(sweep(-ty, minor));
+            out.push(sweep(ty, minor));
+        }
+    }
+    // The palm above the object.
+    out.push(Box2 {
+        centre: c,
+        axis: tx,
+        half: Vec2::new(hand.palm_radius, hand.palm_radius),
+        z: (
+            f.top_z + hand.clearance,
+            f.top_z + hand.clearance + hand.palm_to_wrist,
+        ),
+    });
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grasp::top_orientations;
+    use crate::object_frame::object_frame;
+
+    #[test]
+    fn boxes_overlap_in_plane_and_height() {
+        let a = Box2 {
+            centre: Vec2::zeros(),
+            axis: Vec2::x(),
+            half: Vec2::new(1.0, 0.5),
+            z: (0.0, 1.0),
+        };
+        // A diamond whose corner reaches x = 1.6 - 0.707 = 0.89 < 1: overlaps; moved to 1.8 it does not.
+        let diamond = Box2 {
+            centre: Vec2::new(1.6, 0.0),
+            axis: Vec2::new(1.0, 1.0).normalize(),
+            half: Vec2::new(0.5, 0.5),
+            z: (0.0, 1.0),
+        };
+        assert!(diamond.overlaps(&a));
+        assert!(
+            !Box2 {
+                centre: Vec2::new(1.8, 0.0),
+                ..diamond
+            }
+            .overlaps(&a)
+        );
+        let far = Box2 {
+            centre: Vec2::new(2.1, 0.0),
+            ..a
+        };
+        assert!(!a.overlaps(&far));
+        let near = Box2 {
+            centre: Vec2::new(1.9, 0.0),
+            ..a
+        };
+        assert!(a.overlaps(&near));
+        let above = Box2 {
+            z: (1.5, 2.0),
+            ..near
+        };
+        assert!(!a.overlaps(&above));
+    }
+
+    #[test]
+    fn cylindrical_fingers_hit_a_neighbour_beside_the_narrow_side_only() {
+        let hand = HandModel::default();
+        // 16 cm tall: the 9 cm fingers stop 7 cm above the table.
+        let f = object_frame(
+            &[0.0, 0.0, 0.08, 0.0, 0.0, 0.0, 0.02, 0.05, 0.08, 0.1, 0.1],
+            0.05,
+        )
+        .expect("upright");
+        let rot = top_orientations(&f)[0];
+        let boxes = finger_boxes(&f, GraspType::Cylindrical, &rot, &hand);
+        // The narrow side faces world x: a neighbour 4 cm away along x is in the fingers' way...
+        let beside = Box2::aabb(Vec3::new(0.035, -0.02, 0.0), Vec3::new(0.06, 0.02, 0.15));
+        assert!(boxes.iter().any(|b| b.overlaps(&beside)));
+        // ... one beyond the major axis end is not, and neither is a low one under the fingertips.
+        let end = Box2::aabb(Vec3::new(-0.02, 0.06, 0.0), Vec3::new(0.02, 0.09, 0.15));
+        assert!(!boxes.iter().any(|b| b.overlaps(&end)));
+        let low = Box2::aabb(Vec3::new(0.035, -0.02, 0.0), Vec3::new(0.06, 0.02, 0.05));
+        assert!(!boxes.iter().any(|b| b.overlaps(&low)));
+    }
+}

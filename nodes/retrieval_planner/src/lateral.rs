@@ -1,0 +1,169 @@
+//! Lateral approach (paper section 3.5, fig. 8): for a hull object, the
+//! neighbours within `d_a` block angular intervals of approach directions;
+//! the largest free interval inside the hull's exterior angle that is at
+//! least `alpha_min` wide and free for `l_min` gives the approach, along its
+//! bisector.
+
+use retrieval_geometry::Vec2;
+
+/// A neighbour as seen from the target: centre and the radius it blocks
+/// (its circumscribed radius plus the hand's half width).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Obstacle {
+    /// Centre in the plane.
+    pub centre: Vec2,
+    /// Blocking radius.
+    pub radius: f64,
+}
+
+/// The approach cone found: the direction the wrist comes in from (unit,
+/// pointing from the target outwards) and the free interval's width.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ApproachCone {
+    /// Unit direction from the target towards the approaching wrist.
+    pub outward: Vec2,
+    /// Width of the free interval, radians.
+    pub alpha: f64,
+}
+
+fn wrap(a: f64) -> f64 {
+    a.rem_euclid(std::f64::consts::TAU)
+}
+
+/// Searches the exterior interval `[start, start + width]` (radians,
+/// counter-clockwise) around `target` in `steps` samples.
+#[allow(clippy::cast_precision_loss)]
+pub fn find_cone(
+    target: Vec2,
+    obstacles: &[Obstacle],
+    start: f64,
+    width: f64,
+    l_min: f64,
+    alpha_min: f64,
+) -> Result<ApproachCone, String> {
+    let steps = 720usize;
+    let free: Vec<bool> = (0..=steps)
+        .map(|k| {
+            let a = start + width * k as f64 / steps as f64;
+            let d = Vec2::new(a.cos(), a.sin());
+            obstacles.iter().all(|o| {
+                // The approach segment of length l_min misses the obstacle's disc.
+                let rel = o.centre - target;
+                let t = rel.dot(&d).clamp(0.0, l_min);
+                (rel - d * t).norm() > o.radius
+            })
+        })
+        .collect();
+    let (mut best, mut best_len) = ((0, 0), 0usize);
+    let mut k = 0;
+    while k <= steps {
+        if free[k] {
+            let s = k;
+            while k <= steps && free[k] {
+                k += 1;
+            }
+            if k - s > best_len {
+                best_len = k - s;
+                best = (s, k - 1);
+            }
+        } else {
+            k += 1;
+        }
+    }
+    let alpha = if best_len <= 1 {
+        0.0
+    } else {
+        width * (best.1 - best.0) as f64 / steps as f64
+    };
+    if alpha < alpha_min {
+        return Err(format!(
+            "no lateral approach cone: the widest free interval is {:.0} deg, {:.0} deg needed",
+            alpha.to_degrees(),
+            alpha_min.to_degrees()
+        ));
+    }
+    let mid = start + width * (best.0 + best.1) as f64 / 2.0 / steps as f64;
+    Ok(ApproachCone {
+        outward: Vec2::new(mid.cos(), mid.sin()),
+        alpha,
+    })
+}
+
+/// The exterior interval at hull vertex `here` between its hull neighbours
+/// `prev` and `next` (counter-clockwise hull): `(start, width)`. A lone
+/// object is open all round; one of two is open on the half-plane away from
+/// the other.
+pub fn exterior_interval(here: Vec2, prev: Option<Vec2>, next: Option<Vec2>) -> (f64, f64) {
+    match (prev, next) {
+        (Some(p), Some(n)) if (p - n).norm() > 1e-12 => {
+            // Counter-clockwise hull: going from the direction of next round to prev
+            // counter-clockwise sweeps the inside; the outside is from prev to next.
+            let ap = wrap((p - here).y.atan2((p - here).x));
+            let an = wrap((n - here).y.atan2((n - here).x));
+            (ap, wrap(an - ap))
+        }
+        (Some(o), _) | (_, Some(o)) => {
+            let away = wrap((here - o).y.atan2((here - o).x));
+            (away - std::f64::consts::FRAC_PI_2, std::f64::consts::PI)
+        }
+        _ => (0.0, std::f64::consts::TAU),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lone_object_gets_a_cone_away_from_its_neighbour() {
+        let target = Vec2::zeros();
+        let obstacles = [Obstacle {
+            centre: Vec2::new(0.1, 0.0),
+            radius: 0.05,
+        }];
+        let cone =
+            find_cone(target, &obstacles, 0.0, std::f64::consts::TAU, 0.15, 0.6).expect("free");
+        assert!(cone.outward.x < -0.99, "{:?}", cone.outward);
+        assert!(cone.alpha > 3.0);
+    }
+
+    #[test]
+    fn surrounded_object_has_no_cone() {
+        let obstacles: Vec<Obstacle> = (0..8)
+            .map(|k| {
+                let a = f64::from(k) * std::f64::consts::FRAC_PI_4;
+                Obstacle {
+                    centre: Vec2::new(0.08 * a.cos(), 0.08 * a.sin()),
+                    radius: 0.05,
+                }
+            })
+            .collect();
+        let err = find_cone(
+            Vec2::zeros(),
+            &obstacles,
+            0.0,
+            std::f64::consts::TAU,
+            0.15,
+            0.6,
+        )
+        .expect_err("blocked");
+        assert!(err.contains("no lateral approach cone"));
+    }
+
+    #[test]
+    fn exterior_interval_of_a_square_corner_faces_outwards() {
+        // Corner (1, 0) of the ccw square (0,0),(1,0),(1,1),(0,1): prev (0,0), next (1,1).
+        let (s, w) = exterior_interval(
+            Vec2::new(1.0, 0.0),
+            Some(Vec2::new(0.0, 0.0)),
+            Some(Vec2::new(1.0, 1.0)),
+        );
+        assert!((w - 1.5 * std::f64::consts::PI).abs() < 1e-9, "{w}");
+        let mid = s + w / 2.0;
+        let d = Vec2::new(mid.cos(), mid.sin());
+        assert!(
+            d.x > 0.6 && d.y < -0.6,
+            "bisector points away from the square: {d}"
+        );
+    }
+}

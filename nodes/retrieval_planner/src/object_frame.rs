@@ -1,0 +1,164 @@
+//! The object frame (paper section 3.1, eq. 1): from the 11 parameters the
+//! homogeneous transform; the axis whose column has an inner product with
+//! world z of +-(1 +- epsilon) is the vertical one; the frame is turned so
+//! that axis points up; height = 2 a of that axis; a_x <= a_y <= a_z.
+
+use retrieval_geometry::{Rot3, Vec2, Vec3, rotation_zyz};
+
+/// An object as the planner sees it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlannerObject {
+    /// Id from segmentation.
+    pub id: u32,
+    /// A fitted superquadric (true) or an unidentified obstacle (false).
+    pub fitted: bool,
+    /// `{x, y, z, phi, theta, psi, a1, a2, a3, e1, e2}`.
+    pub params: [f64; 11],
+    /// World bounding box (min, max) of the region's points.
+    pub bbox: (Vec3, Vec3),
+}
+
+/// The object frame and sizes the planner works with.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObjectFrame {
+    /// Rotation with the vertical axis turned to +z (columns: object axes in the world).
+    pub world_rot: Rot3,
+    /// Centroid.
+    pub centre: Vec3,
+    /// Which of the superquadric's axes (0, 1, 2) is vertical.
+    pub vertical_axis: usize,
+    /// Height above the plane of support: 2 a of the vertical axis.
+    pub height: f64,
+    /// Top of the object, world z.
+    pub top_z: f64,
+    /// The semi-axes sorted: a_x <= a_y <= a_z.
+    pub a_sorted: [f64; 3],
+    /// Semi-axis of the vertical axis.
+    pub a_vertical: f64,
+    /// Horizontal semi-axes (minor, major) and the unit world direction of the major one.
+    pub horizontal: (f64, f64, Vec2),
+}
+
+/// Builds the object frame; `None` when no axis is vertical within `eps`.
+pub fn object_frame(p: &[f64; 11], eps: f64) -> Option<ObjectFrame> {
+    let r = rotation_zyz(p[3], p[4], p[5]);
+    let m = r.matrix();
+    let a = [p[6], p[7], p[8]];
+    let (k, dot) = (0..3)
+        .map(|k| (k, m[(2, k)]))
+        .max_by(|x, y| x.1.abs().total_cmp(&y.1.abs()))?;
+    if dot.abs() < 1.0 - eps {
+        return None;
+    }
+    // Turn the frame so the vertical axis points up: a half turn about one horizontal axis.
+    let mut cols = [
+        m.column(0).into_owned(),
+        m.column(1).into_owned(),
+        m.column(2).into_owned(),
+    ];
+    if dot < 0.0 {
+        let other = (k + 1) % 3;
+        cols[k] = -cols[k];
+        let third = 3 - k - other;
+        cols[third] = -cols[third];
+    }
+    let world_rot = Rot3::from_matrix_unchecked(nalgebra::Matrix3::from_columns(&cols));
+    let (h1, h2) = ((k + 1) % 3, (k + 2) % 3);
+    let (minor, major, major_axis) = if a[h1] <= a[h2] {
+        (a[h1], a[h2], h2)
+    } else {
+        (a[h2], a[h1], h1)
+    };
+    let dir = Vec2::new(cols[major_axis].x, cols[major_axis].y);
+    let dir = if dir.norm() > 1e-12 {
+        dir.normalize()
+    } else {
+        Vec2::x()
+    };
+    let mut sorted = a;
+    sorted.sort_by(f64::total_cmp);
+    Some(ObjectFrame {
+        world_rot,
+        centre: Vec3::new(p[0], p[1], p[2]),
+        vertical_axis: k,
+        height: 2.0 * a[k],
+        top_z: p[2] + a[k],
+        a_sorted: sorted,
+        a_vertical: a[k],
+        horizontal: (minor, major, dir),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn upright_lying_and_upside_down_frames() {
+        // Upright box, a3 vertical.
+        let f = object_frame(
+            &[0.0, 0.0, 0.05, 0.3, 0.0, 0.0, 0.02, 0.03, 0.05, 0.1, 0.1],
+            0.05,
+        )
+        .expect("vertical");
+        assert_eq!(f.vertical_axis, 2);
+        assert!((f.height - 0.1).abs() < 1e-12 && (f.top_z - 0.1).abs() < 1e-12);
+        assert_eq!(f.a_sorted, [0.02, 0.03, 0.05]);
+        assert!((f.horizontal.1 - 0.03).abs() < 1e-12);
+        // Lying cylinder: theta = pi/2 puts z along world x; x points down -> vertical axis 0, turned up.
+        let f = object_frame(
+            &[
+                0.0,
+                0.0,
+                0.02,
+                0.0,
+                std::f64::consts::FRAC_PI_2,
+                0.0,
+                0.02,
+                0.02,
+                0.06,
+                0.1,
+                1.0,
+            ],
+            0.05,
+        )
+        .expect("vertical");
+        assert_eq!(f.vertical_axis, 0);
+        assert!(f.world_rot.matrix()[(2, 0)] > 0.99);
+        assert!((f.world_rot.matrix().determinant() - 1.0).abs() < 1e-9);
+        assert!(
+            (f.horizontal.2.x.abs() - 1.0).abs() < 1e-9,
+            "major axis along world x"
+        );
+        // Upside down (theta = pi): z points down, turned up; still a rotation.
+        let f = object_frame(
+            &[
+                0.0,
+                0.0,
+                0.05,
+                0.0,
+                std::f64::consts::PI,
+                0.0,
+                0.02,
+                0.03,
+                0.05,
+                0.1,
+                0.1,
+            ],
+            0.05,
+        )
+        .expect("vertical");
+        assert!(
+            f.world_rot.matrix()[(2, 2)] > 0.99
+                && (f.world_rot.matrix().determinant() - 1.0).abs() < 1e-9
+        );
+        // Tilted 30 degrees: no vertical axis.
+        assert!(
+            object_frame(
+                &[0.0, 0.0, 0.05, 0.0, 0.52, 0.0, 0.02, 0.03, 0.05, 0.1, 0.1],
+                0.05
+            )
+            .is_none()
+        );
+    }
+}

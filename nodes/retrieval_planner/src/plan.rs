@@ -1,0 +1,485 @@
+//! The next action (paper section 3, fig. 3): strata tallest first; within a
+//! stratum the groups and their onion layers, hull objects first; for each
+//! candidate the approach decision, then the lateral cone or the top grasps,
+//! ranked by stability and screened for collisions; the first candidate with
+//! a collision-free grasp wins, with its transport height. Every candidate
+//! turned down is kept with the reason.
+
+use retrieval_geometry::{Iso3, Rot3, Vec2, Vec3};
+
+use crate::Params;
+use crate::collision::{Box2, finger_boxes, footprint};
+use crate::convex_hull::{hull_angles, onion_layers};
+use crate::grasp::{
+    GraspType, grasp_types, least_wrist_rotation, spread, stability, top_orientations, top_poses,
+};
+use crate::groups::DistanceTable;
+use crate::lateral::{Obstacle, exterior_interval, find_cone};
+use crate::object_frame::{ObjectFrame, PlannerObject, object_frame};
+
+/// Top or lateral.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Approach {
+    /// Normal to the plane of support.
+    Top,
+    /// Parallel to the plane of support.
+    Lateral,
+}
+
+impl Approach {
+    /// The message constant.
+    pub fn code(self) -> u8 {
+        match self {
+            Self::Top => 0,
+            Self::Lateral => 1,
+        }
+    }
+}
+
+/// A candidate turned down.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rejection {
+    /// The object.
+    pub object_id: u32,
+    /// The grasp, if one was tried.
+    pub grasp: Option<GraspType>,
+    /// The approach.
+    pub approach: Approach,
+    /// Why.
+    pub reason: String,
+}
+
+/// The chosen action.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Chosen {
+    /// Target object.
+    pub object_id: u32,
+    /// Grasp primitive.
+    pub grasp: GraspType,
+    /// Approach.
+    pub approach: Approach,
+    /// Wrist poses: before enclosure, at enclosure, after the lift.
+    pub pre_grasp: Iso3,
+    /// At enclosure.
+    pub grasp_pose: Iso3,
+    /// After lifting to the transport height.
+    pub lift: Iso3,
+    /// Spread of the coupled fingers, radians.
+    pub spread: f64,
+    /// Opening before enclosure, metres.
+    pub aperture: f64,
+    /// Expected width at contact, metres.
+    pub closing_width: f64,
+    /// Wrist height for transport, world z.
+    pub transport_height: f64,
+    /// Stability score.
+    pub stability: f64,
+    /// Stratum (0 = tallest).
+    pub stratum: u32,
+    /// Group within the stratum.
+    pub group: u32,
+    /// Onion layer within the group (0 = hull).
+    pub hull_layer: u32,
+    /// Interior hull angle at the object, radians.
+    pub hull_angle: f64,
+    /// The finger boxes of the chosen grasp (for markers and figures).
+    pub finger_boxes: Vec<Box2>,
+}
+
+/// The planner's answer: a chosen action or none, and every rejection.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanOutcome {
+    /// The action, `None` when nothing is graspable now.
+    pub chosen: Option<Chosen>,
+    /// Candidates turned down, in the order considered.
+    pub rejected: Vec<Rejection>,
+    /// The strata (object ids), tallest first.
+    pub strata: Vec<Vec<u32>>,
+    /// Per stratum, per group, the onion layers (object ids).
+    pub hulls: Vec<Vec<Vec<Vec<u32>>>>,
+}
+
+/// Why a request was refused as a whole.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    /// Two objects share an id.
+    #[error("duplicate object id {0}")]
+    DuplicateId(u32),
+}
+
+struct Item {
+    obj: PlannerObject,
+    frame: Option<ObjectFrame>,
+    footprint: Box2,
+}
+
+/// Checks one object's numbers; the reason when it cannot be a target.
+fn object_problem(o: &PlannerObject, plane_z: f64, eps: f64) -> Option<String> {
+    let p = &o.params;
+    if !p.iter().all(|v| v.is_finite()) {
+        return Some("non-finite parameters".into());
+    }
+    if !(p[6] > 0.0 && p[7] > 0.0 && p[8] > 0.0) {
+        return Some(format!(
+            "semi-axes {:.4} {:.4} {:.4} must be positive",
+            p[6], p[7], p[8]
+        ));
+    }
+    if !((0.05..=2.0).contains(&p[9]) && (0.05..=2.0).contains(&p[10])) {
+        return Some(format!(
+            "squareness e1 = {:.3}, e2 = {:.3} outside [0.05, 2]",
+            p[9], p[10]
+        ));
+    }
+    if p[2] < plane_z - 1e-3 {
+        return Some(format!(
+            "centre z = {:.3} m lies below the table at {plane_z:.3} m",
+            p[2]
+        ));
+    }
+    if object_frame(p, eps).is_none() {
+        return Some("no principal axis is vertical: not resting on the plane of support".into());
+    }
+    None
+}
+
+/// Plans the next action for `objects` resting on the plane at `plane_z`,
+/// with the hand currently at `wrist`.
+#[allow(clippy::too_many_lines)]
+pub fn plan_next(
+    objects: &[PlannerObject],
+    plane_z: f64,
+    wrist: &Iso3,
+    p: &Params,
+) -> Result<PlanOutcome, PlanError> {
+    let mut seen = std::collections::HashSet::new();
+    for o in objects {
+        if !seen.insert(o.id) {
+            return Err(PlanError::DuplicateId(o.id));
+        }
+    }
+    let mut rejected = Vec::new();
+    let mut items: Vec<Item> = Vec::new();
+    for o in objects {
+        let bbox_ok = o
+            .bbox
+            .0
+            .iter()
+            .chain(o.bbox.1.iter())
+            .all(|v| v.is_finite());
+        let problem = if o.fitted {
+            object_problem(o, plane_z, p.vertical_epsilon)
+        } else {
+            None
+        };
+        let frame = if o.fitted && problem.is_none() {
+            object_frame(&o.params, p.vertical_epsilon)
+        } else {
+            None
+        };
+        let fp = match &frame {
+            Some(f) => footprint(f, plane_z),
+            None if bbox_ok => Box2::aabb(o.bbox.0, o.bbox.1),
+            None => {
+                rejected.push(Rejection {
+                    object_id: o.id,
+                    grasp: None,
+                    approach: Approach::Top,
+                    reason: format!(
+                        "{}; no finite bounding box either, ignored",
+                        problem.unwrap_or_default()
+                    ),
+                });
+                continue;
+            }
+        };
+        if !o.fitted {
+            rejected.push(Rejection {
+                object_id: o.id,
+                grasp: None,
+                approach: Approach::Top,
+                reason: "unidentified obstacle (poor fit): avoided by its bounding box".into(),
+            });
+        } else if let Some(why) = problem {
+            rejected.push(Rejection {
+                object_id: o.id,
+                grasp: None,
+                approach: Approach::Top,
+                reason: format!("{why}: avoided by its bounding box"),
+            });
+        }
+        items.push(Item {
+            obj: o.clone(),
+            frame,
+            footprint: fp,
+        });
+    }
+    let targets: Vec<usize> = (0..items.len())
+        .filter(|&i| items[i].frame.is_some())
+        .collect();
+    let heights: Vec<f64> = targets
+        .iter()
+        .map(|&i| items[i].frame.as_ref().map_or(0.0, |f| f.height))
+        .collect();
+    let strata_local = crate::strata::height_strata(&heights, p.strata_gap);
+    let strata: Vec<Vec<usize>> = strata_local
+        .iter()
+        .map(|s| s.iter().map(|&k| targets[k]).collect())
+        .collect();
+    let centres: Vec<Vec2> = items.iter().map(|it| it.footprint.centre).collect();
+    let mut outcome = PlanOutcome {
+        chosen: None,
+        rejected: Vec::new(),
+        strata: strata
+            .iter()
+            .map(|s| s.iter().map(|&i| items[i].obj.id).collect())
+            .collect(),
+        hulls: Vec::new(),
+    };
+    let current_rot: Rot3 = wrist.rotation.to_rotation_matrix();
+    for (si, stratum) in strata.iter().enumerate() {
+        let pts: Vec<Vec2> = stratum.iter().map(|&i| centres[i]).collect();
+        let table = DistanceTable::new(&pts);
+        let groups = table.groups(p.d_t);
+        let mut stratum_hulls = Vec::new();
+        let mut candidates: Vec<(usize, u32, u32, f64, Option<Vec2>, Option<Vec2>)> = Vec::new();
+        for (gi, g) in groups.iter().enumerate() {
+            let layers = onion_layers(&pts, g);
+            stratum_hulls.push(
+                layers
+                    .iter()
+                    .map(|l| l.iter().map(|&k| items[stratum[k]].obj.id).collect())
+                    .collect(),
+            );
+            for (li, layer) in layers.iter().enumerate() {
+                let angles = hull_angles(&pts, layer);
+                let n = layer.len();
+                let mut order: Vec<usize> = (0..n).collect();
+                order.sort_by(|&a, &b| {
+                    heights_of(&items, stratum[layer[b]])
+                        .total_cmp(&heights_of(&items, stratum[layer[a]]))
+                });
+                for k in order {
+                    let (prev, next) = match n {
+                        1 => (None, None),
+                        2 => (Some(pts[layer[1 - k]]), None),
+                        _ => (
+                            Some(pts[layer[(k + n - 1) % n]]),
+                            Some(pts[layer[(k + 1) % n]]),
+                        ),
+                    };
+                    #[allow(clippy::cast_possible_truncation)]
+                    candidates.push((
+                        stratum[layer[k]],
+                        gi as u32,
+                        li as u32,
+                        angles[k],
+                        prev,
+                        next,
+                    ));
+                }
+            }
+        }
+        outcome.hulls.push(stratum_hulls);
+        let stratum_top = stratum
+            .iter()
+            .filter_map(|&i| items[i].frame.as_ref().map(|f| f.top_z))
+            .fold(plane_z, f64::max);
+        for (i, gi, li, angle, prev, next) in candidates {
+            let Some(f) = items[i].frame.clone() else {
+                continue;
+            };
+            let id = items[i].obj.id;
+            let [ax, ay, az] = f.a_sorted;
+            let lateral = f.vertical_axis_is_largest()
+                && az > p.lateral_height
+                && az / ax > p.rho_min
+                && az / ay > p.rho_min;
+            let transport_height = stratum_top + f.height + p.hand.palm_to_wrist + p.hand.clearance;
+            #[allow(clippy::cast_possible_truncation)]
+            let base =
+                |grasp, approach, pre, g, lift: Iso3, aperture, closing, stab, boxes| Chosen {
+                    object_id: id,
+                    grasp,
+                    approach,
+                    pre_grasp: pre,
+                    grasp_pose: g,
+                    lift,
+                    spread: spread(grasp, &p.hand),
+                    aperture,
+                    closing_width: closing,
+                    transport_height,
+                    stability: stab,
+                    stratum: si as u32,
+                    group: gi,
+                    hull_layer: li,
+                    hull_angle: angle,
+                    finger_boxes: boxes,
+                };
+            if lateral {
+                if li > 0 {
+                    rejected.push(Rejection { object_id: id, grasp: Some(GraspType::Cylindrical), approach: Approach::Lateral, reason: "needs a lateral approach but lies inside its group's hull: left for a later pass".into() });
+                    continue;
+                }
+                let c = Vec2::new(f.centre.x, f.centre.y);
+                let radius_hand =
+                    p.hand.finger_spacing / 2.0 + p.hand.finger_width + p.hand.clearance;
+                let obstacles: Vec<Obstacle> = items
+                    .iter()
+                    .enumerate()
+                    .filter(|(j, it)| *j != i && (it.footprint.centre - c).norm() < p.d_a)
+                    .map(|(_, it)| Obstacle {
+                        centre: it.footprint.centre,
+                        radius: it.footprint.half.norm() + radius_hand,
+                    })
+                    .collect();
+                let (start, width) = exterior_interval(c, prev, next);
+                match find_cone(c, &obstacles, start, width, p.l_min, p.alpha_min) {
+                    Ok(cone) => {
+                        let width_across = 2.0 * f.horizontal.0;
+                        if width_across > p.hand.max_aperture - 2.0 * p.hand.clearance {
+                            rejected.push(Rejection {
+                                object_id: id,
+                                grasp: Some(GraspType::Cylindrical),
+                                approach: Approach::Lateral,
+                                reason: format!(
+                                    "too large for the hand: {:.0} mm across",
+                                    width_across * 1e3
+                                ),
+                            });
+                            continue;
+                        }
+                        let out = Vec3::new(cone.outward.x, cone.outward.y, 0.0);
+                        let tool_z = -out;
+                        let tool_x = Vec3::z();
+                        let tool_y = tool_z.cross(&tool_x);
+                        let rot = Rot3::from_matrix_unchecked(nalgebra::Matrix3::from_columns(&[
+                            tool_x, tool_y, tool_z,
+                        ]));
+                        let grasp_z = plane_z + f.height * 0.4;
+                        let reach = f.horizontal.1 + p.hand.clearance + p.hand.palm_to_wrist;
+                        let g = Vec3::new(c.x, c.y, grasp_z) + out * reach;
+                        let pre = g + out * (2.0 * f.horizontal.1 + p.hand.palm_to_wrist);
+                        let q = nalgebra::UnitQuaternion::from_rotation_matrix(&rot);
+                        let lift = Vec3::new(g.x, g.y, transport_height);
+                        let stab = GraspType::Cylindrical.base_stability() + 1.0;
+                        outcome.chosen = Some(base(
+                            GraspType::Cylindrical,
+                            Approach::Lateral,
+                            Iso3::from_parts(pre.into(), q),
+                            Iso3::from_parts(g.into(), q),
+                            Iso3::from_parts(lift.into(), q),
+                            width_across + 2.0 * p.hand.clearance,
+                            width_across,
+                            stab,
+                            Vec::new(),
+                        ));
+                        outcome.rejected = rejected;
+                        return Ok(outcome);
+                    }
+                    Err(why) => {
+                        rejected.push(Rejection {
+                            object_id: id,
+                            grasp: Some(GraspType::Cylindrical),
+                            approach: Approach::Lateral,
+                            reason: format!("{why}: left for a later pass"),
+                        });
+                        continue;
+                    }
+                }
+            }
+            let types = match grasp_types(&f, &p.hand) {
+                Ok(t) => t,
+                Err(why) => {
+                    rejected.push(Rejection {
+                        object_id: id,
+                        grasp: None,
+                        approach: Approach::Top,
+                        reason: why,
+                    });
+                    continue;
+                }
+            };
+            // The paper's two orientations pi apart, least wrist rotation first; for an
+            // object about as wide as long, also the pair turned by pi/2 (closing on
+            // the other side), tried after them.
+            let mut orientations: Vec<Rot3> = {
+                let pair = top_orientations(&f);
+                let first = least_wrist_rotation(&pair, &current_rot);
+                let second = if first == pair[0] { pair[1] } else { pair[0] };
+                vec![first, second]
+            };
+            if f.horizontal.1 / f.horizontal.0 <= p.hand.spherical_aspect {
+                let quarter = Rot3::from_axis_angle(&Vec3::z_axis(), std::f64::consts::FRAC_PI_2);
+                let extra: Vec<Rot3> = orientations.iter().map(|r| r * quarter).collect();
+                orientations.extend(extra);
+            }
+            let mut ranked: Vec<(f64, GraspType)> = types
+                .iter()
+                .map(|&t| (stability(t, &f, &p.hand), t))
+                .collect();
+            ranked.sort_by(|a, b| b.0.total_cmp(&a.0));
+            for (stab, t) in ranked {
+                let mut found = None;
+                let mut blocker = 0;
+                for rot in &orientations {
+                    let boxes = finger_boxes(&f, t, rot, &p.hand);
+                    match items
+                        .iter()
+                        .enumerate()
+                        .find(|(j, it)| *j != i && boxes.iter().any(|b| b.overlaps(&it.footprint)))
+                    {
+                        Some((_, it)) => blocker = it.obj.id,
+                        None => {
+                            found = Some((*rot, boxes));
+                            break;
+                        }
+                    }
+                }
+                let Some((rot, boxes)) = found else {
+                    rejected.push(Rejection {
+                        object_id: id,
+                        grasp: Some(t),
+                        approach: Approach::Top,
+                        reason: format!("finger boxes collide with object {blocker}"),
+                    });
+                    continue;
+                };
+                let q = nalgebra::UnitQuaternion::from_rotation_matrix(&rot);
+                let (pre, g) = top_poses(&f, &p.hand);
+                let lift = Vec3::new(g.x, g.y, transport_height);
+                let aperture = match t {
+                    GraspType::Spherical => 2.0 * f.horizontal.1,
+                    _ => 2.0 * f.horizontal.0,
+                } + 2.0 * p.hand.clearance;
+                let closing = aperture - 2.0 * p.hand.clearance;
+                outcome.chosen = Some(base(
+                    t,
+                    Approach::Top,
+                    Iso3::from_parts(pre.into(), q),
+                    Iso3::from_parts(g.into(), q),
+                    Iso3::from_parts(lift.into(), q),
+                    aperture,
+                    closing,
+                    stab,
+                    boxes,
+                ));
+                outcome.rejected = rejected;
+                return Ok(outcome);
+            }
+        }
+    }
+    outcome.rejected = rejected;
+    Ok(outcome)
+}
+
+fn heights_of(items: &[Item], i: usize) -> f64 {
+    items[i].frame.as_ref().map_or(0.0, |f| f.height)
+}
+
+impl ObjectFrame {
+    /// Whether the vertical axis carries the largest semi-axis (a_z is vertical).
+    pub fn vertical_axis_is_largest(&self) -> bool {
+        (self.a_vertical - self.a_sorted[2]).abs() < 1e-12
+    }
+}

@@ -1,0 +1,154 @@
+//! The planner on the simulator's shipped scenes (true objects as fitted
+//! superquadrics) and on bad input.
+
+use retrieval_geometry::{Iso3, Vec3};
+use retrieval_planner::grasp::GraspType;
+use retrieval_planner::{Approach, Params, PlannerObject, plan_next};
+use scene_sim::scene::SceneFile;
+
+fn scene(name: &str) -> Vec<PlannerObject> {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join(format!("../../config/scenes/{name}.yaml"));
+    let objects = SceneFile::load(&path)
+        .expect("scene")
+        .objects()
+        .expect("objects");
+    objects
+        .iter()
+        .map(|o| PlannerObject {
+            id: o.id,
+            fitted: true,
+            params: o.sq.params(),
+            bbox: o.sq.world_aabb(),
+        })
+        .collect()
+}
+
+fn wrist() -> Iso3 {
+    retrieval_geometry::puma560::tool_down(Vec3::new(0.0, -0.3, 0.4), 0.0)
+}
+
+#[test]
+fn the_tall_thin_bottle_goes_first_from_the_side() {
+    let p = Params::default();
+    let out = plan_next(&scene("tall_thin"), 0.0, &wrist(), &p).expect("valid");
+    let c = out.chosen.expect("a plan");
+    assert_eq!(c.object_id, 1, "the bottle");
+    assert_eq!(c.approach, Approach::Lateral);
+    assert_eq!(c.grasp, GraspType::Cylindrical);
+    assert_eq!(c.stratum, 0);
+    // The wrist comes in horizontally, from away from the block at (0.09, 0.06).
+    let z = c.grasp_pose.rotation * Vec3::z();
+    assert!(z.z.abs() < 1e-9);
+    let from = c.pre_grasp.translation.vector - c.grasp_pose.translation.vector;
+    assert!(from.x * 0.09 + from.y * 0.06 < 0.0, "{from}");
+    // Transport height: stratum top 0.15 + object 0.15 + palm-to-wrist 0.10 + clearance 0.01.
+    assert!(
+        (c.transport_height - 0.41).abs() < 1e-9,
+        "{}",
+        c.transport_height
+    );
+    assert_eq!(out.strata, vec![vec![1], vec![2]]);
+}
+
+#[test]
+fn a_crate_too_large_for_the_hand_is_left_with_the_reason_and_the_small_box_taken() {
+    let out = plan_next(&scene("too_large"), 0.0, &wrist(), &Params::default()).expect("valid");
+    let c = out.chosen.expect("the small box");
+    assert_eq!(c.object_id, 2);
+    assert_eq!(c.approach, Approach::Top);
+    assert!(
+        out.rejected
+            .iter()
+            .any(|r| r.object_id == 1 && r.reason.contains("too large")),
+        "{:?}",
+        out.rejected
+    );
+}
+
+#[test]
+fn in_the_cluster_hull_objects_of_the_tallest_stratum_go_first_and_collisions_are_screened() {
+    let p = Params::default();
+    let objects = scene("cluster");
+    let out = plan_next(&objects, 0.0, &wrist(), &p).expect("valid");
+    let c = out.chosen.expect("a plan");
+    assert_eq!(c.hull_layer, 0);
+    let top = &out.strata[0];
+    assert!(
+        top.contains(&c.object_id),
+        "{:?} {}",
+        out.strata,
+        c.object_id
+    );
+    // The tallest stratum holds the 12 cm cylinder (c10) and the 10 cm ones.
+    assert!(top.contains(&10));
+    // Its finger boxes touch no neighbour.
+    for o in objects.iter().filter(|o| o.id != c.object_id) {
+        let f = retrieval_planner::object_frame::object_frame(&o.params, p.vertical_epsilon)
+            .expect("upright");
+        let fp = retrieval_planner::collision::footprint(&f, 0.0);
+        assert!(
+            !c.finger_boxes.iter().any(|b| b.overlaps(&fp)),
+            "collides with {}",
+            o.id
+        );
+    }
+    // Plans made after the chosen object leaves still find the next one, until the table is clear.
+    let mut left = objects.clone();
+    let mut removed = 0;
+    while let Some(c) = plan_next(&left, 0.0, &wrist(), &p).expect("valid").chosen {
+        left.retain(|o| o.id != c.object_id);
+        removed += 1;
+        assert!(removed <= 12);
+    }
+    assert_eq!(
+        removed,
+        12,
+        "every object of the cluster is graspable in turn; left {:?}",
+        left.iter().map(|o| o.id).collect::<Vec<_>>()
+    );
+}
+
+#[test]
+fn bad_objects_are_rejected_with_reasons_and_nothing_graspable_is_an_answer() {
+    let p = Params::default();
+    let good = scene("single")[0].clone();
+    let mut nan = good.clone();
+    nan.id = 2;
+    nan.params[6] = f64::NAN;
+    nan.bbox.0.x += 0.3;
+    nan.bbox.1.x += 0.3;
+    let mut neg = good.clone();
+    neg.id = 3;
+    neg.params[7] = -0.01;
+    let mut e = good.clone();
+    e.id = 4;
+    e.params[9] = 3.0;
+    let mut below = good.clone();
+    below.id = 5;
+    below.params[2] = -0.2;
+    let mut tilted = good.clone();
+    tilted.id = 6;
+    tilted.params[4] = 0.6;
+    let out = plan_next(&[nan, neg, e, below, tilted], 0.0, &wrist(), &p).expect("valid request");
+    assert!(out.chosen.is_none());
+    let reasons: Vec<&str> = out.rejected.iter().map(|r| r.reason.as_str()).collect();
+    for (id, what) in [
+        (2, "non-finite"),
+        (3, "positive"),
+        (4, "squareness"),
+        (5, "below the table"),
+        (6, "vertical"),
+    ] {
+        assert!(
+            out.rejected
+                .iter()
+                .any(|r| r.object_id == id && r.reason.contains(what)),
+            "{id}: {reasons:?}"
+        );
+    }
+    let empty = plan_next(&[], 0.0, &wrist(), &p).expect("valid");
+    assert!(empty.chosen.is_none() && empty.rejected.is_empty());
+    let dup = plan_next(&[good.clone(), good], 0.0, &wrist(), &p);
+    assert!(dup.is_err());
+}
