@@ -8,6 +8,7 @@
 #![warn(missing_docs)]
 
 pub mod collision;
+pub mod convert;
 pub mod convex_hull;
 pub mod grasp;
 pub mod groups;

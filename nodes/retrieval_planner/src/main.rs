@@ -1,22 +1,148 @@
-//! The `retrieval_planner` node: starts as a ROS 2 node with its parameters declared and
-//! stays up until SIGINT/SIGTERM.
+//! The `retrieval_planner` node.
+//!
+//! Subscribes to `scene_objects`; publishes the next action on `grasp_plan`
+//! (with every rejected candidate and why) and RViz markers on `~/markers`;
+//! serves `~/plan` (`PlanGrasp`) to plan for a given scene without the graph.
+//! A scene with duplicate ids is refused with the reason; bad objects are
+//! marked ungraspable with theirs; "nothing graspable" is a normal plan.
 
 use std::process::ExitCode;
+use std::time::Duration;
 
-use retrieval_kit::{RosNode, info, node::shutdown_signal};
-use retrieval_planner::Params;
+use futures::StreamExt;
+use retrieval_kit::diagnostics::{self, InputHealth};
+use retrieval_kit::{RosNode, info, node::shutdown_signal, qos, warn};
+use retrieval_msgs::diagnostic_msgs::DiagnosticArray;
+use retrieval_msgs::msg::{GraspPlan, SceneObjects};
+use retrieval_msgs::srv::{PlanGrasp, PlanGraspResponse};
+use retrieval_msgs::visualization_msgs::MarkerArray;
+use retrieval_planner::convert::{markers, plan_message, planner_objects, wrist_from};
+use retrieval_planner::{Params, plan_next};
+
+fn plan(
+    scene: &SceneObjects,
+    wrist: &retrieval_msgs::geometry_msgs::Pose,
+    p: &Params,
+) -> Result<(GraspPlan, MarkerArray, String), String> {
+    let objects = planner_objects(scene);
+    let out = plan_next(&objects, scene.support_plane_z, &wrist_from(wrist), p)
+        .map_err(|e| e.to_string())?;
+    let summary = match &out.chosen {
+        Some(c) => format!(
+            "object {}: {:?} grasp from the {}, stratum {}, group {}, hull layer {}, transport at {:.3} m ({} candidates turned down)",
+            c.object_id,
+            c.grasp,
+            if c.approach == retrieval_planner::Approach::Top {
+                "top"
+            } else {
+                "side"
+            },
+            c.stratum,
+            c.group,
+            c.hull_layer,
+            c.transport_height,
+            out.rejected.len()
+        ),
+        None => format!(
+            "nothing graspable: {}",
+            out.rejected
+                .iter()
+                .map(|r| format!("{}: {}", r.object_id, r.reason))
+                .collect::<Vec<_>>()
+                .join("; ")
+        ),
+    };
+    Ok((
+        plan_message(&out, scene, "world"),
+        markers(&out, scene, "world"),
+        summary,
+    ))
+}
 
 #[tokio::main(flavor = "multi_thread", worker_threads = 2)]
 async fn main() -> ExitCode {
-    let node = match RosNode::<Params>::start("retrieval_planner") {
+    let mut node = match RosNode::<Params>::start("retrieval_planner") {
         Ok(n) => n,
         Err(e) => {
             eprintln!("[ERROR] [retrieval_planner]: cannot start: {e}");
             return ExitCode::FAILURE;
         }
     };
-    info!(node.logger, "parameters: {:?}", node.params.get());
-    shutdown_signal().await;
+    let endpoints = (
+        node.subscription::<SceneObjects>("scene_objects", qos::results()),
+        node.publisher::<GraspPlan>("grasp_plan", qos::results()),
+        node.publisher::<MarkerArray>("~/markers", qos::results()),
+        node.publisher::<DiagnosticArray>("/diagnostics", qos::diagnostics()),
+        node.server::<PlanGrasp>("~/plan"),
+    );
+    let (scenes, plans, marker_pub, diag, server) = match endpoints {
+        (Ok(a), Ok(b), Ok(c), Ok(d), Ok(e)) => (a, b, c, d, e),
+        (Err(e), ..)
+        | (_, Err(e), ..)
+        | (_, _, Err(e), ..)
+        | (_, _, _, Err(e), _)
+        | (.., Err(e)) => {
+            retrieval_kit::error!(node.logger, "cannot create endpoints: {e}");
+            node.stop();
+            return ExitCode::FAILURE;
+        }
+    };
+    let mut health = InputHealth::default();
+    let mut scene_stream = Box::pin(scenes.async_stream());
+    let mut requests = Box::pin(server.receive_request_stream());
+    let mut tick = tokio::time::interval(Duration::from_secs(1));
+    let shutdown = shutdown_signal();
+    tokio::pin!(shutdown);
+    let rest_wrist = retrieval_msgs::geometry_msgs::Pose::default();
+    loop {
+        tokio::select! {
+            _ = &mut shutdown => break,
+            _ = tick.tick() => {
+                let _ = diag.publish(diagnostics::array(vec![health.status("retrieval_planner", "scene_objects")]));
+            }
+            item = scene_stream.next() => {
+                let Some(item) = item else { break };
+                match item {
+                    Ok((scene, _)) => match plan(&scene, &rest_wrist, &node.params.get()) {
+                        Ok((msg, m, summary)) => {
+                            health.accept();
+                            info!(node.logger, "scene {}: {summary}", scene.set_id);
+                            let _ = plans.publish(msg);
+                            let _ = marker_pub.publish(m);
+                        }
+                        Err(e) => {
+                            health.reject(e.clone());
+                            warn!(node.logger, "scene {} refused: {e}", scene.set_id);
+                        }
+                    },
+                    Err(e) => {
+                        health.reject(format!("undecodable scene: {e:?}"));
+                        warn!(node.logger, "undecodable scene dropped: {e:?}");
+                    }
+                }
+            }
+            req = requests.next() => {
+                let Some(req) = req else { break };
+                let Ok((id, req)) = req else {
+                    warn!(node.logger, "undecodable plan request dropped");
+                    continue;
+                };
+                let resp = match plan(&req.scene, &req.current_wrist, &node.params.get()) {
+                    Ok((msg, _, summary)) => {
+                        info!(node.logger, "~/plan: {summary}");
+                        PlanGraspResponse { success: true, message: summary, plan: msg }
+                    }
+                    Err(e) => {
+                        warn!(node.logger, "~/plan refused: {e}");
+                        PlanGraspResponse { success: false, message: e, plan: GraspPlan::default() }
+                    }
+                };
+                if let Err(e) = server.async_send_response(id, resp).await {
+                    warn!(node.logger, "cannot answer ~/plan: {e:?}");
+                }
+            }
+        }
+    }
     node.stop();
     ExitCode::SUCCESS
 }

@@ -1,0 +1,180 @@
+//! Conversions between the messages and the planner's domain types.
+
+use retrieval_geometry::{Iso3, Vec3, pose_from_iso};
+use retrieval_msgs::geometry_msgs::{Point, Pose, Vector3};
+use retrieval_msgs::msg::{GraspPlan, HandPreshape, RejectedCandidate, SceneObject, SceneObjects};
+use retrieval_msgs::std_msgs::{ColorRGBA, Header};
+use retrieval_msgs::visualization_msgs::{Marker, MarkerArray};
+
+use crate::PlannerObject;
+use crate::plan::PlanOutcome;
+
+/// The planner's view of a scene message.
+pub fn planner_objects(scene: &SceneObjects) -> Vec<PlannerObject> {
+    scene
+        .objects
+        .iter()
+        .map(|o: &SceneObject| PlannerObject {
+            id: o.id,
+            fitted: o.status == SceneObject::STATUS_FITTED,
+            params: [
+                o.x, o.y, o.z, o.phi, o.theta, o.psi, o.a1, o.a2, o.a3, o.e1, o.e2,
+            ],
+            bbox: (
+                Vec3::new(o.bbox_min.x, o.bbox_min.y, o.bbox_min.z),
+                Vec3::new(o.bbox_max.x, o.bbox_max.y, o.bbox_max.z),
+            ),
+        })
+        .collect()
+}
+
+/// The plan message of an outcome.
+pub fn plan_message(out: &PlanOutcome, scene: &SceneObjects, frame: &str) -> GraspPlan {
+    let rejected = out
+        .rejected
+        .iter()
+        .map(|r| RejectedCandidate {
+            object_id: r.object_id,
+            grasp_type: r.grasp.map_or(0, |g| g.code()),
+            approach: r.approach.code(),
+            reason: r.reason.clone(),
+        })
+        .collect();
+    let mut msg = GraspPlan {
+        header: Header::now(frame),
+        set_id: scene.set_id,
+        rejected,
+        ..Default::default()
+    };
+    if let Some(c) = &out.chosen {
+        msg.graspable = true;
+        msg.object_id = c.object_id;
+        msg.grasp_type = c.grasp.code();
+        msg.approach = c.approach.code();
+        msg.pre_grasp_pose = pose_from_iso(&c.pre_grasp);
+        msg.grasp_pose = pose_from_iso(&c.grasp_pose);
+        msg.lift_pose = pose_from_iso(&c.lift);
+        msg.preshape = HandPreshape {
+            spread: c.spread,
+            aperture: c.aperture,
+            closing_width: c.closing_width,
+        };
+        msg.transport_height = c.transport_height;
+        msg.stability = c.stability;
+        msg.stratum = c.stratum;
+        msg.group = c.group;
+        msg.hull_layer = c.hull_layer;
+        msg.hull_angle = c.hull_angle;
+    }
+    msg
+}
+
+fn point(x: f64, y: f64, z: f64) -> Point {
+    Point { x, y, z }
+}
+
+/// RViz markers: the hull of every group (one colour per stratum), the
+/// chosen grasp's finger boxes and its approach arrow.
+pub fn markers(out: &PlanOutcome, scene: &SceneObjects, frame: &str) -> MarkerArray {
+    let centre = |id: u32| {
+        scene
+            .objects
+            .iter()
+            .find(|o| o.id == id)
+            .map(|o| (o.x, o.y, o.z))
+    };
+    let palette = [
+        (1.0, 0.3, 0.2),
+        (1.0, 0.8, 0.1),
+        (0.3, 0.8, 0.3),
+        (0.2, 0.6, 1.0),
+        (0.7, 0.4, 1.0),
+    ];
+    let mut markers = vec![Marker {
+        header: Header::now(frame),
+        ns: "plan".into(),
+        action: Marker::DELETEALL,
+        ..Default::default()
+    }];
+    let mut id = 0;
+    let base = |ns: &str, id: i32, t: i32, color: (f32, f32, f32)| Marker {
+        header: Header::now(frame),
+        ns: ns.into(),
+        id,
+        r#type: t,
+        action: Marker::ADD,
+        pose: Pose {
+            orientation: retrieval_msgs::geometry_msgs::Quaternion {
+                w: 1.0,
+                ..Default::default()
+            },
+            ..Default::default()
+        },
+        scale: Vector3 {
+            x: 0.003,
+            y: 0.003,
+            z: 0.003,
+        },
+        color: ColorRGBA::rgba(color.0, color.1, color.2, 1.0),
+        ..Default::default()
+    };
+    for (si, groups) in out.hulls.iter().enumerate() {
+        let (r, g, b) = palette[si % palette.len()];
+        for layers in groups {
+            for hull in layers {
+                let mut m = base("hulls", id, Marker::LINE_STRIP, (r, g, b));
+                id += 1;
+                m.points = hull
+                    .iter()
+                    .chain(hull.first())
+                    .filter_map(|&i| centre(i))
+                    .map(|(x, y, _)| point(x, y, scene.support_plane_z + 0.002))
+                    .collect();
+                if m.points.len() >= 2 {
+                    markers.push(m);
+                }
+            }
+        }
+    }
+    if let Some(c) = &out.chosen {
+        for b in &c.finger_boxes {
+            let mut m = base("fingers", id, Marker::LINE_STRIP, (0.1, 0.1, 0.1));
+            id += 1;
+            let corners = b.corners();
+            m.points = corners
+                .iter()
+                .chain(corners.first())
+                .map(|p| point(p.x, p.y, b.z.1))
+                .collect();
+            markers.push(m);
+        }
+        let mut arrow = base("approach", id, Marker::ARROW, (0.9, 0.1, 0.9));
+        arrow.scale = Vector3 {
+            x: 0.005,
+            y: 0.01,
+            z: 0.01,
+        };
+        let (a, g) = (
+            c.pre_grasp.translation.vector,
+            c.grasp_pose.translation.vector,
+        );
+        arrow.points = vec![point(a.x, a.y, a.z), point(g.x, g.y, g.z)];
+        markers.push(arrow);
+    }
+    MarkerArray { markers }
+}
+
+/// A wrist pose from a message, or the hand arm's resting pose (tool down
+/// above the near edge of the table) when it is not finite.
+pub fn wrist_from(p: &Pose) -> Iso3 {
+    if retrieval_geometry::pose_is_finite(p)
+        && (p.orientation.w != 0.0
+            || p.orientation.x != 0.0
+            || p.orientation.y != 0.0
+            || p.orientation.z != 0.0)
+    {
+        retrieval_geometry::iso_from_pose(p)
+    } else {
+        retrieval_geometry::puma560::tool_down(Vec3::new(0.0, -0.3, 0.4), 0.0)
+    }
+}
