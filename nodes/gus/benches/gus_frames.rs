@@ -27,7 +27,7 @@ fn frame(head: &ScannerHead, rng: &mut SplitMix64) -> Vec<u8> {
         let x = (c as f64 + 0.5 - w as f64 / 2.0) * head.resolution_x();
         let Some((_, v)) = head.project(
             &cam,
-            &nalgebra::Vector3::new(x, 0.0, -head.standoff + height),
+            &retrieval_geometry::Vec3::new(x, 0.0, -head.standoff + height),
         ) else {
             continue;
         };

@@ -56,9 +56,9 @@ impl DistanceTable {
             let mut members = Vec::new();
             while let Some(i) = stack.pop() {
                 members.push(i);
-                for j in 0..self.n {
-                    if label[j] == usize::MAX && self.get(i, j) < d_t {
-                        label[j] = g;
+                for (j, l) in label.iter_mut().enumerate() {
+                    if *l == usize::MAX && self.get(i, j) < d_t {
+                        *l = g;
                         stack.push(j);
                     }
                 }

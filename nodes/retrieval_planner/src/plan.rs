@@ -107,6 +107,10 @@ pub enum PlanError {
     DuplicateId(u32),
 }
 
+/// A candidate in processing order: item index, group, hull layer, hull
+/// angle, and the hull neighbours before and after it.
+type Candidate = (usize, u32, u32, f64, Option<Vec2>, Option<Vec2>);
+
 struct Item {
     obj: PlannerObject,
     frame: Option<ObjectFrame>,
@@ -242,7 +246,7 @@ pub fn plan_next(
         let table = DistanceTable::new(&pts);
         let groups = table.groups(p.d_t);
         let mut stratum_hulls = Vec::new();
-        let mut candidates: Vec<(usize, u32, u32, f64, Option<Vec2>, Option<Vec2>)> = Vec::new();
+        let mut candidates: Vec<Candidate> = Vec::new();
         for (gi, g) in groups.iter().enumerate() {
             let layers = onion_layers(&pts, g);
             stratum_hulls.push(
