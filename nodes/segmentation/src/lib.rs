@@ -71,3 +71,9 @@ mod tests {
 
 mod input_check;
 pub use input_check::{InputError, check_subscan_set};
+
+pub mod erosion;
+pub mod height_map;
+pub mod merge;
+pub mod region_growing;
+pub mod superquadric_fit;

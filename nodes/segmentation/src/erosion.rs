@@ -1,0 +1,105 @@
+//! Erosion against spurious returns (paper section 2.2).
+//!
+//! [`reject_speckles`] runs on each subscan before the merge: a return whose
+//! 3 x 3 neighbourhood holds fewer than `min_support` returns within
+//! `tolerance` of it is a spurious measurement (a stray reflection, a mixed
+//! pixel) and becomes a no-return. [`erode_mask`] erodes the thresholded
+//! object mask by a square of `radius` (a cell stays set only when its whole
+//! neighbourhood is set), which also cuts one-cell bridges between objects.
+
+/// Drops unsupported returns of a row-major image; returns how many.
+pub fn reject_speckles(data: &mut [f32], width: usize, height: usize, tolerance: f32, min_support: usize) -> usize {
+    let src = data.to_vec();
+    let mut dropped = 0;
+    for v in 0..height {
+        for u in 0..width {
+            let h = src[v * width + u];
+            if !h.is_finite() {
+                continue;
+            }
+            let mut support = 0;
+            for dv in -1i64..=1 {
+                for du in -1i64..=1 {
+                    if du == 0 && dv == 0 {
+                        continue;
+                    }
+                    let (x, y) = (u as i64 + du, v as i64 + dv);
+                    if x < 0 || y < 0 || x >= width as i64 || y >= height as i64 {
+                        continue;
+                    }
+                    #[allow(clippy::cast_sign_loss, clippy::cast_possible_truncation)]
+                    let n = src[y as usize * width + x as usize];
+                    if n.is_finite() && (n - h).abs() <= tolerance {
+                        support += 1;
+                    }
+                }
+            }
+            if support < min_support {
+                data[v * width + u] = f32::NAN;
+                dropped += 1;
+            }
+        }
+    }
+    dropped
+}
+
+/// Erodes a binary mask by a (2 radius + 1) square, separably (rows, then columns).
+pub fn erode_mask(mask: &[bool], width: usize, height: usize, radius: usize) -> Vec<bool> {
+    if radius == 0 {
+        return mask.to_vec();
+    }
+    let mut rows = vec![false; mask.len()];
+    for v in 0..height {
+        let line = &mask[v * width..(v + 1) * width];
+        // run length of set cells ending at each position, from both sides
+        for u in 0..width {
+            let lo = u.saturating_sub(radius);
+            let hi = (u + radius).min(width - 1);
+            rows[v * width + u] = u >= radius && u + radius < width && line[lo..=hi].iter().all(|b| *b);
+        }
+    }
+    let mut out = vec![false; mask.len()];
+    for v in 0..height {
+        for u in 0..width {
+            out[v * width + u] = v >= radius && v + radius < height && (v - radius..=v + radius).all(|y| rows[y * width + u]);
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_lone_speckle_goes_and_a_surface_stays() {
+        let (w, h) = (6, 5);
+        let mut d = vec![0.01f32; w * h];
+        d[2 * w + 2] = 0.15; // a spike on a flat surface
+        d[4 * w + 5] = f32::NAN;
+        let n = reject_speckles(&mut d, w, h, 0.003, 3);
+        assert_eq!(n, 1);
+        assert!(d[2 * w + 2].is_nan());
+        assert_eq!(d.iter().filter(|v| v.is_finite()).count(), w * h - 2);
+    }
+
+    #[test]
+    fn erosion_cuts_a_one_cell_bridge_and_shrinks_blocks() {
+        // Two 4x4 blocks joined by a 1-cell-wide bridge.
+        let (w, h) = (11, 6);
+        let mut m = vec![false; w * h];
+        for v in 1..5 {
+            for u in 0..4 {
+                m[v * w + u] = true;
+                m[v * w + u + 7] = true;
+            }
+        }
+        for u in 4..7 {
+            m[2 * w + u] = true;
+        }
+        let e = erode_mask(&m, w, h, 1);
+        assert!(!e[2 * w + 5], "bridge cut");
+        assert!(e[2 * w + 2] && e[3 * w + 8]);
+        assert_eq!(e.iter().filter(|b| **b).count(), 2 * 2 + 2 * 2);
+    }
+}
