@@ -8,7 +8,13 @@
 //! neighbourhood is set), which also cuts one-cell bridges between objects.
 
 /// Drops unsupported returns of a row-major image; returns how many.
-pub fn reject_speckles(data: &mut [f32], width: usize, height: usize, tolerance: f32, min_support: usize) -> usize {
+pub fn reject_speckles(
+    data: &mut [f32],
+    width: usize,
+    height: usize,
+    tolerance: f32,
+    min_support: usize,
+) -> usize {
     let src = data.to_vec();
     let mut dropped = 0;
     for v in 0..height {
@@ -55,13 +61,16 @@ pub fn erode_mask(mask: &[bool], width: usize, height: usize, radius: usize) -> 
         for u in 0..width {
             let lo = u.saturating_sub(radius);
             let hi = (u + radius).min(width - 1);
-            rows[v * width + u] = u >= radius && u + radius < width && line[lo..=hi].iter().all(|b| *b);
+            rows[v * width + u] =
+                u >= radius && u + radius < width && line[lo..=hi].iter().all(|b| *b);
         }
     }
     let mut out = vec![false; mask.len()];
     for v in 0..height {
         for u in 0..width {
-            out[v * width + u] = v >= radius && v + radius < height && (v - radius..=v + radius).all(|y| rows[y * width + u]);
+            out[v * width + u] = v >= radius
+                && v + radius < height
+                && (v - radius..=v + radius).all(|y| rows[y * width + u]);
         }
     }
     out

@@ -26,7 +26,14 @@ pub struct HeightMap {
 impl HeightMap {
     /// An empty (all NaN) map.
     pub fn new(world_from_map: Iso3, res_x: f64, res_y: f64, width: usize, height: usize) -> Self {
-        Self { world_from_map, res_x, res_y, width, height, data: vec![f32::NAN; width * height] }
+        Self {
+            world_from_map,
+            res_x,
+            res_y,
+            width,
+            height,
+            data: vec![f32::NAN; width * height],
+        }
     }
 
     /// The value at `(i, j)`.
@@ -38,7 +45,16 @@ impl HeightMap {
     #[allow(clippy::cast_precision_loss)]
     pub fn world_point(&self, i: usize, j: usize) -> Vec3 {
         let h = f64::from(self.at(i, j));
-        self.world_from_map.transform_point(&Vec3::new((i as f64 + 0.5) * self.res_x, (j as f64 + 0.5) * self.res_y, h).into()).coords
+        self.world_from_map
+            .transform_point(
+                &Vec3::new(
+                    (i as f64 + 0.5) * self.res_x,
+                    (j as f64 + 0.5) * self.res_y,
+                    h,
+                )
+                .into(),
+            )
+            .coords
     }
 
     /// Fraction of cells with a value.

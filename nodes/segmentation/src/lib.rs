@@ -13,12 +13,30 @@ use serde::{Deserialize, Serialize};
 pub struct Params {
     /// Height above the support plane a pixel needs to belong to an object, metres (the paper's 5 mm).
     pub height_threshold: f64,
-    /// Regions with fewer pixels are dropped (the paper's 500).
+    /// Regions with fewer map cells are dropped (the paper's 500 pixels).
     pub min_region_area: i64,
-    /// Radius of the erosion applied to each subscan, pixels (0 = none).
+    /// Radius of the erosion of the thresholded mask, cells (0 = none).
     pub erosion_radius: i64,
     /// Largest range image accepted, pixels.
     pub max_pixels: i64,
+    /// Cell size of the merged height map, metres.
+    pub merge_resolution: f64,
+    /// Margin of the merged map around the region, metres.
+    pub map_margin: f64,
+    /// A return differing from its neighbours by more than this is unsupported, metres.
+    pub speckle_tolerance: f64,
+    /// Supporting neighbours (of 8) a return needs to be kept.
+    pub speckle_support: i64,
+    /// Radial distance under which a point is explained by its superquadric, metres.
+    pub inlier_distance: f64,
+    /// Explained fraction below which a fit is poor (split, else an unidentified obstacle).
+    pub min_fit_quality: f64,
+    /// Height step that separates objects in contact when a poor region is split, metres.
+    pub split_edge_height: f64,
+    /// Points the fit uses at most (a deterministic subsample).
+    pub max_fit_points: i64,
+    /// Directory for the merged range image and superquadric PNGs; empty = none.
+    pub figure_dir: String,
 }
 
 impl Default for Params {
@@ -28,24 +46,43 @@ impl Default for Params {
             min_region_area: 500,
             erosion_radius: 1,
             max_pixels: 16777216,
+            merge_resolution: 0.0005,
+            map_margin: 0.01,
+            speckle_tolerance: 0.003,
+            speckle_support: 3,
+            inlier_distance: 0.002,
+            min_fit_quality: 0.8,
+            split_edge_height: 0.008,
+            max_fit_points: 800,
+            figure_dir: String::new(),
         }
     }
 }
 
 impl NodeParams for Params {
     fn validate(&self) -> Result<(), String> {
-        if self.height_threshold >= 0.0
+        if !(self.height_threshold >= 0.0
             && self.min_region_area >= 1
             && self.erosion_radius >= 0
             && self.max_pixels > 0
+            && (0..=8).contains(&self.speckle_support)
+            && (0.0..=1.0).contains(&self.min_fit_quality)
+            && self.max_fit_points >= 20)
         {
-            Ok(())
-        } else {
-            Err(
-                "height_threshold >= 0, min_region_area >= 1, erosion_radius >= 0, max_pixels > 0"
-                    .to_string(),
-            )
+            return Err("height_threshold >= 0, min_region_area >= 1, erosion_radius >= 0, max_pixels > 0, speckle_support in 0..=8, min_fit_quality in [0, 1], max_fit_points >= 20".to_string());
         }
+        for (n, v) in [
+            ("merge_resolution", self.merge_resolution),
+            ("speckle_tolerance", self.speckle_tolerance),
+            ("inlier_distance", self.inlier_distance),
+            ("split_edge_height", self.split_edge_height),
+        ] {
+            retrieval_geometry::require_positive(n, v)?;
+        }
+        if self.map_margin < 0.0 {
+            return Err("map_margin must be >= 0".into());
+        }
+        Ok(())
     }
 }
 
@@ -75,5 +112,6 @@ pub use input_check::{InputError, check_subscan_set};
 pub mod erosion;
 pub mod height_map;
 pub mod merge;
+pub mod pipeline;
 pub mod region_growing;
 pub mod superquadric_fit;

@@ -34,14 +34,30 @@ pub struct RangeImage {
 /// The empty map of a region `length_x` x `length_y` centred on
 /// `world_from_region`, with `margin` around it.
 #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-pub fn region_map(world_from_region: &Iso3, length_x: f64, length_y: f64, margin: f64, resolution: f64) -> HeightMap {
+pub fn region_map(
+    world_from_region: &Iso3,
+    length_x: f64,
+    length_y: f64,
+    margin: f64,
+    resolution: f64,
+) -> HeightMap {
     let (wx, wy) = (length_x + 2.0 * margin, length_y + 2.0 * margin);
     let origin = world_from_region * Iso3::translation(-wx / 2.0, -wy / 2.0, 0.0);
-    HeightMap::new(origin, resolution, resolution, (wx / resolution).ceil() as usize, (wy / resolution).ceil() as usize)
+    HeightMap::new(
+        origin,
+        resolution,
+        resolution,
+        (wx / resolution).ceil() as usize,
+        (wy / resolution).ceil() as usize,
+    )
 }
 
 /// Splats `img` into `map`; returns the cells it touched.
-#[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss, clippy::cast_precision_loss)]
+#[allow(
+    clippy::cast_possible_truncation,
+    clippy::cast_sign_loss,
+    clippy::cast_precision_loss
+)]
 pub fn splat(map: &mut HeightMap, img: &RangeImage) -> usize {
     let map_from_image = map.world_from_map.inverse() * img.world_from_image;
     let image_from_map = map_from_image.inverse();
@@ -54,7 +70,8 @@ pub fn splat(map: &mut HeightMap, img: &RangeImage) -> usize {
             }
             let (x0, x1) = (u as f64 * img.res_x, (u + 1) as f64 * img.res_x);
             let (y0, y1) = ((v as f64 - 0.5) * img.res_y, (v as f64 + 0.5) * img.res_y);
-            let centre = map_from_image.transform_point(&Vec3::new((x0 + x1) / 2.0, (y0 + y1) / 2.0, f64::from(h)).into());
+            let centre = map_from_image
+                .transform_point(&Vec3::new((x0 + x1) / 2.0, (y0 + y1) / 2.0, f64::from(h)).into());
             let z = centre.z as f32;
             let mut lo = (f64::INFINITY, f64::INFINITY);
             let mut hi = (f64::NEG_INFINITY, f64::NEG_INFINITY);
@@ -72,7 +89,11 @@ pub fn splat(map: &mut HeightMap, img: &RangeImage) -> usize {
             }
             for j in j0..=(j1 as usize) {
                 for i in i0..=(i1 as usize) {
-                    let c = Vec3::new((i as f64 + 0.5) * map.res_x, (j as f64 + 0.5) * map.res_y, 0.0);
+                    let c = Vec3::new(
+                        (i as f64 + 0.5) * map.res_x,
+                        (j as f64 + 0.5) * map.res_y,
+                        0.0,
+                    );
                     let q = image_from_map.transform_point(&c.into());
                     if q.x < x0 || q.x >= x1 || q.y < y0 || q.y >= y1 {
                         continue;
@@ -98,15 +119,27 @@ mod tests {
         let map0 = region_map(&Iso3::identity(), 0.01, 0.01, 0.0, 0.001);
         assert_eq!((map0.width, map0.height), (10, 10));
         // View A covers the left half, view B (turned by pi) the right half.
-        let mut a = RangeImage { world_from_image: Iso3::translation(-0.005, -0.005, 0.0), res_x: 0.0005, res_y: 0.0005, width: 20, height: 21, data: vec![0.02; 20 * 21] };
+        let mut a = RangeImage {
+            world_from_image: Iso3::translation(-0.005, -0.005, 0.0),
+            res_x: 0.0005,
+            res_y: 0.0005,
+            width: 20,
+            height: 21,
+            data: vec![0.02; 20 * 21],
+        };
         for v in 0..21 {
             for u in 10..20 {
                 a.data[v * 20 + u] = f32::NAN;
             }
         }
         let mut b = a.clone();
-        b.world_from_image = Iso3::from_parts(nalgebra::Translation3::new(0.005, 0.005, 0.0), nalgebra::UnitQuaternion::from_axis_angle(&Vec3::z_axis(), std::f64::consts::PI));
-        b.data.iter_mut().for_each(|h| *h = if h.is_nan() { f32::NAN } else { 0.03 });
+        b.world_from_image = Iso3::from_parts(
+            nalgebra::Translation3::new(0.005, 0.005, 0.0),
+            nalgebra::UnitQuaternion::from_axis_angle(&Vec3::z_axis(), std::f64::consts::PI),
+        );
+        b.data
+            .iter_mut()
+            .for_each(|h| *h = if h.is_nan() { f32::NAN } else { 0.03 });
         let mut map = map0.clone();
         splat(&mut map, &a);
         let left = map.valid_fraction();

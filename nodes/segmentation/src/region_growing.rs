@@ -89,7 +89,14 @@ pub fn label_regions(mask: &[bool], width: usize, height: usize) -> (Vec<u32>, V
             }
             let root = find(&mut parent, l) as usize;
             if compact[root] == 0 {
-                regions.push(Region { label: regions.len() as u32 + 1, area: 0, min_x: u, max_x: u, min_y: v, max_y: v });
+                regions.push(Region {
+                    label: regions.len() as u32 + 1,
+                    area: 0,
+                    min_x: u,
+                    max_x: u,
+                    min_y: v,
+                    max_y: v,
+                });
                 compact[root] = regions.len() as u32;
             }
             let c = compact[root];
@@ -148,7 +155,17 @@ mod tests {
         let m: Vec<bool> = "X...X.X..X..X..".chars().map(|c| c == 'X').collect();
         let (_, regions) = label_regions(&m, w, h);
         assert_eq!(regions.len(), 2);
-        assert_eq!(regions[0], Region { label: 1, area: 3, min_x: 0, max_x: 2, min_y: 0, max_y: 2 });
+        assert_eq!(
+            regions[0],
+            Region {
+                label: 1,
+                area: 3,
+                min_x: 0,
+                max_x: 2,
+                min_y: 0,
+                max_y: 2
+            }
+        );
         assert_eq!(regions[1].area, 2);
     }
 

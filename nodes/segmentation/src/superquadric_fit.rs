@@ -61,7 +61,16 @@ pub struct FitOptions {
 
 impl Default for FitOptions {
     fn default() -> Self {
-        Self { a_min: 0.002, a_max: 0.5, e_min: 0.1, e_max: 1.0, max_iterations: 60, max_points: 800, robust_scale: 3.0, inlier_distance: 0.002 }
+        Self {
+            a_min: 0.002,
+            a_max: 0.5,
+            e_min: 0.1,
+            e_max: 1.0,
+            max_iterations: 60,
+            max_points: 800,
+            robust_scale: 3.0,
+            inlier_distance: 0.002,
+        }
     }
 }
 
@@ -118,7 +127,10 @@ impl Model {
             Self::Upright { plane_z } => {
                 let (a1, a2, a3) = (a(3), a(4), a(5));
                 Superquadric {
-                    world_from_object: Iso3::from_parts(Translation3::new(t[0], t[1], plane_z + a3), UnitQuaternion::from_axis_angle(&Vec3::z_axis(), t[2])),
+                    world_from_object: Iso3::from_parts(
+                        Translation3::new(t[0], t[1], plane_z + a3),
+                        UnitQuaternion::from_axis_angle(&Vec3::z_axis(), t[2]),
+                    ),
                     a: [a1, a2, a3],
                     e1: e(6),
                     e2: e(7),
@@ -126,13 +138,25 @@ impl Model {
             }
             Self::Lying { plane_z } => {
                 let (a1, a2, a3) = (a(3), a(4), a(5));
-                let r = UnitQuaternion::from_axis_angle(&Vec3::z_axis(), t[2]) * UnitQuaternion::from_axis_angle(&Vec3::y_axis(), std::f64::consts::FRAC_PI_2);
-                Superquadric { world_from_object: Iso3::from_parts(Translation3::new(t[0], t[1], plane_z + a1), r), a: [a1, a2, a3], e1: e(6), e2: e(7) }
+                let r = UnitQuaternion::from_axis_angle(&Vec3::z_axis(), t[2])
+                    * UnitQuaternion::from_axis_angle(&Vec3::y_axis(), std::f64::consts::FRAC_PI_2);
+                Superquadric {
+                    world_from_object: Iso3::from_parts(
+                        Translation3::new(t[0], t[1], plane_z + a1),
+                        r,
+                    ),
+                    a: [a1, a2, a3],
+                    e1: e(6),
+                    e2: e(7),
+                }
             }
             Self::General { base } => {
                 let r = base * Rot3::new(Vec3::new(t[3], t[4], t[5]));
                 Superquadric {
-                    world_from_object: Iso3::from_parts(Translation3::new(t[0], t[1], t[2]), UnitQuaternion::from_rotation_matrix(&r)),
+                    world_from_object: Iso3::from_parts(
+                        Translation3::new(t[0], t[1], t[2]),
+                        UnitQuaternion::from_rotation_matrix(&r),
+                    ),
                     a: [a(6), a(7), a(8)],
                     e1: e(9),
                     e2: e(10),
@@ -167,7 +191,10 @@ pub fn goodness(sq: &Superquadric, pts: &[Vec3], inlier: f64) -> (f64, f64, f64)
 pub fn fit(model: Model, init: &[f64], points: &[Vec3], o: &FitOptions) -> Result<Fit, FitError> {
     let need = model.size() + 4;
     if points.len() < need {
-        return Err(FitError::TooFewPoints { got: points.len(), need });
+        return Err(FitError::TooFewPoints {
+            got: points.len(),
+            need,
+        });
     }
     if !points.iter().all(|p| p.iter().all(|v| v.is_finite())) {
         return Err(FitError::NonFinite);
@@ -241,7 +268,14 @@ pub fn fit(model: Model, init: &[f64], points: &[Vec3], o: &FitOptions) -> Resul
     }
     let sq = model.superquadric(&t, o);
     let (rms, mean_distance, inlier_fraction) = goodness(&sq, points, o.inlier_distance);
-    Ok(Fit { sq, rms, mean_distance, inlier_fraction, model, iterations })
+    Ok(Fit {
+        sq,
+        rms,
+        mean_distance,
+        inlier_fraction,
+        model,
+        iterations,
+    })
 }
 
 /// Moment-based initial guesses for the two resting hypotheses: from the
@@ -249,7 +283,10 @@ pub fn fit(model: Model, init: &[f64], points: &[Vec3], o: &FitOptions) -> Resul
 #[allow(clippy::cast_precision_loss)]
 pub fn resting_initial(points: &[Vec3], plane_z: f64) -> ([f64; 8], [f64; 8]) {
     let n = points.len().max(1) as f64;
-    let (mx, my) = (points.iter().map(|p| p.x).sum::<f64>() / n, points.iter().map(|p| p.y).sum::<f64>() / n);
+    let (mx, my) = (
+        points.iter().map(|p| p.x).sum::<f64>() / n,
+        points.iter().map(|p| p.y).sum::<f64>() / n,
+    );
     let (mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0);
     for p in points {
         let (dx, dy) = (p.x - mx, p.y - my);
@@ -259,17 +296,26 @@ pub fn resting_initial(points: &[Vec3], plane_z: f64) -> ([f64; 8], [f64; 8]) {
     }
     let yaw = 0.5 * (2.0 * sxy).atan2(sxx - syy);
     let (c, s) = (yaw.cos(), yaw.sin());
-    let (mut lo, mut hi) = ((f64::INFINITY, f64::INFINITY), (f64::NEG_INFINITY, f64::NEG_INFINITY));
+    let (mut lo, mut hi) = (
+        (f64::INFINITY, f64::INFINITY),
+        (f64::NEG_INFINITY, f64::NEG_INFINITY),
+    );
     let mut top: f64 = plane_z;
     for p in points {
-        let (u, v) = ((p.x - mx) * c + (p.y - my) * s, -(p.x - mx) * s + (p.y - my) * c);
+        let (u, v) = (
+            (p.x - mx) * c + (p.y - my) * s,
+            -(p.x - mx) * s + (p.y - my) * c,
+        );
         lo = (lo.0.min(u), lo.1.min(v));
         hi = (hi.0.max(u), hi.1.max(v));
         top = top.max(p.z);
     }
     let (uc, vc) = ((lo.0 + hi.0) / 2.0, (lo.1 + hi.1) / 2.0);
     let (cx, cy) = (mx + uc * c - vc * s, my + uc * s + vc * c);
-    let (au, av) = (((hi.0 - lo.0) / 2.0).max(0.003), ((hi.1 - lo.1) / 2.0).max(0.003));
+    let (au, av) = (
+        ((hi.0 - lo.0) / 2.0).max(0.003),
+        ((hi.1 - lo.1) / 2.0).max(0.003),
+    );
     let half_h = ((top - plane_z) / 2.0).max(0.003);
     let upright = [cx, cy, yaw, au, av, half_h, 0.5, 0.5];
     // Lying: object z along the major horizontal axis (u), object x vertical.
@@ -282,7 +328,11 @@ pub fn fit_resting(points: &[Vec3], plane_z: f64, o: &FitOptions) -> Result<Fit,
     let (up, lying) = resting_initial(points, plane_z);
     let a = fit(Model::Upright { plane_z }, &up, points, o)?;
     let b = fit(Model::Lying { plane_z }, &lying, points, o)?;
-    Ok(if b.mean_distance < a.mean_distance * 0.9 { b } else { a })
+    Ok(if b.mean_distance < a.mean_distance * 0.9 {
+        b
+    } else {
+        a
+    })
 }
 
 #[cfg(test)]
@@ -294,8 +344,10 @@ mod tests {
         let k = (n as f64).sqrt() as usize;
         for i in 0..k {
             for j in 0..k {
-                let eta = -std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * (i as f64 + 0.5) / k as f64;
-                let om = -std::f64::consts::PI + 2.0 * std::f64::consts::PI * (j as f64 + 0.5) / k as f64;
+                let eta = -std::f64::consts::FRAC_PI_2
+                    + std::f64::consts::PI * (i as f64 + 0.5) / k as f64;
+                let om = -std::f64::consts::PI
+                    + 2.0 * std::f64::consts::PI * (j as f64 + 0.5) / k as f64;
                 let p = sq.surface_point(eta, om);
                 if visible(&p) {
                     out.push(p);
@@ -307,22 +359,47 @@ mod tests {
 
     #[test]
     fn upright_box_seen_from_above_is_recovered() {
-        let truth = Superquadric::from_params(&[0.01, -0.02, 0.03, 0.4, 0.0, 0.0, 0.02, 0.035, 0.03, 0.2, 0.2]);
+        let truth = Superquadric::from_params(&[
+            0.01, -0.02, 0.03, 0.4, 0.0, 0.0, 0.02, 0.035, 0.03, 0.2, 0.2,
+        ]);
         // Only the top and the sides are seen: nothing below 2 mm.
         let pts = surface_points(&truth, 3000, |p| p.z > 0.002);
         let f = fit_resting(&pts, 0.0, &FitOptions::default()).expect("fits");
         let p = f.sq.params();
-        assert!((p[0] - 0.01).abs() < 1e-3 && (p[1] + 0.02).abs() < 1e-3, "{p:?}");
+        assert!(
+            (p[0] - 0.01).abs() < 1e-3 && (p[1] + 0.02).abs() < 1e-3,
+            "{p:?}"
+        );
         assert!((p[8] - 0.03).abs() < 1e-3, "height {p:?}");
         let mut sizes = [p[6], p[7]];
         sizes.sort_by(f64::total_cmp);
-        assert!((sizes[0] - 0.02).abs() < 1.5e-3 && (sizes[1] - 0.035).abs() < 1.5e-3, "{sizes:?}");
-        assert!(f.inlier_fraction > 0.95 && f.rms < 1e-3, "{} {}", f.inlier_fraction, f.rms);
+        assert!(
+            (sizes[0] - 0.02).abs() < 1.5e-3 && (sizes[1] - 0.035).abs() < 1.5e-3,
+            "{sizes:?}"
+        );
+        assert!(
+            f.inlier_fraction > 0.95 && f.rms < 1e-3,
+            "{} {}",
+            f.inlier_fraction,
+            f.rms
+        );
     }
 
     #[test]
     fn lying_cylinder_prefers_the_lying_model() {
-        let truth = Superquadric::from_params(&[0.0, 0.0, 0.018, 0.3, std::f64::consts::FRAC_PI_2, 0.0, 0.018, 0.018, 0.05, 0.1, 1.0]);
+        let truth = Superquadric::from_params(&[
+            0.0,
+            0.0,
+            0.018,
+            0.3,
+            std::f64::consts::FRAC_PI_2,
+            0.0,
+            0.018,
+            0.018,
+            0.05,
+            0.1,
+            1.0,
+        ]);
         let pts = surface_points(&truth, 3000, |p| p.z > 0.002);
         let f = fit_resting(&pts, 0.0, &FitOptions::default()).expect("fits");
         assert!(matches!(f.model, Model::Lying { .. }), "{:?}", f.model);
@@ -333,7 +410,10 @@ mod tests {
     #[test]
     fn too_few_and_non_finite_points_are_refused() {
         let o = FitOptions::default();
-        assert!(matches!(fit_resting(&[Vec3::zeros(); 5], 0.0, &o), Err(FitError::TooFewPoints { got: 5, .. })));
+        assert!(matches!(
+            fit_resting(&[Vec3::zeros(); 5], 0.0, &o),
+            Err(FitError::TooFewPoints { got: 5, .. })
+        ));
         let mut pts = vec![Vec3::new(0.0, 0.0, 0.01); 50];
         pts[3].x = f64::NAN;
         assert_eq!(fit_resting(&pts, 0.0, &o), Err(FitError::NonFinite));

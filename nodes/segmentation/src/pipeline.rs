@@ -1,0 +1,279 @@
+//! The whole segmentation of one subscan set: speckle rejection per
+//! subscan, merge into the region's height map, the height threshold, mask
+//! erosion, 8-connected region growing, the area cut, a resting superquadric
+//! fit per region, and for a poorly fitted region the split at height edges
+//! (kept only when the parts are explained better); what stays poor is an
+//! unidentified obstacle with its bounding box.
+
+use std::time::Instant;
+
+use retrieval_geometry::{Iso3, Superquadric, Vec3};
+
+use crate::Params;
+use crate::erosion::{erode_mask, reject_speckles};
+use crate::height_map::HeightMap;
+use crate::merge::{RangeImage, region_map, splat};
+use crate::region_growing::label_regions;
+use crate::superquadric_fit::{FitOptions, fit_resting};
+
+/// One object of the scene.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SegObject {
+    /// 1-based id within the scene.
+    pub id: u32,
+    /// Fitted (true) or an unidentified obstacle.
+    pub fitted: bool,
+    /// The superquadric (for an obstacle, the best attempt).
+    pub sq: Superquadric,
+    /// RMS radial distance, metres.
+    pub rms: f64,
+    /// Inlier fraction in [0, 1].
+    pub quality: f64,
+    /// World bounding box of the region's points.
+    pub bbox: (Vec3, Vec3),
+    /// Area in map cells.
+    pub area: usize,
+    /// Points used.
+    pub num_points: usize,
+    /// Id of the region it was split from (0 = none).
+    pub split_from: u32,
+}
+
+/// Time spent per step, seconds.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Timings {
+    /// Speckle rejection and merge.
+    pub merge: f64,
+    /// Threshold, erosion, labelling.
+    pub regions: f64,
+    /// Fits and splits.
+    pub fitting: f64,
+}
+
+/// The result.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Segmentation {
+    /// The merged height map (heights above the plane).
+    pub map: HeightMap,
+    /// The objects.
+    pub objects: Vec<SegObject>,
+    /// The region label of each map cell (0 = none), after the area cut.
+    pub labels: Vec<u32>,
+    /// Regions found before the area cut.
+    pub regions_found: usize,
+    /// Spurious returns rejected.
+    pub speckles: usize,
+    /// Timings.
+    pub timings: Timings,
+}
+
+fn points_of(map: &HeightMap, cells: &[usize]) -> Vec<Vec3> {
+    cells
+        .iter()
+        .map(|&c| map.world_point(c % map.width, c / map.width))
+        .collect()
+}
+
+fn bbox(points: &[Vec3], plane_z: f64) -> (Vec3, Vec3) {
+    let mut lo = Vec3::repeat(f64::INFINITY);
+    let mut hi = Vec3::repeat(f64::NEG_INFINITY);
+    for p in points {
+        lo = lo.inf(p);
+        hi = hi.sup(p);
+    }
+    lo.z = plane_z;
+    (lo, hi)
+}
+
+/// Splits a region's cells at height edges: cells with a 4-neighbour in the
+/// region more than `edge` higher or lower are removed and the rest relabelled.
+fn split_at_edges(
+    map: &HeightMap,
+    cells: &[usize],
+    edge: f32,
+    min_area: usize,
+    radius: usize,
+) -> Vec<Vec<usize>> {
+    let (w, h) = (map.width, map.height);
+    let mut inside = vec![false; w * h];
+    for &c in cells {
+        inside[c] = true;
+    }
+    let mut keep = inside.clone();
+    for &c in cells {
+        let (u, v) = (c % w, c / w);
+        let hc = map.data[c];
+        let neighbours = [
+            (u.wrapping_sub(1), v),
+            (u + 1, v),
+            (u, v.wrapping_sub(1)),
+            (u, v + 1),
+        ];
+        if neighbours.iter().any(|&(x, y)| {
+            x < w && y < h && inside[y * w + x] && (map.data[y * w + x] - hc).abs() > edge
+        }) {
+            keep[c] = false;
+        }
+    }
+    let keep = erode_mask(&keep, w, h, radius);
+    let (labels, regions) = label_regions(&keep, w, h);
+    let mut parts: Vec<Vec<usize>> = vec![Vec::new(); regions.len()];
+    for (c, l) in labels.iter().enumerate() {
+        if *l > 0 {
+            parts[*l as usize - 1].push(c);
+        }
+    }
+    parts.retain(|p| p.len() >= min_area);
+    parts
+}
+
+/// Segments the subscans of a region.
+#[allow(
+    clippy::cast_possible_truncation,
+    clippy::cast_sign_loss,
+    clippy::too_many_lines
+)]
+pub fn segment(
+    images: &[RangeImage],
+    world_from_region: &Iso3,
+    length_x: f64,
+    length_y: f64,
+    p: &Params,
+) -> Segmentation {
+    let t0 = Instant::now();
+    let plane_z = world_from_region.translation.z;
+    let mut map = region_map(
+        world_from_region,
+        length_x,
+        length_y,
+        p.map_margin,
+        p.merge_resolution,
+    );
+    let mut speckles = 0;
+    for img in images {
+        let mut img = img.clone();
+        speckles += reject_speckles(
+            &mut img.data,
+            img.width,
+            img.height,
+            p.speckle_tolerance as f32,
+            p.speckle_support as usize,
+        );
+        splat(&mut map, &img);
+    }
+    let t1 = Instant::now();
+    let (w, h) = (map.width, map.height);
+    let thr = p.height_threshold as f32;
+    let mask: Vec<bool> = map.data.iter().map(|v| v.is_finite() && *v > thr).collect();
+    let mask = erode_mask(&mask, w, h, p.erosion_radius as usize);
+    let (mut labels, regions) = label_regions(&mask, w, h);
+    let min_area = p.min_region_area as usize;
+    let mut cells: Vec<Vec<usize>> = vec![Vec::new(); regions.len()];
+    for (c, l) in labels.iter().enumerate() {
+        if *l > 0 {
+            cells[*l as usize - 1].push(c);
+        }
+    }
+    for l in labels.iter_mut() {
+        if *l > 0 && cells[*l as usize - 1].len() < min_area {
+            *l = 0;
+        }
+    }
+    let t2 = Instant::now();
+    let options = FitOptions {
+        inlier_distance: p.inlier_distance,
+        max_points: p.max_fit_points as usize,
+        ..FitOptions::default()
+    };
+    let mut objects = Vec::new();
+    let mut next_id = 1u32;
+    for region_cells in cells.iter().filter(|c| c.len() >= min_area) {
+        let pts = points_of(&map, region_cells);
+        let Ok(fit) = fit_resting(&pts, plane_z, &options) else {
+            continue;
+        };
+        let region_id = next_id;
+        if fit.inlier_fraction >= p.min_fit_quality {
+            objects.push(SegObject {
+                id: next_id,
+                fitted: true,
+                sq: fit.sq,
+                rms: fit.rms,
+                quality: fit.inlier_fraction,
+                bbox: bbox(&pts, plane_z),
+                area: region_cells.len(),
+                num_points: pts.len(),
+                split_from: 0,
+            });
+            next_id += 1;
+            continue;
+        }
+        // Poor fit: try the split at height edges, kept only when it explains more.
+        let parts = split_at_edges(
+            &map,
+            region_cells,
+            p.split_edge_height as f32,
+            min_area / 2,
+            1,
+        );
+        let mut split = Vec::new();
+        if parts.len() >= 2 {
+            for part in &parts {
+                let pp = points_of(&map, part);
+                if let Ok(f) = fit_resting(&pp, plane_z, &options) {
+                    split.push((f, pp, part.len()));
+                }
+            }
+        }
+        let total: usize = split.iter().map(|s| s.2).sum();
+        #[allow(clippy::cast_precision_loss)]
+        let split_quality = split
+            .iter()
+            .map(|(f, _, n)| f.inlier_fraction * *n as f64)
+            .sum::<f64>()
+            / total.max(1) as f64;
+        if split.len() >= 2 && split_quality > fit.inlier_fraction + 0.05 {
+            for (f, pp, n) in split {
+                let good = f.inlier_fraction >= p.min_fit_quality;
+                objects.push(SegObject {
+                    id: next_id,
+                    fitted: good,
+                    sq: f.sq,
+                    rms: f.rms,
+                    quality: f.inlier_fraction,
+                    bbox: bbox(&pp, plane_z),
+                    area: n,
+                    num_points: pp.len(),
+                    split_from: region_id,
+                });
+                next_id += 1;
+            }
+        } else {
+            objects.push(SegObject {
+                id: next_id,
+                fitted: false,
+                sq: fit.sq,
+                rms: fit.rms,
+                quality: fit.inlier_fraction,
+                bbox: bbox(&pts, plane_z),
+                area: region_cells.len(),
+                num_points: pts.len(),
+                split_from: 0,
+            });
+            next_id += 1;
+        }
+    }
+    let t3 = Instant::now();
+    Segmentation {
+        map,
+        objects,
+        labels,
+        regions_found: regions.len(),
+        speckles,
+        timings: Timings {
+            merge: (t1 - t0).as_secs_f64(),
+            regions: (t2 - t1).as_secs_f64(),
+            fitting: (t3 - t2).as_secs_f64(),
+        },
+    }
+}
