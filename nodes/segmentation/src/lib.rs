@@ -109,7 +109,9 @@ mod tests {
 mod input_check;
 pub use input_check::{InputError, check_subscan_set};
 
+pub mod convert;
 pub mod erosion;
+pub mod figures;
 pub mod height_map;
 pub mod merge;
 pub mod pipeline;

@@ -1,16 +1,137 @@
-//! The `segmentation` node. Subscribes to the subscan sets, checks every
-//! subscan before any kernel runs (a malformed one is logged with its reason
-//! and dropped), and reports accepted and rejected input on `/diagnostics`.
+//! The `segmentation` node.
+//!
+//! Subscribes to `subscan_sets`; checks every subscan before any kernel runs
+//! (a malformed set is logged with its reason and dropped, nothing is
+//! published for it); merges, thresholds, grows regions and fits
+//! superquadrics; publishes `scene_objects`, the merged `height_map`
+//! (32FC1), `cloud` (PointCloud2), `~/markers` and `/diagnostics`; serves
+//! `~/fit` (`FitRangeImage`) for a single given range image; writes the
+//! merged range image and the superquadrics as PNGs when `figure_dir` is set.
 
 use std::process::ExitCode;
 use std::time::Duration;
 
 use futures::StreamExt;
+use retrieval_geometry::{iso_from_pose, pose_is_finite};
 use retrieval_kit::diagnostics::{self, InputHealth};
 use retrieval_kit::{RosNode, info, node::shutdown_signal, qos, warn};
 use retrieval_msgs::diagnostic_msgs::DiagnosticArray;
-use retrieval_msgs::msg::SubscanSet;
+use retrieval_msgs::msg::{SceneObjects, SubscanSet};
+use retrieval_msgs::sensor_msgs::{Image, PointCloud2};
+use retrieval_msgs::srv::{FitRangeImage, FitRangeImageRequest, FitRangeImageResponse};
+use retrieval_msgs::visualization_msgs::MarkerArray;
+use segmentation::convert::{cloud, height_map_image, markers, range_image, scene_message};
+use segmentation::merge::RangeImage;
+use segmentation::pipeline::{Segmentation, segment};
 use segmentation::{Params, check_subscan_set};
+
+struct Outputs {
+    scenes: ros2_client::dds::Publisher<SceneObjects>,
+    maps: ros2_client::dds::Publisher<Image>,
+    clouds: ros2_client::dds::Publisher<PointCloud2>,
+    markers: ros2_client::dds::Publisher<MarkerArray>,
+}
+
+fn summary(seg: &Segmentation) -> String {
+    let fitted = seg.objects.iter().filter(|o| o.fitted).count();
+    format!(
+        "{} regions, {} objects ({fitted} fitted, {} unidentified, {} from splits), {} speckles rejected; merge {:.0} ms, regions {:.0} ms, fitting {:.0} ms",
+        seg.regions_found,
+        seg.objects.len(),
+        seg.objects.len() - fitted,
+        seg.objects.iter().filter(|o| o.split_from > 0).count(),
+        seg.speckles,
+        seg.timings.merge * 1e3,
+        seg.timings.regions * 1e3,
+        seg.timings.fitting * 1e3
+    )
+}
+
+fn write_figures(seg: &Segmentation, dir: &str, set_id: u32) -> Result<Vec<String>, String> {
+    let dir = std::path::Path::new(dir);
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let (w, h) = (seg.map.width, seg.map.height);
+    let a = dir.join(format!("merged_range_image_{set_id}.png"));
+    segmentation::figures::write_png(
+        &a,
+        w,
+        h,
+        &segmentation::figures::merged_range_image(&seg.map, 0.172),
+    )?;
+    let b = dir.join(format!("superquadrics_{set_id}.png"));
+    segmentation::figures::write_png(
+        &b,
+        w,
+        h,
+        &segmentation::figures::superquadrics_from_above(&seg.map, &seg.objects, 0.172),
+    )?;
+    Ok(vec![a.display().to_string(), b.display().to_string()])
+}
+
+async fn run_segmentation(
+    images: Vec<RangeImage>,
+    region: retrieval_geometry::Iso3,
+    lx: f64,
+    ly: f64,
+    p: Params,
+) -> Option<Segmentation> {
+    tokio::task::spawn_blocking(move || segment(&images, &region, lx, ly, &p))
+        .await
+        .ok()
+}
+
+fn images_of(set: &SubscanSet, p: &Params) -> Result<Vec<RangeImage>, String> {
+    check_subscan_set(set, p).map_err(|e| e.to_string())?;
+    #[allow(clippy::cast_sign_loss)]
+    let max = p.max_pixels as u64;
+    set.subscans
+        .iter()
+        .enumerate()
+        .map(|(i, s)| range_image(i, s, max).map_err(|e| e.to_string()))
+        .collect()
+}
+
+fn fit_request(
+    req: &FitRangeImageRequest,
+    p: &Params,
+) -> Result<(Vec<RangeImage>, retrieval_geometry::Iso3, f64, f64), String> {
+    if !pose_is_finite(&req.world_from_image) {
+        return Err("world_from_image is not a finite pose".into());
+    }
+    for (n, v) in [
+        ("resolution_x", req.resolution_x),
+        ("resolution_y", req.resolution_y),
+    ] {
+        retrieval_geometry::require_positive(n, v)?;
+    }
+    if !req.support_plane_z.is_finite() {
+        return Err("support_plane_z is not finite".into());
+    }
+    #[allow(clippy::cast_sign_loss)]
+    let img = retrieval_kit::image::height_image(&req.range_image, p.max_pixels as u64)
+        .map_err(|e| format!("range image: {e}"))?;
+    if img.valid_fraction() == 0.0 {
+        return Err("range image: no pixel has a return (all NaN)".into());
+    }
+    let world_from_image = iso_from_pose(&req.world_from_image);
+    #[allow(clippy::cast_precision_loss)]
+    let (lx, ly) = (
+        img.width as f64 * req.resolution_x,
+        img.height as f64 * req.resolution_y,
+    );
+    let region = world_from_image * retrieval_geometry::Iso3::translation(lx / 2.0, ly / 2.0, 0.0);
+    let mut region = region;
+    region.translation.z = req.support_plane_z;
+    let ri = RangeImage {
+        world_from_image,
+        res_x: req.resolution_x,
+        res_y: req.resolution_y,
+        width: img.width,
+        height: img.height,
+        data: img.data,
+    };
+    Ok((vec![ri], region, lx, ly))
+}
 
 #[tokio::main(flavor = "multi_thread", worker_threads = 2)]
 async fn main() -> ExitCode {
@@ -24,10 +145,31 @@ async fn main() -> ExitCode {
     let endpoints = (
         node.subscription::<SubscanSet>("subscan_sets", qos::results()),
         node.publisher::<DiagnosticArray>("/diagnostics", qos::diagnostics()),
+        node.publisher::<SceneObjects>("scene_objects", qos::results()),
+        node.publisher::<Image>("height_map", qos::results()),
+        node.publisher::<PointCloud2>("cloud", qos::results()),
+        node.publisher::<MarkerArray>("~/markers", qos::results()),
+        node.server::<FitRangeImage>("~/fit"),
     );
-    let (sets, diag) = match endpoints {
-        (Ok(s), Ok(d)) => (s, d),
-        (Err(e), _) | (_, Err(e)) => {
+    let (sets, diag, out, server) = match endpoints {
+        (Ok(s), Ok(d), Ok(scenes), Ok(maps), Ok(clouds), Ok(m), Ok(srv)) => (
+            s,
+            d,
+            Outputs {
+                scenes,
+                maps,
+                clouds,
+                markers: m,
+            },
+            srv,
+        ),
+        (Err(e), ..)
+        | (_, Err(e), ..)
+        | (_, _, Err(e), ..)
+        | (_, _, _, Err(e), ..)
+        | (_, _, _, _, Err(e), ..)
+        | (.., Err(e), _)
+        | (.., Err(e)) => {
             retrieval_kit::error!(node.logger, "cannot create endpoints: {e}");
             node.stop();
             return ExitCode::FAILURE;
@@ -36,6 +178,7 @@ async fn main() -> ExitCode {
     info!(node.logger, "parameters: {:?}", node.params.get());
     let mut health = InputHealth::default();
     let mut stream = Box::pin(sets.async_stream());
+    let mut requests = Box::pin(server.receive_request_stream());
     let mut tick = tokio::time::interval(Duration::from_secs(1));
     let shutdown = shutdown_signal();
     tokio::pin!(shutdown);
@@ -46,24 +189,67 @@ async fn main() -> ExitCode {
                 let _ = diag.publish(diagnostics::array(vec![health.status("segmentation", "subscan_sets")]));
             }
             item = stream.next() => {
-                match item {
-                    Some(Ok((set, _info))) => match check_subscan_set(&set, &node.params.get()) {
-                        Ok(pixels) => {
-                            health.accept();
-                            info!(node.logger, "subscan set {}: {} subscans, {} pixels accepted", set.set_id, set.subscans.len(), pixels);
-                        }
-                        Err(e) => {
-                            health.reject(e.to_string());
-                            warn!(node.logger, "subscan set {} dropped: {e}", set.set_id);
-                        }
-                    },
-                    Some(Err(e)) => {
+                let Some(item) = item else { break };
+                let set = match item {
+                    Ok((set, _)) => set,
+                    Err(e) => {
                         health.reject(format!("undecodable message: {e:?}"));
                         warn!(node.logger, "undecodable subscan set dropped: {e:?}");
+                        continue;
                     }
-                    None => break,
+                };
+                let p = node.params.get();
+                let images = match images_of(&set, &p) {
+                    Ok(i) => i,
+                    Err(e) => {
+                        health.reject(e.clone());
+                        warn!(node.logger, "subscan set {} dropped: {e}", set.set_id);
+                        let _ = diag.publish(diagnostics::array(vec![health.status("segmentation", "subscan_sets")]));
+                        continue;
+                    }
+                };
+                health.accept();
+                let pixels: usize = images.iter().map(|i| i.data.len()).sum();
+                info!(node.logger, "subscan set {}: {} subscans, {} pixels accepted", set.set_id, set.subscans.len(), pixels);
+                let region = iso_from_pose(&set.world_from_region);
+                let Some(seg) = run_segmentation(images, region, set.length_x, set.length_y, p.clone()).await else { continue };
+                info!(node.logger, "subscan set {}: {}", set.set_id, summary(&seg));
+                if !p.figure_dir.is_empty() {
+                    match write_figures(&seg, &p.figure_dir, set.set_id) {
+                        Ok(files) => info!(node.logger, "figures: {}", files.join(", ")),
+                        Err(e) => warn!(node.logger, "cannot write figures: {e}"),
+                    }
                 }
+                let _ = out.scenes.publish(scene_message(&seg, set.set_id, region.translation.z, "world"));
+                let _ = out.maps.publish(height_map_image(&seg, "world"));
+                let _ = out.clouds.publish(cloud(&seg, "world"));
+                let _ = out.markers.publish(markers(&seg, "world"));
                 let _ = diag.publish(diagnostics::array(vec![health.status("segmentation", "subscan_sets")]));
+            }
+            req = requests.next() => {
+                let Some(req) = req else { break };
+                let Ok((id, req)) = req else {
+                    warn!(node.logger, "undecodable ~/fit request dropped");
+                    continue;
+                };
+                let p = node.params.get();
+                let resp = match fit_request(&req, &p) {
+                    Ok((images, region, lx, ly)) => match run_segmentation(images, region, lx, ly, p).await {
+                        Some(seg) => {
+                            let s = summary(&seg);
+                            info!(node.logger, "~/fit: {s}");
+                            FitRangeImageResponse { success: true, message: s, scene: scene_message(&seg, 0, req.support_plane_z, "world") }
+                        }
+                        None => FitRangeImageResponse { success: false, message: "segmentation failed".into(), scene: SceneObjects::default() },
+                    },
+                    Err(e) => {
+                        warn!(node.logger, "~/fit refused: {e}");
+                        FitRangeImageResponse { success: false, message: e, scene: SceneObjects::default() }
+                    }
+                };
+                if let Err(e) = server.async_send_response(id, resp).await {
+                    warn!(node.logger, "cannot answer ~/fit: {e:?}");
+                }
             }
         }
     }

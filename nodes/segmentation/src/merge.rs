@@ -68,8 +68,13 @@ pub fn splat(map: &mut HeightMap, img: &RangeImage) -> usize {
             if !h.is_finite() {
                 continue;
             }
-            let (x0, x1) = (u as f64 * img.res_x, (u + 1) as f64 * img.res_x);
-            let (y0, y1) = ((v as f64 - 0.5) * img.res_y, (v as f64 + 0.5) * img.res_y);
+            // The footprint, a hair larger so that rounding never leaves a seam between pixels.
+            const EPS: f64 = 1e-7;
+            let (x0, x1) = (u as f64 * img.res_x - EPS, (u + 1) as f64 * img.res_x + EPS);
+            let (y0, y1) = (
+                (v as f64 - 0.5) * img.res_y - EPS,
+                (v as f64 + 0.5) * img.res_y + EPS,
+            );
             let centre = map_from_image
                 .transform_point(&Vec3::new((x0 + x1) / 2.0, (y0 + y1) / 2.0, f64::from(h)).into());
             let z = centre.z as f32;

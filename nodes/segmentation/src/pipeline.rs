@@ -14,7 +14,7 @@ use crate::erosion::{erode_mask, reject_speckles};
 use crate::height_map::HeightMap;
 use crate::merge::{RangeImage, region_map, splat};
 use crate::region_growing::label_regions;
-use crate::superquadric_fit::{FitOptions, fit_resting};
+use crate::superquadric_fit::{FitOptions, fit_resting_with_walls};
 
 /// One object of the scene.
 #[derive(Debug, Clone, PartialEq)]
@@ -67,11 +67,36 @@ pub struct Segmentation {
     pub timings: Timings,
 }
 
-fn points_of(map: &HeightMap, cells: &[usize]) -> Vec<Vec3> {
-    cells
+/// The region's surface points, and points on its silhouette's walls: an
+/// object resting on the plane fills the space under its outline down to the
+/// plane, and a height map alone (few side returns) would let a flat slab of
+/// any width explain the top just as well.
+fn points_of(map: &HeightMap, cells: &[usize]) -> (Vec<Vec3>, Vec<Vec3>) {
+    let (w, h) = (map.width, map.height);
+    let inside: std::collections::HashSet<usize> = cells.iter().copied().collect();
+    let pts: Vec<Vec3> = cells
         .iter()
-        .map(|&c| map.world_point(c % map.width, c / map.width))
-        .collect()
+        .map(|&c| map.world_point(c % w, c / w))
+        .collect();
+    let base = map.world_from_map.translation.z;
+    let mut walls = Vec::new();
+    for &c in cells {
+        let (u, v) = (c % w, c / w);
+        let boundary = u == 0
+            || v == 0
+            || u + 1 >= w
+            || v + 1 >= h
+            || [c - 1, c + 1, c - w, c + w]
+                .iter()
+                .any(|n| !inside.contains(n));
+        if boundary {
+            let top = map.world_point(u, v);
+            for f in [0.2, 0.45, 0.7] {
+                walls.push(Vec3::new(top.x, top.y, base + f * (top.z - base)));
+            }
+        }
+    }
+    (pts, walls)
 }
 
 fn bbox(points: &[Vec3], plane_z: f64) -> (Vec3, Vec3) {
@@ -188,8 +213,8 @@ pub fn segment(
     let mut objects = Vec::new();
     let mut next_id = 1u32;
     for region_cells in cells.iter().filter(|c| c.len() >= min_area) {
-        let pts = points_of(&map, region_cells);
-        let Ok(fit) = fit_resting(&pts, plane_z, &options) else {
+        let (pts, walls) = points_of(&map, region_cells);
+        let Ok(fit) = fit_resting_with_walls(&pts, &walls, plane_z, &options) else {
             continue;
         };
         let region_id = next_id;
@@ -219,8 +244,8 @@ pub fn segment(
         let mut split = Vec::new();
         if parts.len() >= 2 {
             for part in &parts {
-                let pp = points_of(&map, part);
-                if let Ok(f) = fit_resting(&pp, plane_z, &options) {
+                let (pp, pw) = points_of(&map, part);
+                if let Ok(f) = fit_resting_with_walls(&pp, &pw, plane_z, &options) {
                     split.push((f, pp, part.len()));
                 }
             }

@@ -189,6 +189,20 @@ pub fn goodness(sq: &Superquadric, pts: &[Vec3], inlier: f64) -> (f64, f64, f64)
 
 /// Fits `model` to `points` from the initial parameters `init`.
 pub fn fit(model: Model, init: &[f64], points: &[Vec3], o: &FitOptions) -> Result<Fit, FitError> {
+    fit_with_walls(model, init, points, &[], o)
+}
+
+/// Fits `model` to the measured `points` and to `walls`, points implied by
+/// the scene (the silhouette's walls down to the support plane): walls are
+/// never down-weighted as outliers, and the goodness is measured on the
+/// measured points alone.
+pub fn fit_with_walls(
+    model: Model,
+    init: &[f64],
+    points: &[Vec3],
+    walls: &[Vec3],
+    o: &FitOptions,
+) -> Result<Fit, FitError> {
     let need = model.size() + 4;
     if points.len() < need {
         return Err(FitError::TooFewPoints {
@@ -196,11 +210,18 @@ pub fn fit(model: Model, init: &[f64], points: &[Vec3], o: &FitOptions) -> Resul
             need,
         });
     }
-    if !points.iter().all(|p| p.iter().all(|v| v.is_finite())) {
+    if !points
+        .iter()
+        .chain(walls)
+        .all(|p| p.iter().all(|v| v.is_finite()))
+    {
         return Err(FitError::NonFinite);
     }
-    let stride = points.len().div_ceil(o.max_points).max(1);
-    let pts: Vec<Vec3> = points.iter().step_by(stride).copied().collect();
+    let total = points.len() + walls.len();
+    let stride = total.div_ceil(o.max_points).max(1);
+    let mut pts: Vec<Vec3> = points.iter().step_by(stride).copied().collect();
+    let measured = pts.len();
+    pts.extend(walls.iter().step_by(stride).copied());
     let (n, m) = (pts.len(), model.size());
     let mut t: Vec<f64> = init.to_vec();
     let mut r = vec![0.0; n];
@@ -217,10 +238,10 @@ pub fn fit(model: Model, init: &[f64], points: &[Vec3], o: &FitOptions) -> Resul
     for it in 0..o.max_iterations {
         iterations = it + 1;
         if o.robust_scale > 0.0 && it >= 3 {
-            let mut abs: Vec<f64> = r.iter().map(|x| x.abs()).collect();
+            let mut abs: Vec<f64> = r[..measured].iter().map(|x| x.abs()).collect();
             abs.sort_by(f64::total_cmp);
-            let s = (o.robust_scale * abs[n / 2]).max(1e-12);
-            for (wi, ri) in w.iter_mut().zip(&r) {
+            let s = (o.robust_scale * abs[measured / 2]).max(1e-12);
+            for (wi, ri) in w.iter_mut().zip(&r).take(measured) {
                 *wi = 1.0 / (1.0 + (ri / s).powi(2));
             }
             c = r.iter().zip(&w).map(|(x, w)| w * x * x).sum();
@@ -325,9 +346,19 @@ pub fn resting_initial(points: &[Vec3], plane_z: f64) -> ([f64; 8], [f64; 8]) {
 
 /// The better of the upright and lying fits of a resting object.
 pub fn fit_resting(points: &[Vec3], plane_z: f64, o: &FitOptions) -> Result<Fit, FitError> {
+    fit_resting_with_walls(points, &[], plane_z, o)
+}
+
+/// [`fit_resting`] with silhouette wall points (see [`fit_with_walls`]).
+pub fn fit_resting_with_walls(
+    points: &[Vec3],
+    walls: &[Vec3],
+    plane_z: f64,
+    o: &FitOptions,
+) -> Result<Fit, FitError> {
     let (up, lying) = resting_initial(points, plane_z);
-    let a = fit(Model::Upright { plane_z }, &up, points, o)?;
-    let b = fit(Model::Lying { plane_z }, &lying, points, o)?;
+    let a = fit_with_walls(Model::Upright { plane_z }, &up, points, walls, o)?;
+    let b = fit_with_walls(Model::Lying { plane_z }, &lying, points, walls, o)?;
     Ok(if b.mean_distance < a.mean_distance * 0.9 {
         b
     } else {
