@@ -49,28 +49,47 @@ pub fn reject_speckles(
     dropped
 }
 
-/// Erodes a binary mask by a (2 radius + 1) square, separably (rows, then columns).
+/// Erodes a binary mask by a (2 radius + 1) square, separably: a running
+/// count of set cells along each row, then along each column (O(1) per cell
+/// whatever the radius). Cells closer than `radius` to the border are cleared.
 pub fn erode_mask(mask: &[bool], width: usize, height: usize, radius: usize) -> Vec<bool> {
     if radius == 0 {
         return mask.to_vec();
     }
+    let k = 2 * radius + 1;
     let mut rows = vec![false; mask.len()];
-    for v in 0..height {
-        let line = &mask[v * width..(v + 1) * width];
-        // run length of set cells ending at each position, from both sides
-        for u in 0..width {
-            let lo = u.saturating_sub(radius);
-            let hi = (u + radius).min(width - 1);
-            rows[v * width + u] =
-                u >= radius && u + radius < width && line[lo..=hi].iter().all(|b| *b);
+    if width >= k {
+        for v in 0..height {
+            let line = &mask[v * width..(v + 1) * width];
+            let out = &mut rows[v * width..(v + 1) * width];
+            let mut run = line[..k].iter().filter(|b| **b).count();
+            out[radius] = run == k;
+            for u in radius + 1..width - radius {
+                run = run + usize::from(line[u + radius]) - usize::from(line[u - radius - 1]);
+                out[u] = run == k;
+            }
         }
     }
     let mut out = vec![false; mask.len()];
-    for v in 0..height {
-        for u in 0..width {
-            out[v * width + u] = v >= radius
-                && v + radius < height
-                && (v - radius..=v + radius).all(|y| rows[y * width + u]);
+    if height >= k {
+        let mut count = vec![0u16; width];
+        for y in 0..k {
+            for (c, r) in count.iter_mut().zip(&rows[y * width..(y + 1) * width]) {
+                *c += u16::from(*r);
+            }
+        }
+        #[allow(clippy::cast_possible_truncation)]
+        let full = k as u16;
+        for v in radius..height - radius {
+            for (o, c) in out[v * width..(v + 1) * width].iter_mut().zip(&count) {
+                *o = *c == full;
+            }
+            if v + radius + 1 < height {
+                let (add, sub) = ((v + radius + 1) * width, (v - radius) * width);
+                for u in 0..width {
+                    count[u] = count[u] + u16::from(rows[add + u]) - u16::from(rows[sub + u]);
+                }
+            }
         }
     }
     out
@@ -90,6 +109,34 @@ mod tests {
         assert_eq!(n, 1);
         assert!(d[2 * w + 2].is_nan());
         assert_eq!(d.iter().filter(|v| v.is_finite()).count(), w * h - 2);
+    }
+
+    /// Reference: every cell of the square set.
+    fn erode_reference(m: &[bool], w: usize, h: usize, r: usize) -> Vec<bool> {
+        (0..w * h)
+            .map(|i| {
+                let (u, v) = (i % w, i / w);
+                u >= r
+                    && v >= r
+                    && u + r < w
+                    && v + r < h
+                    && (v - r..=v + r).all(|y| (u - r..=u + r).all(|x| m[y * w + x]))
+            })
+            .collect()
+    }
+
+    #[test]
+    fn erosion_matches_the_reference_on_random_masks() {
+        let mut rng = retrieval_geometry::SplitMix64::new(4);
+        for r in 1..4 {
+            let (w, h) = (40, 31);
+            let m: Vec<bool> = (0..w * h).map(|_| rng.uniform() < 0.85).collect();
+            assert_eq!(
+                erode_mask(&m, w, h, r),
+                erode_reference(&m, w, h, r),
+                "radius {r}"
+            );
+        }
     }
 
     #[test]

@@ -112,6 +112,7 @@ pub use input_check::{InputError, check_subscan_set};
 pub mod convert;
 pub mod erosion;
 pub mod figures;
+pub mod front_end;
 pub mod height_map;
 pub mod merge;
 pub mod pipeline;

@@ -30,56 +30,69 @@ fn find(parent: &mut [u32], mut x: u32) -> u32 {
     x
 }
 
+fn union(parent: &mut [u32], a: u32, b: u32) -> u32 {
+    let (ra, rb) = (find(parent, a), find(parent, b));
+    let (lo, hi) = (ra.min(rb), ra.max(rb));
+    parent[hi as usize] = lo;
+    lo
+}
+
 /// Labels the 8-connected components of `mask`; returns the label image
 /// (0 = background) and the regions.
+///
+/// The first pass follows the decision tree of Wu, Otoo & Suzuki (SAUF):
+/// when the pixel above is set it carries the label and no merge is needed
+/// (it touches both upper diagonals and the left pixel); otherwise only the
+/// upper-right neighbour can join two labels.
 #[allow(clippy::cast_possible_truncation)]
 pub fn label_regions(mask: &[bool], width: usize, height: usize) -> (Vec<u32>, Vec<Region>) {
     let mut labels = vec![0u32; width * height];
     let mut parent: Vec<u32> = vec![0];
     for v in 0..height {
+        let row = v * width;
         for u in 0..width {
-            if !mask[v * width + u] {
+            if !mask[row + u] {
                 continue;
             }
-            let mut neigh = [0u32; 4];
-            if u > 0 {
-                neigh[0] = labels[v * width + u - 1];
-            }
-            if v > 0 {
-                let up = (v - 1) * width;
-                if u > 0 {
-                    neigh[1] = labels[up + u - 1];
+            let get = |du: isize, dv: usize| -> u32 {
+                if dv > v {
+                    return 0;
                 }
-                neigh[2] = labels[up + u];
-                if u + 1 < width {
-                    neigh[3] = labels[up + u + 1];
+                let x = u as isize + du;
+                if x < 0 || x as usize >= width {
+                    return 0;
                 }
-            }
-            let mut l = 0;
-            for &n in &neigh {
-                if n == 0 {
-                    continue;
-                }
-                if l == 0 {
-                    l = find(&mut parent, n);
-                } else {
-                    let (a, b) = (find(&mut parent, l), find(&mut parent, n));
-                    if a != b {
-                        let (lo, hi) = (a.min(b), a.max(b));
-                        parent[hi as usize] = lo;
-                        l = lo;
+                labels[(v - dv) * width + x as usize]
+            };
+            let n = get(0, 1);
+            let l = if n != 0 {
+                n
+            } else {
+                let (ne, w, nw) = (get(1, 1), get(-1, 0), get(-1, 1));
+                if ne != 0 {
+                    if w != 0 {
+                        union(&mut parent, ne, w)
+                    } else if nw != 0 {
+                        union(&mut parent, ne, nw)
+                    } else {
+                        ne
                     }
+                } else if w != 0 {
+                    w
+                } else if nw != 0 {
+                    nw
+                } else {
+                    let l = parent.len() as u32;
+                    parent.push(l);
+                    l
                 }
-            }
-            if l == 0 {
-                l = parent.len() as u32;
-                parent.push(l);
-            }
-            labels[v * width + u] = l;
+            };
+            labels[row + u] = l;
         }
     }
-    // Resolve to compact labels in raster order.
+    // Flatten the equivalences to compact labels in raster order of first appearance.
     let mut compact = vec![0u32; parent.len()];
+    let mut next = 0u32;
     let mut regions: Vec<Region> = Vec::new();
     for v in 0..height {
         for u in 0..width {
@@ -87,19 +100,25 @@ pub fn label_regions(mask: &[bool], width: usize, height: usize) -> (Vec<u32>, V
             if l == 0 {
                 continue;
             }
-            let root = find(&mut parent, l) as usize;
-            if compact[root] == 0 {
-                regions.push(Region {
-                    label: regions.len() as u32 + 1,
-                    area: 0,
-                    min_x: u,
-                    max_x: u,
-                    min_y: v,
-                    max_y: v,
-                });
-                compact[root] = regions.len() as u32;
-            }
-            let c = compact[root];
+            let c = if compact[l as usize] != 0 {
+                compact[l as usize]
+            } else {
+                let root = find(&mut parent, l) as usize;
+                if compact[root] == 0 {
+                    next += 1;
+                    compact[root] = next;
+                    regions.push(Region {
+                        label: next,
+                        area: 0,
+                        min_x: u,
+                        max_x: u,
+                        min_y: v,
+                        max_y: v,
+                    });
+                }
+                compact[l as usize] = compact[root];
+                compact[root]
+            };
             labels[v * width + u] = c;
             let r = &mut regions[c as usize - 1];
             r.area += 1;

@@ -57,6 +57,9 @@ pub struct FitOptions {
     pub robust_scale: f64,
     /// Radial distance under which a point counts as explained, metres.
     pub inlier_distance: f64,
+    /// After the fit, points beyond this many median radial distances are
+    /// dropped and the fit repeated once (0 = no trimmed pass).
+    pub trim_factor: f64,
 }
 
 impl Default for FitOptions {
@@ -70,6 +73,7 @@ impl Default for FitOptions {
             max_points: 800,
             robust_scale: 3.0,
             inlier_distance: 0.002,
+            trim_factor: 0.0,
         }
     }
 }
@@ -287,7 +291,30 @@ pub fn fit_with_walls(
             break;
         }
     }
-    let sq = model.superquadric(&t, o);
+    let mut sq = model.superquadric(&t, o);
+    if o.robust_scale > 0.0 && o.trim_factor > 0.0 {
+        // One trimmed pass: points far beyond the typical radial distance are
+        // outliers; refit from here without them.
+        let mut d: Vec<f64> = points.iter().map(|p| sq.radial_distance(p)).collect();
+        let mut sorted = d.clone();
+        sorted.sort_by(f64::total_cmp);
+        let cut = (o.trim_factor * sorted[sorted.len() / 2]).max(o.inlier_distance);
+        let kept: Vec<Vec3> = points
+            .iter()
+            .zip(d.iter_mut())
+            .filter(|(_, d)| **d <= cut)
+            .map(|(p, _)| *p)
+            .collect();
+        if kept.len() < points.len() && kept.len() >= need {
+            let inner = FitOptions {
+                trim_factor: 0.0,
+                ..o.clone()
+            };
+            if let Ok(f) = fit_with_walls(model, &t, &kept, walls, &inner) {
+                sq = f.sq;
+            }
+        }
+    }
     let (rms, mean_distance, inlier_fraction) = goodness(&sq, points, o.inlier_distance);
     Ok(Fit {
         sq,

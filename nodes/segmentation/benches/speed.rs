@@ -1,0 +1,123 @@
+//! Segmentation speed: one resting and one general fit of 2,000 points; the
+//! front end (threshold + erosion + labelling + region statistics) on a
+//! 2-Mpixel synthetic tabletop; the whole segmentation of the 12-object
+//! cluster scene (scanned in process once, from two directions).
+
+use criterion::{Criterion, black_box, criterion_group, criterion_main};
+use retrieval_geometry::{Iso3, SplitMix64, Superquadric, Vec3};
+use segmentation::front_end::{front_end, synthetic_tabletop};
+use segmentation::merge::RangeImage;
+use segmentation::superquadric_fit::{FitOptions, Model, fit, fit_resting};
+
+fn box_points() -> Vec<Vec3> {
+    let sq =
+        Superquadric::from_params(&[0.0, 0.0, 0.03, 0.4, 0.0, 0.0, 0.02, 0.035, 0.03, 0.2, 0.2]);
+    let mut rng = SplitMix64::new(1);
+    (0..2000)
+        .map(|_| {
+            sq.surface_point(
+                rng.range(0.0, std::f64::consts::FRAC_PI_2),
+                rng.range(-std::f64::consts::PI, std::f64::consts::PI),
+            )
+        })
+        .collect()
+}
+
+fn cluster_images() -> Vec<RangeImage> {
+    use gus::{Assembler, SubscanGeometry};
+    use image_coordinator::{Params as CoordParams, RegionRequest, decompose};
+    use scene_sim::scene::SceneFile;
+    use scene_sim::stripe_render::{SensorNoise, StripeRenderer};
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/scenes/cluster.yaml");
+    let objects = SceneFile::load(&path)
+        .expect("scene")
+        .objects()
+        .expect("objects");
+    let cp = CoordParams::default();
+    let req = RegionRequest {
+        world_from_region: Iso3::identity(),
+        length_x: 0.3,
+        length_y: 0.3,
+        rows: 0,
+        cols: 0,
+        velocity: 0.04,
+        directions: 2,
+    };
+    let renderer = StripeRenderer::new(cp.scanner.clone(), SensorNoise::default());
+    let mut rng = SplitMix64::new(3);
+    decompose(&req, &cp.scanner, &cp.limits())
+        .expect("plans")
+        .iter()
+        .map(|p| {
+            let g = SubscanGeometry {
+                world_from_image: p.world_from_image,
+                resolution_x: p.resolution_x,
+                resolution_y: p.resolution_y,
+                columns: p.columns as usize,
+                rows: p.frames_expected as usize,
+            };
+            let mut asm = Assembler::new(g.clone(), cp.scanner.clone(), true, 40);
+            for k in 0..p.frames_expected {
+                let pose = Iso3::from_parts(
+                    (p.start_head.translation.vector
+                        + p.scan_direction * (f64::from(k) * p.resolution_y))
+                        .into(),
+                    p.start_head.rotation,
+                );
+                let _ = asm.add_frame(
+                    &renderer.render(&objects, 0.0, &pose, &mut rng),
+                    renderer.camera().width,
+                    &pose,
+                );
+            }
+            RangeImage {
+                world_from_image: g.world_from_image,
+                res_x: g.resolution_x,
+                res_y: g.resolution_y,
+                width: g.columns,
+                height: g.rows,
+                data: asm.data,
+            }
+        })
+        .collect()
+}
+
+fn bench(c: &mut Criterion) {
+    let pts = box_points();
+    let o = FitOptions::default();
+    c.bench_function("fit_resting_2000_points", |b| {
+        b.iter(|| fit_resting(black_box(&pts), 0.0, &o))
+    });
+    let init = [0.0, 0.0, 0.03, 0.0, 0.0, 0.0, 0.03, 0.03, 0.03, 0.5, 0.5];
+    c.bench_function("fit_general_2000_points", |b| {
+        b.iter(|| {
+            fit(
+                Model::General {
+                    base: retrieval_geometry::Rot3::identity(),
+                },
+                &init,
+                black_box(&pts),
+                &o,
+            )
+        })
+    });
+    let (w, h) = (1448, 1448);
+    let img = synthetic_tabletop(w, h, 20, 5);
+    c.bench_function("front_end_2mpx", |b| {
+        b.iter(|| front_end(black_box(&img), w, h, 0.005, 1))
+    });
+    let images = cluster_images();
+    let p = segmentation::Params::default();
+    let mut g = c.benchmark_group("segment_scene");
+    g.sample_size(10);
+    g.bench_function("cluster_12_objects", |b| {
+        b.iter(|| {
+            segmentation::pipeline::segment(black_box(&images), &Iso3::identity(), 0.3, 0.3, &p)
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
