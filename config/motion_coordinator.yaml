@@ -1,4 +1,6 @@
-# Parameters of the motion_coordinator node. Motion coordinator: executes one grasp at a time on the hand arm, watches the tactile sensors and backs off on any anomaly.
+# Parameters of the motion_coordinator node. Motion coordinator: executes one
+# grasp at a time on the hand arm, watches the tactile sensors and backs off
+# on any anomaly; runs the retrieval loop.
 motion_coordinator:
   ros__parameters:
     # Cartesian speed near objects, m/s.
@@ -6,6 +8,26 @@ motion_coordinator:
     # Cartesian speed in free space, m/s.
     transport_speed: 0.15
     # Outer-finger force that counts as an unexpected contact, newtons.
-    contact_threshold: 0.5
-    # Drop-off position [x, y, z] in the world frame, metres.
-    drop_off: [0.0, -0.45, 0.25]
+    contact_threshold: 0.3
+    # Inner-finger force that counts as contact with the target, newtons.
+    inner_contact_threshold: 0.5
+    # Drop-off position [x, y, z] of the wrist in the world frame, metres (off the table).
+    drop_off: [0.35, -0.4, 0.3]
+    # Hand arm base [x, y, z, yaw] (the same as the arm's), for the reach check.
+    hand_arm_base: [0.0, -0.55, 0.35, 0.0]
+    # Closest |q5| to the wrist singularity accepted, radians.
+    wrist_margin: 0.05
+    # Back-off distance up from where an anomaly stopped the hand, metres.
+    back_off: 0.08
+    # Attempts of a retrieval goal when it gives none.
+    default_max_attempts: 30
+    # Region scanned when a retrieval goal gives a zero size: [x, y, z, length_x, length_y].
+    default_region: [0.0, 0.0, 0.0, 0.3, 0.3]
+    # Scan directions of the retrieval's scans (1, 2 or 4).
+    scan_directions: 2
+    # Scan velocity of the retrieval's scans, m/s.
+    scan_velocity: 0.04
+    # Simulated-to-wall time ratio of the arms (bounds the waits; 1 on hardware).
+    time_scale: 4.0
+    # Folder for the run reports; empty = none.
+    report_dir: ""

@@ -23,6 +23,18 @@ scene_sim:
     wrist_margin: 0.05
     # Rate of /tf while the arm is idle, Hz.
     tf_rate_hz: 10.0
+    # Hand arm base pose in the world: [x, y, z, yaw], metres and radians.
+    hand_arm_base: [0.0, -0.55, 0.35, 0.0]
+    # Safe position of the hand arm's wrist, world metres [x, y, z].
+    hand_safe_position: [0.0, -0.25, 0.6]
+    # Control rate of the hand arm's Cartesian moves, Hz.
+    hand_rate_hz: 50.0
+    # Outer-sensor force at which a guarded move stops, newtons.
+    contact_stop_force: 0.3
+    # Grip force of each finger on a held object, newtons.
+    grip_force: 5.0
+    # The table's extent [x_min, x_max, y_min, y_max]: an object released outside it leaves the scene.
+    table_extent: [-0.3, 0.3, -0.3, 0.3]
     # Geometry of the scanner head (the same as gus's).
     scanner:
       # Laser source to support plane, metres.
@@ -53,3 +65,29 @@ scene_sim:
       speckles_per_frame: 0.5
       # Probability that a frame is lost on the way.
       frame_drop_probability: 0.0
+    # Geometry of the hand (the same as the planner's).
+    hand:
+      # Finger length from the palm to the fingertip, metres.
+      finger_length: 0.09
+      # Finger width (across the closing direction), metres.
+      finger_width: 0.02
+      # Finger thickness (along the closing direction), metres.
+      finger_thickness: 0.015
+      # Largest opening between opposing fingertips, metres.
+      max_aperture: 0.13
+      # Smallest width an enclosure (cylindrical, spherical) holds; below it a pinch, metres.
+      min_enclosure_width: 0.02
+      # Smallest width a pinch holds, metres.
+      min_pinch_width: 0.004
+      # Distance between the two coupled fingers at zero spread, metres.
+      finger_spacing: 0.04
+      # Largest spread of the coupled fingers, radians.
+      max_spread: 1.5707963267948966
+      # Radius of the palm, metres.
+      palm_radius: 0.045
+      # Palm to wrist centre, metres.
+      palm_to_wrist: 0.10
+      # Clearance kept around the object while the fingers open, metres.
+      clearance: 0.01
+      # Largest horizontal aspect ratio that still takes a spherical grasp.
+      spherical_aspect: 1.3

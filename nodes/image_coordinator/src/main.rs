@@ -342,6 +342,7 @@ async fn one_subscan(
         velocity,
         laser_on: true,
         to_safe_position: false,
+        guarded: false,
         set_id,
         subscan_index: plan.index,
     };

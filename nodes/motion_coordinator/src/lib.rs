@@ -1,8 +1,14 @@
-//! Motion coordinator: executes one grasp at a time on the hand arm, watches the tactile sensors and backs off on any anomaly.
+//! Motion coordinator: executes one grasp at a time on the hand arm, watches
+//! the tactile sensors and backs off on any anomaly; runs the retrieval loop.
 //!
-//! The node's pure core: its parameters (defaults from the paper), knowing
-//! nothing of DDS. `main.rs` wires it to the graph.
+//! The node's pure core, knowing nothing of DDS: [`queue`] turns a grasp
+//! plan into the motion queue (preshape, approach and enclose, close, lift,
+//! transport, release, retreat) after checking it and its reachability;
+//! [`report`] writes the run report. `main.rs` wires them to the graph.
 #![warn(missing_docs)]
+
+pub mod queue;
+pub mod report;
 
 use retrieval_kit::NodeParams;
 use serde::{Deserialize, Serialize};
@@ -17,8 +23,28 @@ pub struct Params {
     pub transport_speed: f64,
     /// Outer-finger force that counts as an unexpected contact, newtons.
     pub contact_threshold: f64,
-    /// Drop-off position [x, y, z] in the world frame, metres.
+    /// Inner-finger force that counts as contact with the target, newtons.
+    pub inner_contact_threshold: f64,
+    /// Drop-off position [x, y, z] of the wrist in the world frame, metres (off the table).
     pub drop_off: Vec<f64>,
+    /// Hand arm base [x, y, z, yaw] (the same as the arm's), for the reach check.
+    pub hand_arm_base: Vec<f64>,
+    /// Closest |q5| to the wrist singularity accepted, radians.
+    pub wrist_margin: f64,
+    /// Back-off distance up from where an anomaly stopped the hand, metres.
+    pub back_off: f64,
+    /// Attempts of a retrieval goal when it gives none.
+    pub default_max_attempts: i64,
+    /// Region scanned when a retrieval goal gives a zero size: [x, y, z, length_x, length_y].
+    pub default_region: Vec<f64>,
+    /// Scan directions of the retrieval's scans (1, 2 or 4).
+    pub scan_directions: i64,
+    /// Scan velocity of the retrieval's scans, m/s.
+    pub scan_velocity: f64,
+    /// Simulated-to-wall time ratio of the arms (bounds the waits; 1 on hardware).
+    pub time_scale: f64,
+    /// Folder for the run reports; empty = none.
+    pub report_dir: String,
 }
 
 impl Default for Params {
@@ -26,24 +52,59 @@ impl Default for Params {
         Self {
             approach_speed: 0.05,
             transport_speed: 0.15,
-            contact_threshold: 0.5,
-            drop_off: vec![0.0, -0.45, 0.25],
+            contact_threshold: 0.3,
+            inner_contact_threshold: 0.5,
+            drop_off: vec![0.35, -0.4, 0.3],
+            hand_arm_base: vec![0.0, -0.55, 0.35, 0.0],
+            wrist_margin: 0.05,
+            back_off: 0.08,
+            default_max_attempts: 30,
+            default_region: vec![0.0, 0.0, 0.0, 0.3, 0.3],
+            scan_directions: 2,
+            scan_velocity: 0.04,
+            time_scale: 4.0,
+            report_dir: String::new(),
         }
     }
 }
 
 impl NodeParams for Params {
     fn validate(&self) -> Result<(), String> {
-        if self.approach_speed > 0.0
-            && self.transport_speed > 0.0
-            && self.contact_threshold > 0.0
-            && self.drop_off.len() == 3
-            && self.drop_off.iter().all(|v| v.is_finite())
-        {
-            Ok(())
-        } else {
-            Err("speeds and threshold must be > 0, drop_off three finite numbers".to_string())
+        for (n, v) in [
+            ("approach_speed", self.approach_speed),
+            ("transport_speed", self.transport_speed),
+            ("contact_threshold", self.contact_threshold),
+            ("inner_contact_threshold", self.inner_contact_threshold),
+            ("back_off", self.back_off),
+            ("scan_velocity", self.scan_velocity),
+            ("time_scale", self.time_scale),
+        ] {
+            retrieval_geometry::require_positive(n, v)?;
         }
+        if self.drop_off.len() != 3
+            || self.hand_arm_base.len() != 4
+            || self.default_region.len() != 5
+        {
+            return Err("drop_off needs 3 numbers, hand_arm_base 4, default_region 5".into());
+        }
+        if !self
+            .drop_off
+            .iter()
+            .chain(&self.hand_arm_base)
+            .chain(&self.default_region)
+            .all(|v| v.is_finite())
+        {
+            return Err("drop_off, hand_arm_base and default_region must be finite".into());
+        }
+        if !(matches!(self.scan_directions, 1 | 2 | 4)
+            && self.default_max_attempts >= 1
+            && self.wrist_margin >= 0.0)
+        {
+            return Err(
+                "scan_directions 1, 2 or 4, default_max_attempts >= 1, wrist_margin >= 0".into(),
+            );
+        }
+        Ok(())
     }
 }
 

@@ -1,22 +1,790 @@
-//! The `motion_coordinator` node: starts as a ROS 2 node with its parameters declared and
-//! stays up until SIGINT/SIGTERM.
+//! The `motion_coordinator` node.
+//!
+//! - action `execute_grasp` (`ExecuteGrasp`): one grasp plan through the
+//!   motion queue on the hand arm (`hand_arm/move_linear`, `hand/command`),
+//!   watching the tactile sensors (`tactile`); on an unexpected contact or a
+//!   lost target it backs off up and to the safe position and reports it;
+//! - action `retrieve_objects` (`RetrieveObjects`): the loop: scan
+//!   (`scan_region`), wait for the scene (`scene_objects`), plan the next
+//!   action (`retrieval_planner/plan`), execute; after every action a fresh
+//!   scan, so an anomaly costs one rescan and one replan of the next action
+//!   only; ends when nothing graspable is left or the attempts run out, with
+//!   a run report.
 
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
 
+use futures::StreamExt;
 use motion_coordinator::Params;
-use retrieval_kit::{RosNode, info, node::shutdown_signal};
+use motion_coordinator::queue::{QueueError, Step, hand_arm, motion_queue};
+use motion_coordinator::report::{Attempt, RunReport};
+use retrieval_geometry::{Iso3, Vec3, iso_from_pose, pose_from_iso};
+use retrieval_kit::log::Logger;
+use retrieval_kit::node::{ActionClientOf, ActionServerOf, shutdown_signal};
+use retrieval_kit::{RosNode, error, info, qos, warn};
+use retrieval_msgs::RosAction;
+use retrieval_msgs::action::{
+    ExecuteGrasp, ExecuteGraspFeedback, ExecuteGraspResult, MoveLinear, MoveLinearGoal,
+    MoveLinearResult, RetrieveObjects, RetrieveObjectsFeedback, RetrieveObjectsGoal,
+    RetrieveObjectsResult, ScanRegion, ScanRegionGoal,
+};
+use retrieval_msgs::msg::{GraspPlan, SceneObject, SceneObjects, TactileState};
+use retrieval_msgs::srv::{
+    HandCommand, HandCommandRequest, HandCommandResponse, PlanGrasp, PlanGraspRequest,
+    PlanGraspResponse,
+};
+use ros2_client::action::GoalEndStatus;
+use ros2_client::dds::Client;
+use tokio::sync::{Mutex, mpsc};
+
+struct Shared {
+    params: retrieval_kit::ParamStore<Params>,
+    arm: ActionClientOf<MoveLinear>,
+    hand: Client<HandCommandRequest, HandCommandResponse>,
+    scan: ActionClientOf<ScanRegion>,
+    planner: Client<PlanGraspRequest, PlanGraspResponse>,
+    scenes: Mutex<mpsc::UnboundedReceiver<SceneObjects>>,
+    tactile: std::sync::Mutex<Option<TactileState>>,
+    busy: AtomicBool,
+    logger: Logger,
+}
 
 #[tokio::main(flavor = "multi_thread", worker_threads = 2)]
 async fn main() -> ExitCode {
-    let node = match RosNode::<Params>::start("motion_coordinator") {
+    let mut node = match RosNode::<Params>::start("motion_coordinator") {
         Ok(n) => n,
         Err(e) => {
             eprintln!("[ERROR] [motion_coordinator]: cannot start: {e}");
             return ExitCode::FAILURE;
         }
     };
-    info!(node.logger, "parameters: {:?}", node.params.get());
-    shutdown_signal().await;
+    let code = match run(&mut node).await {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            error!(node.logger, "{e}");
+            ExitCode::FAILURE
+        }
+    };
     node.stop();
-    ExitCode::SUCCESS
+    code
+}
+
+async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError> {
+    let execute_server = Arc::new(node.action_server::<ExecuteGrasp>("execute_grasp")?);
+    let retrieve_server = Arc::new(node.action_server::<RetrieveObjects>("retrieve_objects")?);
+    let scenes_sub = node.subscription::<SceneObjects>("scene_objects", qos::results())?;
+    let tactile_sub = node.subscription::<TactileState>("tactile", qos::sensor_stream())?;
+    let (tx, rx) = mpsc::unbounded_channel();
+    let shared = Arc::new(Shared {
+        params: node.params.clone(),
+        arm: node.action_client::<MoveLinear>("hand_arm/move_linear")?,
+        hand: node.client::<HandCommand>("hand/command")?,
+        scan: node.action_client::<ScanRegion>("scan_region")?,
+        planner: node.client::<PlanGrasp>("retrieval_planner/plan")?,
+        scenes: Mutex::new(rx),
+        tactile: std::sync::Mutex::new(None),
+        busy: AtomicBool::new(false),
+        logger: node.logger.clone(),
+    });
+    tokio::spawn(async move {
+        let mut s = Box::pin(scenes_sub.async_stream());
+        while let Some(item) = s.next().await {
+            if let Ok((m, _)) = item {
+                let _ = tx.send(m);
+            }
+        }
+    });
+    {
+        let shared = Arc::clone(&shared);
+        tokio::spawn(async move {
+            let mut s = Box::pin(tactile_sub.async_stream());
+            while let Some(item) = s.next().await {
+                if let Ok((m, _)) = item
+                    && let Ok(mut t) = shared.tactile.lock()
+                {
+                    *t = Some(m);
+                }
+            }
+        });
+    }
+    let shutdown = shutdown_signal();
+    tokio::pin!(shutdown);
+    loop {
+        tokio::select! {
+            _ = &mut shutdown => break,
+            handle = execute_server.receive_new_goal() => {
+                let Ok(handle) = handle else { continue };
+                let Some(goal) = execute_server.get_new_goal(handle.clone()) else { continue };
+                if shared.busy.swap(true, Ordering::SeqCst) {
+                    let _ = execute_server.reject_goal(handle).await;
+                    continue;
+                }
+                let (server, shared) = (Arc::clone(&execute_server), Arc::clone(&shared));
+                tokio::spawn(async move {
+                    let Ok(accepted) = server.accept_goal(handle).await else { shared.busy.store(false, Ordering::SeqCst); return };
+                    let Ok(executing) = server.start_executing_goal(accepted).await else { shared.busy.store(false, Ordering::SeqCst); return };
+                    let fb = |phase: &str, progress: f32| ExecuteGraspFeedback { phase: phase.into(), progress, tactile: TactileState::default() };
+                    let (server2, exec2) = (Arc::clone(&server), executing.clone());
+                    let result = execute(&shared, &goal.plan, move |phase, progress| {
+                        let (s, e, f) = (Arc::clone(&server2), exec2.clone(), fb(phase, progress));
+                        tokio::spawn(async move { let _ = s.publish_feedback(e, f).await; });
+                    }).await;
+                    shared.busy.store(false, Ordering::SeqCst);
+                    let status = if result.success { GoalEndStatus::Succeeded } else { GoalEndStatus::Aborted };
+                    let _ = tokio::time::timeout(Duration::from_secs(10), server.send_result_response(executing, status, result)).await;
+                });
+            }
+            handle = retrieve_server.receive_new_goal() => {
+                let Ok(handle) = handle else { continue };
+                let Some(goal) = retrieve_server.get_new_goal(handle.clone()) else { continue };
+                if shared.busy.swap(true, Ordering::SeqCst) {
+                    warn!(shared.logger, "retrieve_objects goal rejected: busy");
+                    let _ = retrieve_server.reject_goal(handle).await;
+                    continue;
+                }
+                let (server, shared) = (Arc::clone(&retrieve_server), Arc::clone(&shared));
+                tokio::spawn(async move {
+                    let Ok(accepted) = server.accept_goal(handle).await else { shared.busy.store(false, Ordering::SeqCst); return };
+                    let Ok(executing) = server.start_executing_goal(accepted).await else { shared.busy.store(false, Ordering::SeqCst); return };
+                    let result = retrieve(&server, &executing, &goal, &shared).await;
+                    shared.busy.store(false, Ordering::SeqCst);
+                    info!(shared.logger, "retrieval finished: {}", result.message);
+                    let status = if result.success { GoalEndStatus::Succeeded } else { GoalEndStatus::Aborted };
+                    let sent = tokio::time::timeout(Duration::from_secs(30), server.send_result_response(executing, status, result)).await;
+                    if !matches!(sent, Ok(Ok(()))) {
+                        warn!(shared.logger, "the result of a retrieve_objects goal was not collected");
+                    }
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Sends a goal (retrying while the server is not yet matched) and waits for its result.
+async fn call_action<A: RosAction>(
+    client: &ActionClientOf<A>,
+    goal: A::Goal,
+    timeout: f64,
+    what: &str,
+) -> Result<A::Result, String> {
+    let mut id = None;
+    for _ in 0..4 {
+        match tokio::time::timeout(Duration::from_secs(8), client.async_send_goal(goal.clone()))
+            .await
+        {
+            Ok(Ok((gid, resp))) if resp.accepted => {
+                id = Some(gid);
+                break;
+            }
+            Ok(Ok(_)) => return Err(format!("{what} refused the goal")),
+            Ok(Err(e)) => return Err(format!("cannot reach {what}: {e:?}")),
+            Err(_) => continue,
+        }
+    }
+    let Some(id) = id else {
+        return Err(format!("{what} does not answer"));
+    };
+    match tokio::time::timeout(
+        Duration::from_secs_f64(timeout),
+        client.async_request_result(id),
+    )
+    .await
+    {
+        Ok(Ok((_, r))) => Ok(r),
+        Ok(Err(e)) => Err(format!("no result from {what}: {e:?}")),
+        Err(_) => Err(format!("{what} did not finish within {timeout:.0} s")),
+    }
+}
+
+async fn call_service<
+    Req: ros2_client::Message + Clone + 'static,
+    Resp: ros2_client::Message + 'static,
+>(
+    client: &Client<Req, Resp>,
+    req: Req,
+    what: &str,
+) -> Result<Resp, String> {
+    for _ in 0..4 {
+        match tokio::time::timeout(
+            Duration::from_secs(8),
+            client.async_call_service(req.clone()),
+        )
+        .await
+        {
+            Ok(Ok(r)) => return Ok(r),
+            Ok(Err(e)) => return Err(format!("{what}: {e:?}")),
+            Err(_) => continue,
+        }
+    }
+    Err(format!("{what} does not answer"))
+}
+
+fn outcome_result(outcome: u8, message: String) -> ExecuteGraspResult {
+    ExecuteGraspResult {
+        success: outcome == ExecuteGraspResult::OUTCOME_SUCCEEDED,
+        outcome,
+        message,
+    }
+}
+
+async fn hand_cmd(shared: &Shared, req: HandCommandRequest) -> Result<HandCommandResponse, String> {
+    let r = call_service(&shared.hand, req, "the hand").await?;
+    if r.success {
+        Ok(r)
+    } else {
+        Err(format!("the hand refused: {}", r.message))
+    }
+}
+
+async fn line(
+    shared: &Shared,
+    from: &Iso3,
+    to: &Iso3,
+    speed: f64,
+    guarded: bool,
+    p: &Params,
+) -> Result<MoveLinearResult, String> {
+    let goal = MoveLinearGoal {
+        start: pose_from_iso(from),
+        end: pose_from_iso(to),
+        velocity: speed,
+        guarded,
+        ..Default::default()
+    };
+    let length = (to.translation.vector - from.translation.vector).norm();
+    call_action::<MoveLinear>(
+        &shared.arm,
+        goal,
+        length / speed / p.time_scale * 3.0 + 60.0,
+        "the hand arm",
+    )
+    .await
+}
+
+async fn to_safe(shared: &Shared) -> Result<(), String> {
+    let r = call_action::<MoveLinear>(
+        &shared.arm,
+        MoveLinearGoal {
+            to_safe_position: true,
+            ..Default::default()
+        },
+        120.0,
+        "the hand arm",
+    )
+    .await?;
+    if r.success { Ok(()) } else { Err(r.message) }
+}
+
+/// Backs off `back_off` straight up from where the hand is, opens it when
+/// asked, and returns to the safe position.
+async fn back_off(shared: &Shared, at: &Iso3, open: bool, p: &Params) {
+    if open {
+        let _ = hand_cmd(
+            shared,
+            HandCommandRequest {
+                command: HandCommandRequest::OPEN,
+                ..Default::default()
+            },
+        )
+        .await;
+    }
+    let up = Iso3::from_parts(
+        (at.translation.vector + Vec3::new(0.0, 0.0, p.back_off)).into(),
+        at.rotation,
+    );
+    if let Err(e) = line(shared, at, &up, p.approach_speed, false, p).await {
+        warn!(shared.logger, "back-off move failed: {e}");
+    }
+    if let Err(e) = to_safe(shared).await {
+        warn!(shared.logger, "return to the safe position failed: {e}");
+    }
+}
+
+fn inner_held(shared: &Shared, threshold: f64) -> bool {
+    shared
+        .tactile
+        .lock()
+        .ok()
+        .and_then(|t| t.clone())
+        .is_some_and(|t| {
+            !t.inner_contacts.is_empty() && t.inner_contacts.iter().all(|f| *f >= threshold)
+        })
+}
+
+/// Executes one grasp plan; `feedback(phase, progress)` is called per step.
+#[allow(clippy::too_many_lines)]
+async fn execute(
+    shared: &Shared,
+    plan: &GraspPlan,
+    feedback: impl Fn(&str, f32),
+) -> ExecuteGraspResult {
+    let p = shared.params.get();
+    let drop = Vec3::new(p.drop_off[0], p.drop_off[1], p.drop_off[2]);
+    let queue = match motion_queue(plan, drop, &hand_arm(&p.hand_arm_base), &p) {
+        Ok(q) => q,
+        Err(QueueError::Rejected(m)) => {
+            return outcome_result(ExecuteGraspResult::OUTCOME_REJECTED, m);
+        }
+        Err(QueueError::Unreachable(m)) => {
+            return outcome_result(ExecuteGraspResult::OUTCOME_UNREACHABLE, m);
+        }
+    };
+    let n = queue.len();
+    let mut holding = false;
+    for (k, step) in queue.iter().enumerate() {
+        #[allow(clippy::cast_precision_loss)]
+        feedback(step.phase(), k as f32 / n as f32);
+        match step {
+            Step::Preshape {
+                aperture,
+                spread,
+                grasp_type,
+            } => {
+                let req = HandCommandRequest {
+                    command: HandCommandRequest::PRESHAPE,
+                    aperture: *aperture,
+                    spread: *spread,
+                    grasp_type: *grasp_type,
+                };
+                if let Err(e) = hand_cmd(shared, req).await {
+                    return outcome_result(ExecuteGraspResult::OUTCOME_ABORTED, e);
+                }
+            }
+            Step::Line {
+                phase,
+                from,
+                to,
+                speed,
+                guarded,
+                holding: must_hold,
+            } => {
+                let r = match line(shared, from, to, *speed, *guarded, &p).await {
+                    Ok(r) => r,
+                    Err(e) => {
+                        back_off(shared, from, holding, &p).await;
+                        let outcome = if e.contains("out of reach") || e.contains("interlock") {
+                            ExecuteGraspResult::OUTCOME_UNREACHABLE
+                        } else {
+                            ExecuteGraspResult::OUTCOME_ABORTED
+                        };
+                        return outcome_result(outcome, format!("{phase}: {e}"));
+                    }
+                };
+                let at = iso_from_pose(&r.final_pose);
+                if r.stopped == MoveLinearResult::STOPPED_CONTACT {
+                    warn!(
+                        shared.logger,
+                        "unexpected contact during {phase}: {}; backing off", r.message
+                    );
+                    back_off(shared, &at, holding, &p).await;
+                    return outcome_result(
+                        ExecuteGraspResult::OUTCOME_UNEXPECTED_CONTACT,
+                        format!("{phase}: {}", r.message),
+                    );
+                }
+                if !r.success {
+                    back_off(shared, &at, holding, &p).await;
+                    return outcome_result(
+                        ExecuteGraspResult::OUTCOME_ABORTED,
+                        format!("{phase}: {}", r.message),
+                    );
+                }
+                if *must_hold && !inner_held(shared, p.inner_contact_threshold) {
+                    warn!(
+                        shared.logger,
+                        "lost contact with the target during {phase}; backing off"
+                    );
+                    back_off(shared, &at, true, &p).await;
+                    return outcome_result(
+                        ExecuteGraspResult::OUTCOME_LOST_CONTACT,
+                        format!("{phase}: the inner sensors lost the target"),
+                    );
+                }
+            }
+            Step::Close => {
+                let r = match hand_cmd(
+                    shared,
+                    HandCommandRequest {
+                        command: HandCommandRequest::CLOSE,
+                        ..Default::default()
+                    },
+                )
+                .await
+                {
+                    Ok(r) => r,
+                    Err(e) => return outcome_result(ExecuteGraspResult::OUTCOME_ABORTED, e),
+                };
+                let grasp = iso_from_pose(&plan.grasp_pose);
+                let inner = &r.tactile.inner_contacts;
+                if inner.is_empty() || inner.iter().any(|f| *f < p.inner_contact_threshold) {
+                    warn!(
+                        shared.logger,
+                        "the hand closed on nothing ({}); backing off", r.message
+                    );
+                    back_off(shared, &grasp, true, &p).await;
+                    return outcome_result(
+                        ExecuteGraspResult::OUTCOME_LOST_CONTACT,
+                        format!("enclose: no contact with the target ({})", r.message),
+                    );
+                }
+                let expected = plan.preshape.closing_width;
+                if (r.closed_width - expected).abs() > 0.015 + 0.25 * expected {
+                    warn!(
+                        shared.logger,
+                        "closed at {:.1} mm, expected {:.1} mm: not the planned object; backing off",
+                        r.closed_width * 1e3,
+                        expected * 1e3
+                    );
+                    back_off(shared, &grasp, true, &p).await;
+                    return outcome_result(
+                        ExecuteGraspResult::OUTCOME_LOST_CONTACT,
+                        format!(
+                            "enclose: closed at {:.1} mm, the plan expected {:.1} mm",
+                            r.closed_width * 1e3,
+                            expected * 1e3
+                        ),
+                    );
+                }
+                if let Ok(mut t) = shared.tactile.lock() {
+                    *t = Some(r.tactile.clone());
+                }
+                holding = true;
+            }
+            Step::Open => {
+                if let Err(e) = hand_cmd(
+                    shared,
+                    HandCommandRequest {
+                        command: HandCommandRequest::OPEN,
+                        ..Default::default()
+                    },
+                )
+                .await
+                {
+                    return outcome_result(ExecuteGraspResult::OUTCOME_ABORTED, e);
+                }
+                holding = false;
+            }
+            Step::Retreat => {
+                if let Err(e) = to_safe(shared).await {
+                    return outcome_result(
+                        ExecuteGraspResult::OUTCOME_ABORTED,
+                        format!("retreat: {e}"),
+                    );
+                }
+            }
+        }
+    }
+    feedback("done", 1.0);
+    outcome_result(
+        ExecuteGraspResult::OUTCOME_SUCCEEDED,
+        format!("object {} retrieved", plan.object_id),
+    )
+}
+
+fn grasp_name(plan: &GraspPlan) -> String {
+    let g = match plan.grasp_type {
+        GraspPlan::GRASP_SPHERICAL => "spherical",
+        GraspPlan::GRASP_CYLINDRICAL => "cylindrical",
+        GraspPlan::GRASP_PINCH => "pinch",
+        _ => "none",
+    };
+    format!(
+        "{g}, {}",
+        if plan.approach == GraspPlan::APPROACH_LATERAL {
+            "lateral"
+        } else {
+            "top"
+        }
+    )
+}
+
+fn outcome_name(o: u8) -> &'static str {
+    match o {
+        ExecuteGraspResult::OUTCOME_SUCCEEDED => "succeeded",
+        ExecuteGraspResult::OUTCOME_UNREACHABLE => "unreachable",
+        ExecuteGraspResult::OUTCOME_UNEXPECTED_CONTACT => "unexpected contact",
+        ExecuteGraspResult::OUTCOME_LOST_CONTACT => "lost contact",
+        ExecuteGraspResult::OUTCOME_REJECTED => "rejected",
+        _ => "aborted",
+    }
+}
+
+/// Scans the region and waits for its scene.
+async fn scan_and_segment(
+    shared: &Shared,
+    goal: &ScanRegionGoal,
+    p: &Params,
+) -> Result<SceneObjects, String> {
+    let r = call_action::<ScanRegion>(&shared.scan, goal.clone(), 600.0, "the image coordinator")
+        .await?;
+    if !r.success {
+        return Err(format!("scan failed: {}", r.message));
+    }
+    let _ = p;
+    let mut rx = shared.scenes.lock().await;
+    let wait = tokio::time::timeout(Duration::from_secs(120), async {
+        while let Some(s) = rx.recv().await {
+            if s.set_id == r.set_id {
+                return Some(s);
+            }
+        }
+        None
+    })
+    .await;
+    match wait {
+        Ok(Some(s)) => Ok(s),
+        _ => Err(format!(
+            "no scene for subscan set {} from segmentation",
+            r.set_id
+        )),
+    }
+}
+
+#[allow(clippy::too_many_lines)]
+async fn retrieve(
+    server: &ActionServerOf<RetrieveObjects>,
+    executing: &ros2_client::action::ExecutingGoalHandle<RetrieveObjectsGoal>,
+    goal: &RetrieveObjectsGoal,
+    shared: &Shared,
+) -> RetrieveObjectsResult {
+    let p = shared.params.get();
+    let mut region = goal.world_from_region.clone();
+    let (mut lx, mut ly) = (goal.length_x, goal.length_y);
+    if lx == 0.0 && ly == 0.0 {
+        let d = &p.default_region;
+        region = pose_from_iso(&Iso3::translation(d[0], d[1], d[2]));
+        (lx, ly) = (d[3], d[4]);
+    }
+    if !retrieval_geometry::pose_is_finite(&region)
+        || !(lx.is_finite() && ly.is_finite() && lx > 0.0 && ly > 0.0)
+    {
+        return RetrieveObjectsResult {
+            message: "the region must be a finite pose with a positive size".into(),
+            ..Default::default()
+        };
+    }
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let max_attempts = if goal.max_attempts == 0 {
+        p.default_max_attempts as u32
+    } else {
+        goal.max_attempts
+    };
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let scan_goal = ScanRegionGoal {
+        world_from_region: region,
+        length_x: lx,
+        length_y: ly,
+        rows: 0,
+        cols: 0,
+        scan_velocity: p.scan_velocity,
+        directions: p.scan_directions as u32,
+    };
+    let started = Instant::now();
+    let mut report = RunReport {
+        title: format!("region {:.2} x {:.2} m", lx, ly),
+        ..Default::default()
+    };
+    let mut result = RetrieveObjectsResult::default();
+    let mut unreachable_at: Vec<(f64, f64)> = Vec::new();
+    let mut scans = 0u32;
+    let mut failures_in_a_row = 0;
+    let fb = |stage: &str, result: &RetrieveObjectsResult, obj: u32, message: String| {
+        RetrieveObjectsFeedback {
+            stage: stage.into(),
+            objects_removed: result.objects_removed,
+            attempts: result.attempts,
+            current_object_id: obj,
+            message,
+        }
+    };
+    let final_message;
+    loop {
+        let _ = server
+            .publish_feedback(
+                executing.clone(),
+                fb("scanning", &result, 0, format!("scan {}", scans + 1)),
+            )
+            .await;
+        let t0 = Instant::now();
+        let scene = match scan_and_segment(shared, &scan_goal, &p).await {
+            Ok(s) => s,
+            Err(e) => {
+                warn!(shared.logger, "{e}; retrying the scan");
+                failures_in_a_row += 1;
+                if failures_in_a_row >= 3 {
+                    final_message = format!("stopped: {e}");
+                    break;
+                }
+                continue;
+            }
+        };
+        if scans > 0 {
+            result.rescans += 1;
+        }
+        scans += 1;
+        report.stage_seconds[0] += t0.elapsed().as_secs_f64();
+        let _ = server
+            .publish_feedback(
+                executing.clone(),
+                fb(
+                    "planning",
+                    &result,
+                    0,
+                    format!("{} objects in scene {}", scene.objects.len(), scene.set_id),
+                ),
+            )
+            .await;
+        // Objects the arm could not reach stay on the table as obstacles.
+        let mut planned_scene = scene.clone();
+        for o in &mut planned_scene.objects {
+            if unreachable_at
+                .iter()
+                .any(|(x, y)| (o.x - x).hypot(o.y - y) < 0.02)
+            {
+                o.status = SceneObject::STATUS_UNIDENTIFIED;
+            }
+        }
+        let t1 = Instant::now();
+        let req = PlanGraspRequest {
+            scene: planned_scene,
+            current_wrist: pose_from_iso(&retrieval_geometry::puma560::tool_down(
+                Vec3::new(0.0, -0.25, 0.6),
+                0.0,
+            )),
+        };
+        let plan = match call_service(&shared.planner, req, "the planner").await {
+            Ok(r) if r.success => r.plan,
+            Ok(r) => {
+                final_message = format!("stopped: the planner refused the scene: {}", r.message);
+                break;
+            }
+            Err(e) => {
+                warn!(shared.logger, "{e}; rescanning");
+                failures_in_a_row += 1;
+                if failures_in_a_row >= 3 {
+                    final_message = format!("stopped: {e}");
+                    break;
+                }
+                continue;
+            }
+        };
+        report.stage_seconds[2] += t1.elapsed().as_secs_f64();
+        if !plan.graspable {
+            let mut left: Vec<(u32, String)> = Vec::new();
+            for r in &plan.rejected {
+                if !left.iter().any(|(id, _)| *id == r.object_id) {
+                    let reason = if unreachable_at.iter().any(|(x, y)| {
+                        scene
+                            .objects
+                            .iter()
+                            .any(|o| o.id == r.object_id && (o.x - x).hypot(o.y - y) < 0.02)
+                    }) {
+                        "out of the hand arm's reach".to_string()
+                    } else {
+                        r.reason.clone()
+                    };
+                    left.push((r.object_id, reason));
+                }
+            }
+            result.success = true;
+            final_message = if left.is_empty() {
+                "the region is clear".to_string()
+            } else {
+                format!("nothing graspable left: {} object(s) remain", left.len())
+            };
+            result.left_object_ids = left.iter().map(|l| l.0).collect();
+            result.left_reasons = left.iter().map(|l| l.1.clone()).collect();
+            report.left = left;
+            break;
+        }
+        if result.attempts >= max_attempts {
+            final_message = format!("stopped after {max_attempts} attempts");
+            break;
+        }
+        result.attempts += 1;
+        info!(
+            shared.logger,
+            "attempt {}: object {} of scene {} ({})",
+            result.attempts,
+            plan.object_id,
+            plan.set_id,
+            grasp_name(&plan)
+        );
+        let _ = server
+            .publish_feedback(
+                executing.clone(),
+                fb("executing", &result, plan.object_id, grasp_name(&plan)),
+            )
+            .await;
+        let t2 = Instant::now();
+        let r = execute(shared, &plan, |_, _| {}).await;
+        report.stage_seconds[3] += t2.elapsed().as_secs_f64();
+        report.attempts.push(Attempt {
+            set_id: plan.set_id,
+            object_id: plan.object_id,
+            grasp: grasp_name(&plan),
+            outcome: outcome_name(r.outcome).into(),
+            message: r.message.clone(),
+        });
+        match r.outcome {
+            ExecuteGraspResult::OUTCOME_SUCCEEDED => {
+                result.objects_removed += 1;
+                failures_in_a_row = 0;
+            }
+            ExecuteGraspResult::OUTCOME_UNEXPECTED_CONTACT
+            | ExecuteGraspResult::OUTCOME_LOST_CONTACT => {
+                result.anomalies += 1;
+                let _ = server
+                    .publish_feedback(
+                        executing.clone(),
+                        fb("recovering", &result, plan.object_id, r.message.clone()),
+                    )
+                    .await;
+            }
+            ExecuteGraspResult::OUTCOME_UNREACHABLE => {
+                let g = iso_from_pose(&plan.grasp_pose);
+                if let Some(o) = scene.objects.iter().find(|o| o.id == plan.object_id) {
+                    unreachable_at.push((o.x, o.y));
+                } else {
+                    unreachable_at.push((g.translation.x, g.translation.y));
+                }
+            }
+            _ => {
+                failures_in_a_row += 1;
+                if failures_in_a_row >= 3 {
+                    final_message = format!("stopped: {}", r.message);
+                    break;
+                }
+            }
+        }
+    }
+    // Segmentation time is inside the scan wait; report it apart from the motion.
+    report.removed = result.objects_removed;
+    report.anomalies = result.anomalies;
+    report.rescans = result.rescans;
+    report.verdict = format!("{final_message} ({:.0} s)", started.elapsed().as_secs_f64());
+    result.message = final_message;
+    if !p.report_dir.is_empty() {
+        let dir = std::path::Path::new(&p.report_dir);
+        if std::fs::create_dir_all(dir).is_ok() {
+            let mut figures: Vec<String> = std::fs::read_dir(dir)
+                .map(|d| {
+                    d.filter_map(|e| e.ok())
+                        .map(|e| e.file_name().to_string_lossy().to_string())
+                        .filter(|n| n.ends_with(".png"))
+                        .collect()
+                })
+                .unwrap_or_default();
+            figures.sort();
+            report.figures = figures;
+            let path = dir.join("report.md");
+            if std::fs::write(&path, report.markdown()).is_ok() {
+                result.report_path = path.display().to_string();
+            }
+        }
+    }
+    result
 }

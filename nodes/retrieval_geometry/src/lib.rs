@@ -9,6 +9,7 @@
 //! axes in the world frame.
 #![warn(missing_docs)]
 
+pub mod hand;
 pub mod puma560;
 pub mod rng;
 pub mod scanner_head;

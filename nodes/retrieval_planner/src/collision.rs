@@ -103,8 +103,10 @@ pub fn finger_boxes(
     let (tx, ty) = plane_axes(rot);
     let c = Vec2::new(f.centre.x, f.centre.y);
     let (minor, major, _) = f.horizontal;
-    let depth = f.height.min(hand.finger_length);
-    let z = (f.top_z - depth, f.top_z + hand.clearance);
+    // The fingertips stop `clearance` above the table (see `top_poses`).
+    let palm =
+        (f.top_z + hand.clearance).max(f.top_z - f.height + hand.clearance + hand.finger_length);
+    let z = (palm - hand.finger_length, palm);
     let open_half = (minor + hand.clearance + hand.finger_thickness)
         .min(hand.max_aperture / 2.0 + hand.finger_thickness);
     // A finger sweeping radially along `dir` from `open_half` in to the surface at `contact`.

@@ -111,14 +111,12 @@ pub fn least_wrist_rotation(candidates: &[Rot3], current: &Rot3) -> Rot3 {
 
 /// Wrist positions of a top grasp: (pre-grasp, grasp). At the grasp the palm
 /// is `clearance` above the top, so the fingers reach `min(height,
-/// finger_length)` down the sides; the approach backs off along the tool's -z
-/// (up) by the object's extent along the tool z plus the palm-to-wrist distance.
-pub fn top_poses(f: &ObjectFrame, hand: &HandModel) -> (Vec3, Vec3) {
-    let grasp = Vec3::new(
-        f.centre.x,
-        f.centre.y,
-        f.top_z + hand.clearance + hand.palm_to_wrist,
-    );
+/// finger_length)` down the sides, but never lower than `clearance` above the
+/// table; the approach backs off along the tool's -z (up) by the object's
+/// extent along the tool z plus the palm-to-wrist distance.
+pub fn top_poses(f: &ObjectFrame, hand: &HandModel, plane_z: f64) -> (Vec3, Vec3) {
+    let palm = (f.top_z + hand.clearance).max(plane_z + hand.clearance + hand.finger_length);
+    let grasp = Vec3::new(f.centre.x, f.centre.y, palm + hand.palm_to_wrist);
     let pre = grasp + Vec3::new(0.0, 0.0, f.height + hand.palm_to_wrist);
     (pre, grasp)
 }
@@ -236,8 +234,17 @@ mod tests {
         assert!((r0.angle_to(&r1) - std::f64::consts::PI).abs() < 1e-9);
         let current = r1 * Rot3::from_axis_angle(&Vec3::z_axis(), 0.2);
         assert_eq!(least_wrist_rotation(&[r0, r1], &current), r1);
-        let (pre, grasp) = top_poses(&f, &HandModel::default());
-        assert!((grasp.z - (0.06 + 0.01 + 0.10)).abs() < 1e-12);
+        let (pre, grasp) = top_poses(&f, &HandModel::default(), 0.0);
+        // 6 cm tall: the 9 cm fingers would touch the table, so the palm stays 10 cm up.
+        assert!((grasp.z - (0.01 + 0.09 + 0.10)).abs() < 1e-12);
+        let tall = object_frame(
+            &[0.0, 0.0, 0.08, 0.0, 0.0, 0.0, 0.02, 0.05, 0.08, 0.1, 0.1],
+            0.05,
+        )
+        .expect("upright");
+        assert!(
+            (top_poses(&tall, &HandModel::default(), 0.0).1.z - (0.16 + 0.01 + 0.10)).abs() < 1e-12
+        );
         assert!((pre.z - grasp.z - (0.06 + 0.10)).abs() < 1e-12);
     }
 }

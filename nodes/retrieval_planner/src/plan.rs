@@ -450,7 +450,7 @@ pub fn plan_next(
                     continue;
                 };
                 let q = nalgebra::UnitQuaternion::from_rotation_matrix(&rot);
-                let (pre, g) = top_poses(&f, &p.hand);
+                let (pre, g) = top_poses(&f, &p.hand, plane_z);
                 let lift = Vec3::new(g.x, g.y, transport_height);
                 let aperture = match t {
                     GraspType::Spherical => 2.0 * f.horizontal.1,

@@ -7,6 +7,7 @@
 //! `main.rs` wires it to the graph.
 #![warn(missing_docs)]
 
+pub mod hand_sim;
 pub mod scanner_arm;
 pub mod scene;
 pub mod stripe_render;
@@ -40,8 +41,22 @@ pub struct Params {
     pub wrist_margin: f64,
     /// Rate of /tf while the arm is idle, Hz.
     pub tf_rate_hz: f64,
+    /// Hand arm base pose in the world: [x, y, z, yaw], metres and radians.
+    pub hand_arm_base: Vec<f64>,
+    /// Safe position of the hand arm's wrist, world metres [x, y, z].
+    pub hand_safe_position: Vec<f64>,
+    /// Control rate of the hand arm's Cartesian moves, Hz.
+    pub hand_rate_hz: f64,
+    /// Outer-sensor force at which a guarded move stops, newtons.
+    pub contact_stop_force: f64,
+    /// Grip force of each finger on a held object, newtons.
+    pub grip_force: f64,
+    /// The table's extent [x_min, x_max, y_min, y_max]: an object released outside it leaves the scene.
+    pub table_extent: Vec<f64>,
     /// Geometry of the scanner head.
     pub scanner: ScannerHead,
+    /// Geometry of the hand (the same as the planner's).
+    pub hand: retrieval_geometry::hand::HandModel,
     /// Sensor imperfections.
     pub noise: SensorNoise,
 }
@@ -59,7 +74,14 @@ impl Default for Params {
             scanner_safe_position: vec![0.0, 0.25, 0.6],
             wrist_margin: 0.05,
             tf_rate_hz: 10.0,
+            hand_arm_base: vec![0.0, -0.55, 0.35, 0.0],
+            hand_safe_position: vec![0.0, -0.25, 0.6],
+            hand_rate_hz: 50.0,
+            contact_stop_force: 0.3,
+            grip_force: 5.0,
+            table_extent: vec![-0.3, 0.3, -0.3, 0.3],
             scanner: ScannerHead::default(),
+            hand: retrieval_geometry::hand::HandModel::default(),
             noise: SensorNoise::default(),
         }
     }
@@ -79,6 +101,27 @@ impl NodeParams for Params {
         {
             return Err("scanner_safe_position must be three finite numbers".into());
         }
+        if self.hand_arm_base.len() != 4
+            || self.hand_safe_position.len() != 3
+            || self.table_extent.len() != 4
+        {
+            return Err(
+                "hand_arm_base needs 4 numbers, hand_safe_position 3, table_extent 4".into(),
+            );
+        }
+        if !self
+            .hand_arm_base
+            .iter()
+            .chain(&self.hand_safe_position)
+            .chain(&self.table_extent)
+            .all(|v| v.is_finite())
+        {
+            return Err("hand_arm_base, hand_safe_position and table_extent must be finite".into());
+        }
+        if !(self.hand_rate_hz > 0.0 && self.contact_stop_force > 0.0 && self.grip_force > 0.0) {
+            return Err("hand_rate_hz, contact_stop_force and grip_force must be > 0".into());
+        }
+        self.hand.validate()?;
         if !(self.scanner_tool_length >= 0.0 && self.wrist_margin >= 0.0) {
             return Err("scanner_tool_length and wrist_margin must be >= 0".into());
         }

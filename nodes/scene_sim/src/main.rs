@@ -1,49 +1,116 @@
-//! The `scene_sim` node: the scanner arm, the scanner and the scene.
+//! The `scene_sim` node: the two robots, the scanner, the hand and the scene.
 //!
 //! - action `scanner_arm/move_linear` (`MoveLinear`): free move to the
 //!   start, then a straight fixed-velocity line; with `laser_on` a
 //!   `StripeFrame` per camera frame on `stripe_frames`;
-//! - `/tf`: the arm's links, its tool and the scanner head;
-//! - `~/ground_truth` (`SceneObjects`): the true objects, for tests and
-//!   benchmarks only (no pipeline node subscribes to it).
+//! - action `hand_arm/move_linear`: the same for the hand arm; a guarded
+//!   move stops at the first outer-finger contact; a held object moves with
+//!   the hand; an object the hand hits is recorded as a true collision and
+//!   pushed aside;
+//! - service `hand/command` (`HandCommand`): preshape, close, open; an
+//!   object released off the table leaves the scene;
+//! - `tactile` (`TactileState`): the finger sensors during hand motions;
+//! - service `~/inject_fault` (`InjectFault`): move, add or remove an object,
+//!   tactile noise;
+//! - `/tf`: both arms' links, tools and the scanner head;
+//! - `~/ground_truth` (`SceneObjects`) and `~/truth_log` (JSON in
+//!   `std_msgs/String`: objects removed, true collisions, released on the
+//!   table): what really happened, for tests and benchmarks only.
+//!
+//! The work cell's interlock lives here, in one place: an arm may leave its
+//! safe position only while the other is at its own.
 
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
+use futures::StreamExt;
+use nalgebra::{Translation3, UnitQuaternion};
 use retrieval_geometry::scanner_head::ScannerHead;
-use retrieval_geometry::{Iso3, SplitMix64, Vec3, iso_from_pose, pose_from_iso, pose_is_finite};
+use retrieval_geometry::{
+    Iso3, SplitMix64, Superquadric, Vec3, iso_from_pose, pose_from_iso, pose_is_finite,
+};
 use retrieval_kit::log::Logger;
 use retrieval_kit::node::{ActionServerOf, shutdown_signal};
 use retrieval_kit::{RosNode, error, info, qos, warn};
 use retrieval_msgs::action::{MoveLinear, MoveLinearFeedback, MoveLinearGoal, MoveLinearResult};
 use retrieval_msgs::geometry_msgs::{Transform, TransformStamped, Vector3};
-use retrieval_msgs::msg::{SceneObject, SceneObjects, StripeFrame};
+use retrieval_msgs::msg::{SceneObject, SceneObjects, StripeFrame, TactileState};
 use retrieval_msgs::sensor_msgs::Image;
-use retrieval_msgs::std_msgs::Header;
+use retrieval_msgs::srv::{
+    HandCommand, HandCommandRequest, HandCommandResponse, InjectFault, InjectFaultRequest,
+    InjectFaultResponse,
+};
+use retrieval_msgs::std_msgs::{Header, StringMsg};
 use retrieval_msgs::tf2_msgs::TFMessage;
 use ros2_client::action::GoalEndStatus;
 use ros2_client::dds::Publisher;
 use scene_sim::Params;
+use scene_sim::hand_sim::{HandState, Layout, Touch};
 use scene_sim::scanner_arm::ScannerArm;
 use scene_sim::scene::{SceneFile, WorldObject};
 use scene_sim::stripe_render::StripeRenderer;
 
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Which {
+    Scanner,
+    Hand,
+}
+
+impl Which {
+    fn name(self) -> &'static str {
+        match self {
+            Self::Scanner => "scanner",
+            Self::Hand => "hand",
+        }
+    }
+}
+
+#[derive(Debug, Default)]
+struct TruthLog {
+    removed: Vec<u32>,
+    collisions: Vec<(u32, String)>,
+    released_on_table: Vec<u32>,
+}
+
 struct World {
     objects: Vec<WorldObject>,
     plane_z: f64,
-    arm: ScannerArm,
+    scanner: ScannerArm,
+    hand_arm: ScannerArm,
+    hand: HandState,
     rng: SplitMix64,
+    tactile_noise: f64,
+    log: TruthLog,
+    next_id: u32,
+}
+
+impl World {
+    fn arm(&mut self, w: Which) -> &mut ScannerArm {
+        match w {
+            Which::Scanner => &mut self.scanner,
+            Which::Hand => &mut self.hand_arm,
+        }
+    }
+    fn at_safe(arm: &ScannerArm) -> bool {
+        arm.joints
+            .iter()
+            .zip(&arm.safe_joints)
+            .all(|(a, b)| (a - b).abs() < 1e-6)
+    }
 }
 
 struct Shared {
     world: Mutex<World>,
-    busy: AtomicBool,
+    busy: [AtomicBool; 2],
     params: Params,
     renderer: StripeRenderer,
     frames: Publisher<StripeFrame>,
     tf: Publisher<TFMessage>,
+    tactile: Publisher<TactileState>,
+    truth: Publisher<SceneObjects>,
+    truth_log: Publisher<StringMsg>,
     logger: Logger,
 }
 
@@ -67,25 +134,54 @@ async fn main() -> ExitCode {
     code
 }
 
+fn arm_from(
+    base: &[f64],
+    tool: f64,
+    safe: &[f64],
+    margin: f64,
+    what: &str,
+) -> Result<ScannerArm, String> {
+    ScannerArm::new(
+        [base[0], base[1], base[2], base[3]],
+        tool,
+        Vec3::new(safe[0], safe[1], safe[2]),
+        margin,
+    )
+    .map_err(|e| format!("{what}: {e}"))
+}
+
 fn load_world(p: &Params) -> Result<World, String> {
     let path = p.scene_path(retrieval_kit::node::default_config_dir().as_deref());
     let scene = SceneFile::load(&path).map_err(|e| e.to_string())?;
     let objects = scene.objects().map_err(|e| e.to_string())?;
-    let b = &p.scanner_arm_base;
-    let s = &p.scanner_safe_position;
-    let arm = ScannerArm::new(
-        [b[0], b[1], b[2], b[3]],
+    let scanner = arm_from(
+        &p.scanner_arm_base,
         p.scanner_tool_length,
-        Vec3::new(s[0], s[1], s[2]),
+        &p.scanner_safe_position,
         p.wrist_margin,
+        "scanner arm",
+    )?;
+    let hand_arm = arm_from(
+        &p.hand_arm_base,
+        0.0,
+        &p.hand_safe_position,
+        p.wrist_margin,
+        "hand arm",
     )?;
     #[allow(clippy::cast_sign_loss)]
     let rng = SplitMix64::new(p.seed as u64);
+    #[allow(clippy::cast_possible_truncation)]
+    let next_id = objects.len() as u32 + 1;
     Ok(World {
         objects,
         plane_z: scene.support_plane_z,
-        arm,
+        scanner,
+        hand_arm,
+        hand: HandState::new(p.hand.clone()),
         rng,
+        tactile_noise: 0.0,
+        log: TruthLog::default(),
+        next_id,
     })
 }
 
@@ -94,7 +190,7 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), String> {
     let world = load_world(&params)?;
     info!(
         node.logger,
-        "scene {:?}: {} objects on the plane z = {:.3} m; scanner arm at its safe position",
+        "scene {:?}: {} objects on the plane z = {:.3} m; both arms at their safe positions",
         params.scene_file,
         world.objects.len(),
         world.plane_z
@@ -106,110 +202,186 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), String> {
     let tf = node
         .publisher::<TFMessage>("/tf", qos::commands())
         .map_err(e)?;
+    let tactile = node
+        .publisher::<TactileState>("tactile", qos::sensor_stream())
+        .map_err(e)?;
     let truth = node
         .publisher::<SceneObjects>("~/ground_truth", qos::results())
         .map_err(e)?;
-    let action = Arc::new(
+    let truth_log = node
+        .publisher::<StringMsg>("~/truth_log", qos::results())
+        .map_err(e)?;
+    let scanner_action = Arc::new(
         node.action_server::<MoveLinear>("scanner_arm/move_linear")
             .map_err(e)?,
     );
-    let _ = truth.publish(ground_truth(&world, &params.world_frame));
+    let hand_action = Arc::new(
+        node.action_server::<MoveLinear>("hand_arm/move_linear")
+            .map_err(e)?,
+    );
+    let hand_srv = node.server::<HandCommand>("hand/command").map_err(e)?;
+    let fault_srv = node.server::<InjectFault>("~/inject_fault").map_err(e)?;
     let shared = Arc::new(Shared {
         renderer: StripeRenderer::new(params.scanner.clone(), params.noise.clone()),
         world: Mutex::new(world),
-        busy: AtomicBool::new(false),
+        busy: [AtomicBool::new(false), AtomicBool::new(false)],
         params: params.clone(),
         frames,
         tf,
+        tactile,
+        truth,
+        truth_log,
         logger: node.logger.clone(),
     });
+    publish_truth(&shared);
+    for (which, action) in [
+        (Which::Scanner, Arc::clone(&scanner_action)),
+        (Which::Hand, Arc::clone(&hand_action)),
+    ] {
+        let shared = Arc::clone(&shared);
+        tokio::spawn(async move { serve_arm(which, action, shared).await });
+    }
+    let mut hand_requests = Box::pin(hand_srv.receive_request_stream());
+    let mut fault_requests = Box::pin(fault_srv.receive_request_stream());
     let shutdown = shutdown_signal();
     tokio::pin!(shutdown);
     let mut tick = tokio::time::interval(Duration::from_secs_f64(1.0 / params.tf_rate_hz));
     loop {
         tokio::select! {
             _ = &mut shutdown => break,
-            _ = tick.tick() => {
-                if !shared.busy.load(Ordering::SeqCst) {
-                    publish_tf(&shared);
-                }
+            _ = tick.tick() => publish_tf(&shared),
+            req = hand_requests.next() => {
+                let Some(Ok((id, req))) = req else { continue };
+                let resp = hand_command(&shared, &req);
+                let _ = hand_srv.async_send_response(id, resp).await;
             }
-            handle = action.receive_new_goal() => {
-                let Ok(handle) = handle else { continue };
-                let Some(goal) = action.get_new_goal(handle.clone()) else { continue };
-                if shared.busy.swap(true, Ordering::SeqCst) {
-                    warn!(shared.logger, "move_linear goal rejected: the arm is already moving");
-                    let _ = action.reject_goal(handle).await;
-                    continue;
-                }
-                let (action, shared) = (Arc::clone(&action), Arc::clone(&shared));
-                tokio::spawn(async move {
-                    let Ok(accepted) = action.accept_goal(handle).await else {
-                        shared.busy.store(false, Ordering::SeqCst);
-                        return;
-                    };
-                    let Ok(executing) = action.start_executing_goal(accepted).await else {
-                        shared.busy.store(false, Ordering::SeqCst);
-                        return;
-                    };
-                    let (status, result) = execute(&action, &executing, &goal, &shared).await;
-                    shared.busy.store(false, Ordering::SeqCst);
-                    if !result.success {
-                        warn!(shared.logger, "move_linear failed: {}", result.message);
-                    }
-                    let sent = tokio::time::timeout(Duration::from_secs(10), action.send_result_response(executing, status, result)).await;
-                    if !matches!(sent, Ok(Ok(()))) {
-                        warn!(shared.logger, "the result of a move_linear goal was not collected");
-                    }
-                });
+            req = fault_requests.next() => {
+                let Some(Ok((id, req))) = req else { continue };
+                let resp = inject_fault(&shared, &req);
+                info!(shared.logger, "inject_fault: {}", resp.message);
+                let _ = fault_srv.async_send_response(id, resp).await;
             }
         }
     }
     Ok(())
 }
 
-fn ground_truth(world: &World, frame: &str) -> SceneObjects {
-    let objects = world
+async fn serve_arm(which: Which, action: Arc<ActionServerOf<MoveLinear>>, shared: Arc<Shared>) {
+    let k = which as usize;
+    loop {
+        let Ok(handle) = action.receive_new_goal().await else {
+            continue;
+        };
+        let Some(goal) = action.get_new_goal(handle.clone()) else {
+            continue;
+        };
+        if shared.busy[k].swap(true, Ordering::SeqCst) {
+            warn!(
+                shared.logger,
+                "{} arm goal rejected: the arm is already moving",
+                which.name()
+            );
+            let _ = action.reject_goal(handle).await;
+            continue;
+        }
+        let (action, shared) = (Arc::clone(&action), Arc::clone(&shared));
+        tokio::spawn(async move {
+            let Ok(accepted) = action.accept_goal(handle).await else {
+                shared.busy[k].store(false, Ordering::SeqCst);
+                return;
+            };
+            let Ok(executing) = action.start_executing_goal(accepted).await else {
+                shared.busy[k].store(false, Ordering::SeqCst);
+                return;
+            };
+            let (status, result) = execute(which, &action, &executing, &goal, &shared).await;
+            shared.busy[k].store(false, Ordering::SeqCst);
+            if !result.success {
+                warn!(
+                    shared.logger,
+                    "{} arm move failed: {}",
+                    which.name(),
+                    result.message
+                );
+            }
+            let sent = tokio::time::timeout(
+                Duration::from_secs(10),
+                action.send_result_response(executing, status, result),
+            )
+            .await;
+            if !matches!(sent, Ok(Ok(()))) {
+                warn!(
+                    shared.logger,
+                    "the result of a {} arm goal was not collected",
+                    which.name()
+                );
+            }
+        });
+    }
+}
+
+fn object_message(o: &WorldObject) -> SceneObject {
+    let p = o.sq.params();
+    let (lo, hi) = o.sq.world_aabb();
+    SceneObject {
+        id: o.id,
+        status: SceneObject::STATUS_FITTED,
+        x: p[0],
+        y: p[1],
+        z: p[2],
+        phi: p[3],
+        theta: p[4],
+        psi: p[5],
+        a1: p[6],
+        a2: p[7],
+        a3: p[8],
+        e1: p[9],
+        e2: p[10],
+        fit_quality: 1.0,
+        bbox_min: retrieval_msgs::geometry_msgs::Point {
+            x: lo.x,
+            y: lo.y,
+            z: lo.z,
+        },
+        bbox_max: retrieval_msgs::geometry_msgs::Point {
+            x: hi.x,
+            y: hi.y,
+            z: hi.z,
+        },
+        ..Default::default()
+    }
+}
+
+fn publish_truth(shared: &Shared) {
+    let Ok(w) = shared.world.lock() else { return };
+    let scene = SceneObjects {
+        header: Header::now(&shared.params.world_frame),
+        set_id: 0,
+        support_plane_z: w.plane_z,
+        objects: w.objects.iter().map(object_message).collect(),
+    };
+    let names: Vec<String> = w
         .objects
         .iter()
-        .map(|o| {
-            let p = o.sq.params();
-            let (lo, hi) = o.sq.world_aabb();
-            SceneObject {
-                id: o.id,
-                status: SceneObject::STATUS_FITTED,
-                x: p[0],
-                y: p[1],
-                z: p[2],
-                phi: p[3],
-                theta: p[4],
-                psi: p[5],
-                a1: p[6],
-                a2: p[7],
-                a3: p[8],
-                e1: p[9],
-                e2: p[10],
-                fit_quality: 1.0,
-                bbox_min: retrieval_msgs::geometry_msgs::Point {
-                    x: lo.x,
-                    y: lo.y,
-                    z: lo.z,
-                },
-                bbox_max: retrieval_msgs::geometry_msgs::Point {
-                    x: hi.x,
-                    y: hi.y,
-                    z: hi.z,
-                },
-                ..Default::default()
-            }
-        })
+        .map(|o| format!("{{\"id\": {}, \"name\": \"{}\"}}", o.id, o.name))
         .collect();
-    SceneObjects {
-        header: Header::now(frame),
-        set_id: 0,
-        support_plane_z: world.plane_z,
-        objects,
-    }
+    let collisions: Vec<String> = w
+        .log
+        .collisions
+        .iter()
+        .map(|(id, during)| format!("{{\"object\": {id}, \"during\": \"{during}\"}}"))
+        .collect();
+    let json = format!(
+        "{{\"objects\": [{}], \"removed\": {:?}, \"collisions\": [{}], \"released_on_table\": {:?}, \"held\": {}}}",
+        names.join(", "),
+        w.log.removed,
+        collisions.join(", "),
+        w.log.released_on_table,
+        w.hand.held.map_or("null".to_string(), |h| h.0.to_string())
+    );
+    drop(w);
+    let _ = shared.truth.publish(scene);
+    let _ = shared.truth_log.publish(StringMsg { data: json });
 }
 
 fn transform(parent_from_child: &Iso3, parent: &str, child: &str) -> TransformStamped {
@@ -229,31 +401,55 @@ fn transform(parent_from_child: &Iso3, parent: &str, child: &str) -> TransformSt
 }
 
 fn publish_tf(shared: &Shared) {
-    let (arm, joints) = {
+    let (arms, head) = {
         let Ok(w) = shared.world.lock() else { return };
-        (w.arm.arm, w.arm.joints)
+        (
+            [
+                (w.scanner.arm, w.scanner.joints, "scanner"),
+                (w.hand_arm.arm, w.hand_arm.joints, "hand"),
+            ],
+            ScannerHead::tool_from_head(),
+        )
     };
-    let links = arm.link_poses(&joints);
-    let mut out = vec![transform(
-        &arm.world_from_base,
-        &shared.params.world_frame,
-        "scanner_base",
-    )];
-    let mut parent_pose = arm.world_from_base;
-    let mut parent = "scanner_base".to_string();
-    for (i, l) in links.iter().enumerate() {
-        let child = format!("scanner_link{}", i + 1);
-        out.push(transform(&(parent_pose.inverse() * l), &parent, &child));
-        parent_pose = *l;
-        parent = child;
+    let mut out = Vec::new();
+    for (arm, joints, name) in arms {
+        let links = arm.link_poses(&joints);
+        out.push(transform(
+            &arm.world_from_base,
+            &shared.params.world_frame,
+            &format!("{name}_base"),
+        ));
+        let mut parent_pose = arm.world_from_base;
+        let mut parent = format!("{name}_base");
+        for (i, l) in links.iter().enumerate() {
+            let child = format!("{name}_link{}", i + 1);
+            out.push(transform(&(parent_pose.inverse() * l), &parent, &child));
+            parent_pose = *l;
+            parent = child;
+        }
+        out.push(transform(
+            &arm.flange_from_tool,
+            &parent,
+            &format!("{name}_tool"),
+        ));
     }
-    out.push(transform(&arm.flange_from_tool, &parent, "scanner_tool"));
-    out.push(transform(
-        &ScannerHead::tool_from_head(),
-        "scanner_tool",
-        "scanner_head",
-    ));
+    out.push(transform(&head, "scanner_tool", "scanner_head"));
     let _ = shared.tf.publish(TFMessage { transforms: out });
+}
+
+fn tactile_message(t: &Touch, noise: f64, rng: &mut SplitMix64) -> TactileState {
+    let n = |v: f64, rng: &mut SplitMix64| {
+        if noise > 0.0 {
+            (v + noise * rng.gaussian()).abs()
+        } else {
+            v
+        }
+    };
+    TactileState {
+        header: Header::now("hand_tool"),
+        outer_contacts: t.outer.iter().map(|v| n(*v, rng)).collect(),
+        inner_contacts: t.inner.iter().map(|v| n(*v, rng)).collect(),
+    }
 }
 
 fn fail(message: String) -> (GoalEndStatus, MoveLinearResult) {
@@ -263,47 +459,109 @@ fn fail(message: String) -> (GoalEndStatus, MoveLinearResult) {
             success: false,
             message,
             frames_published: 0,
+            stopped: MoveLinearResult::STOPPED_NONE,
+            ..Default::default()
         },
     )
 }
 
+/// The interlock: `which` may leave its safe position only while the other arm is at its own.
+fn interlock(w: &World, which: Which) -> Result<(), String> {
+    let (other, name) = match which {
+        Which::Scanner => (&w.hand_arm, "hand"),
+        Which::Hand => (&w.scanner, "scanner"),
+    };
+    if World::at_safe(other) {
+        Ok(())
+    } else {
+        Err(format!(
+            "interlock: the {name} arm is out of its safe position"
+        ))
+    }
+}
+
+/// Moves the held object with the hand; an outer contact with another object
+/// is a true collision: recorded, and the object is pushed away from the hand.
+fn hand_step(shared: &Shared, w: &mut World, tool: &Iso3, during: &str) -> Touch {
+    if let Some((id, tool_from_object)) = w.hand.held
+        && let Some(o) = w.objects.iter_mut().find(|o| o.id == id)
+    {
+        o.sq.world_from_object = tool * tool_from_object;
+    }
+    let touch = w.hand.touch(&w.objects, w.plane_z, tool);
+    if touch
+        .outer
+        .iter()
+        .any(|f| *f >= shared.params.contact_stop_force)
+    {
+        for id in touch.outer_objects.iter().filter(|id| **id != 0) {
+            if !w.log.collisions.iter().any(|(c, d)| c == id && d == during) {
+                w.log.collisions.push((*id, during.to_string()));
+            }
+            if let Some(o) = w.objects.iter_mut().find(|o| o.id == *id) {
+                let c = o.sq.world_from_object.translation.vector;
+                let away = Vec3::new(c.x - tool.translation.x, c.y - tool.translation.y, 0.0)
+                    .try_normalize(1e-9)
+                    .unwrap_or(Vec3::x());
+                o.sq.world_from_object.translation.vector += away * 0.01;
+            }
+        }
+    }
+    touch
+}
+
+#[allow(clippy::too_many_lines)]
 async fn execute(
+    which: Which,
     action: &ActionServerOf<MoveLinear>,
     executing: &ros2_client::action::ExecutingGoalHandle<MoveLinearGoal>,
     goal: &MoveLinearGoal,
     shared: &Shared,
 ) -> (GoalEndStatus, MoveLinearResult) {
     let p = &shared.params;
-    let joint_speed = 1.0 * p.time_scale; // rad/s of simulated motion, scaled to wall time
+    let joint_speed = 1.0 * p.time_scale;
+    let during = if goal.guarded { "guarded move" } else { "move" };
     let free_move = |target: retrieval_geometry::puma560::Joints| {
         let path = shared
             .world
             .lock()
-            .map(|w| w.arm.joint_path(&target, 0.05))
+            .map(|mut w| w.arm(which).joint_path(&target, 0.05))
             .unwrap_or_default();
         async move {
             for q in path {
                 if let Ok(mut w) = shared.world.lock() {
-                    w.arm.joints = q;
+                    w.arm(which).joints = q;
+                    if which == Which::Hand {
+                        let tool = w.hand_arm.tool_pose();
+                        hand_step(shared, &mut w, &tool, "free move");
+                    }
                 }
-                publish_tf(shared);
                 tokio::time::sleep(Duration::from_secs_f64(0.05 / joint_speed)).await;
             }
+            publish_tf(shared);
         }
     };
     if goal.to_safe_position {
         let safe = shared
             .world
             .lock()
-            .map(|w| w.arm.safe_joints)
+            .map(|mut w| w.arm(which).safe_joints)
             .unwrap_or_default();
         free_move(safe).await;
+        publish_truth(shared);
+        let final_pose = shared
+            .world
+            .lock()
+            .map(|mut w| pose_from_iso(&w.arm(which).tool_pose()))
+            .unwrap_or_default();
         return (
             GoalEndStatus::Succeeded,
             MoveLinearResult {
                 success: true,
                 message: "at the safe position".into(),
                 frames_published: 0,
+                stopped: 0,
+                final_pose,
             },
         );
     }
@@ -311,10 +569,16 @@ async fn execute(
         return fail("start or end is not a finite pose".into());
     }
     let (start, end) = (iso_from_pose(&goal.start), iso_from_pose(&goal.end));
+    let rate = if which == Which::Scanner {
+        p.camera_rate_hz
+    } else {
+        p.hand_rate_hz
+    };
     let line = match shared.world.lock() {
-        Ok(w) => w
-            .arm
-            .plan_line(&start, &end, goal.velocity, p.camera_rate_hz),
+        Ok(mut w) => match interlock(&w, which) {
+            Ok(()) => w.arm(which).plan_line(&start, &end, goal.velocity, rate),
+            Err(e) => Err(e),
+        },
         Err(_) => Err("simulator state poisoned".into()),
     };
     let line = match line {
@@ -322,32 +586,48 @@ async fn execute(
         Err(e) => return fail(e),
     };
     free_move(line[0].joints).await;
-    let period = Duration::from_secs_f64(1.0 / (p.camera_rate_hz * p.time_scale));
+    let period = Duration::from_secs_f64(1.0 / (rate * p.time_scale));
     let mut deadline = tokio::time::Instant::now();
     let mut published = 0u32;
     let n = line.len();
     let tool_from_head = ScannerHead::tool_from_head();
     for (k, sample) in line.iter().enumerate() {
         let world_from_head = sample.world_from_tool * tool_from_head;
+        let mut stop = None;
         let frame = {
             let Ok(mut w) = shared.world.lock() else {
                 return fail("simulator state poisoned".into());
             };
-            w.arm.joints = sample.joints;
-            if goal.laser_on {
-                let World {
-                    objects,
-                    plane_z,
-                    rng,
-                    ..
-                } = &mut *w;
-                let img = shared
-                    .renderer
-                    .render(objects, *plane_z, &world_from_head, rng);
-                let dropped = rng.uniform() < p.noise.frame_drop_probability;
-                (!dropped).then_some(img)
-            } else {
-                None
+            w.arm(which).joints = sample.joints;
+            match which {
+                Which::Scanner if goal.laser_on => {
+                    let World {
+                        objects,
+                        plane_z,
+                        rng,
+                        ..
+                    } = &mut *w;
+                    let img = shared
+                        .renderer
+                        .render(objects, *plane_z, &world_from_head, rng);
+                    let dropped = rng.uniform() < p.noise.frame_drop_probability;
+                    (!dropped).then_some(img)
+                }
+                Which::Scanner => None,
+                Which::Hand => {
+                    let touch = hand_step(shared, &mut w, &sample.world_from_tool, during);
+                    let noise = w.tactile_noise;
+                    let msg = tactile_message(&touch, noise, &mut w.rng);
+                    let peak = msg.outer_contacts.iter().copied().fold(0.0, f64::max);
+                    let _ = shared.tactile.publish(msg);
+                    if goal.guarded && peak >= p.contact_stop_force {
+                        stop = Some(format!(
+                            "stopped at pose {k} of {n}: outer contact {peak:.2} N with {:?}",
+                            touch.outer_objects
+                        ));
+                    }
+                    None
+                }
             }
         };
         if let Some(img) = frame {
@@ -373,6 +653,20 @@ async fn execute(
                 published += 1;
             }
         }
+        if let Some(message) = stop {
+            publish_tf(shared);
+            publish_truth(shared);
+            return (
+                GoalEndStatus::Succeeded,
+                MoveLinearResult {
+                    success: false,
+                    message,
+                    frames_published: published,
+                    stopped: MoveLinearResult::STOPPED_CONTACT,
+                    final_pose: pose_from_iso(&sample.world_from_tool),
+                },
+            );
+        }
         if k % 10 == 0 {
             publish_tf(shared);
         }
@@ -391,18 +685,220 @@ async fn execute(
                 if let Ok(cancel) = cancel
                     && cancel.contains_goal(&executing.goal_id()) {
                     let _ = action.respond_to_cancel_requests(&cancel, std::iter::once(executing.goal_id())).await;
-                    return (GoalEndStatus::Canceled, MoveLinearResult { success: false, message: "canceled".into(), frames_published: published });
+                    return (GoalEndStatus::Canceled, MoveLinearResult { success: false, message: "canceled".into(), frames_published: published, stopped: 0, final_pose: pose_from_iso(&sample.world_from_tool) });
                 }
             }
         }
     }
     publish_tf(shared);
+    if which == Which::Hand {
+        publish_truth(shared);
+    }
+    let final_pose = line
+        .last()
+        .map(|s| pose_from_iso(&s.world_from_tool))
+        .unwrap_or_default();
     (
         GoalEndStatus::Succeeded,
         MoveLinearResult {
             success: true,
             message: format!("{n} poses along the line"),
             frames_published: published,
+            stopped: 0,
+            final_pose,
         },
     )
+}
+
+fn hand_command(shared: &Shared, req: &HandCommandRequest) -> HandCommandResponse {
+    let p = &shared.params;
+    let Ok(mut w) = shared.world.lock() else {
+        return HandCommandResponse {
+            success: false,
+            message: "simulator state poisoned".into(),
+            ..Default::default()
+        };
+    };
+    let tool = w.hand_arm.tool_pose();
+    let (success, message) = match req.command {
+        HandCommandRequest::PRESHAPE => {
+            if !(req.aperture.is_finite()
+                && req.aperture > 0.0
+                && req.aperture <= p.hand.max_aperture + 1e-9)
+            {
+                (
+                    false,
+                    format!(
+                        "aperture {} outside (0, {}]",
+                        req.aperture, p.hand.max_aperture
+                    ),
+                )
+            } else if w.hand.held.is_some() {
+                (false, "the hand holds an object: open it first".into())
+            } else {
+                w.hand.layout = Layout::from_code(req.grasp_type);
+                w.hand.aperture = req.aperture;
+                (true, format!("preshaped to {:.1} mm", req.aperture * 1e3))
+            }
+        }
+        HandCommandRequest::CLOSE => {
+            let World {
+                hand,
+                objects,
+                plane_z,
+                ..
+            } = &mut *w;
+            let _ = hand.close(objects, *plane_z, &tool, p.grip_force);
+            match hand.held {
+                Some((id, _)) => (
+                    true,
+                    format!("holding object {id} at {:.1} mm", hand.aperture * 1e3),
+                ),
+                None => (true, "closed on nothing".into()),
+            }
+        }
+        HandCommandRequest::OPEN => {
+            let released = w.hand.held.take();
+            w.hand.aperture = p.hand.max_aperture;
+            match released {
+                Some((id, _)) => {
+                    let (plane, ext) = (w.plane_z, p.table_extent.clone());
+                    let Some(idx) = w.objects.iter().position(|o| o.id == id) else {
+                        return HandCommandResponse {
+                            success: true,
+                            message: "released".into(),
+                            ..Default::default()
+                        };
+                    };
+                    let c = w.objects[idx].sq.world_from_object.translation.vector;
+                    if c.x < ext[0] || c.x > ext[1] || c.y < ext[2] || c.y > ext[3] {
+                        w.objects.remove(idx);
+                        w.log.removed.push(id);
+                        (
+                            true,
+                            format!("object {id} released off the table: removed from the scene"),
+                        )
+                    } else {
+                        // It falls back onto the table where it is.
+                        let (lo, _) = w.objects[idx].sq.world_aabb();
+                        w.objects[idx].sq.world_from_object.translation.vector.z -= lo.z - plane;
+                        w.log.released_on_table.push(id);
+                        (true, format!("object {id} released onto the table"))
+                    }
+                }
+                None => (true, "opened".into()),
+            }
+        }
+        c => (false, format!("unknown hand command {c}")),
+    };
+    let touch = w.hand.touch(&w.objects, w.plane_z, &tool);
+    let mut touch = touch;
+    if w.hand.held.is_some() {
+        touch.inner = vec![p.grip_force; touch.inner.len()];
+    }
+    let noise = w.tactile_noise;
+    let tactile = tactile_message(&touch, noise, &mut w.rng);
+    let closed_width = w.hand.aperture;
+    drop(w);
+    let _ = shared.tactile.publish(tactile.clone());
+    publish_truth(shared);
+    HandCommandResponse {
+        success,
+        message,
+        closed_width,
+        tactile,
+    }
+}
+
+fn inject_fault(shared: &Shared, req: &InjectFaultRequest) -> InjectFaultResponse {
+    let Ok(mut w) = shared.world.lock() else {
+        return InjectFaultResponse {
+            success: false,
+            message: "simulator state poisoned".into(),
+        };
+    };
+    let plane = w.plane_z;
+    let out = match req.kind {
+        InjectFaultRequest::MOVE_OBJECT | InjectFaultRequest::ADD_OBJECT
+            if !pose_is_finite(&req.pose) =>
+        {
+            (false, "pose is not finite".to_string())
+        }
+        InjectFaultRequest::MOVE_OBJECT => {
+            match w.objects.iter_mut().find(|o| o.id == req.object_id) {
+                Some(o) => {
+                    let mut t = iso_from_pose(&req.pose);
+                    let lift = o.sq.world_from_object.translation.z - plane;
+                    t.translation.z = plane + lift;
+                    o.sq.world_from_object = Iso3::from_parts(
+                        Translation3::from(t.translation.vector),
+                        t.rotation * UnitQuaternion::identity(),
+                    );
+                    (
+                        true,
+                        format!(
+                            "object {} moved to ({:.3}, {:.3})",
+                            req.object_id, t.translation.x, t.translation.y
+                        ),
+                    )
+                }
+                None => (false, format!("no object {}", req.object_id)),
+            }
+        }
+        InjectFaultRequest::ADD_OBJECT => {
+            let a = [req.a1, req.a2, req.a3];
+            if !a.iter().all(|v| v.is_finite() && *v > 0.0)
+                || !(0.05..=2.0).contains(&req.e1)
+                || !(0.05..=2.0).contains(&req.e2)
+            {
+                (
+                    false,
+                    "sizes must be positive, e1 and e2 in [0.05, 2]".to_string(),
+                )
+            } else {
+                let id = w.next_id;
+                w.next_id += 1;
+                let t = iso_from_pose(&req.pose);
+                let sq = Superquadric {
+                    world_from_object: Iso3::from_parts(
+                        Translation3::new(t.translation.x, t.translation.y, plane + a[2]),
+                        t.rotation,
+                    ),
+                    a,
+                    e1: req.e1,
+                    e2: req.e2,
+                };
+                w.objects.push(WorldObject {
+                    id,
+                    name: format!("added_{id}"),
+                    sq,
+                });
+                (true, format!("object {id} added"))
+            }
+        }
+        InjectFaultRequest::REMOVE_OBJECT => {
+            match w.objects.iter().position(|o| o.id == req.object_id) {
+                Some(i) => {
+                    w.objects.remove(i);
+                    (true, format!("object {} removed", req.object_id))
+                }
+                None => (false, format!("no object {}", req.object_id)),
+            }
+        }
+        InjectFaultRequest::TACTILE_NOISE if req.value.is_finite() && req.value >= 0.0 => {
+            w.tactile_noise = req.value;
+            (true, format!("tactile noise {} N", req.value))
+        }
+        InjectFaultRequest::TACTILE_NOISE => (
+            false,
+            format!("tactile noise {} must be a finite number >= 0", req.value),
+        ),
+        k => (false, format!("unknown fault kind {k}")),
+    };
+    drop(w);
+    publish_truth(shared);
+    InjectFaultResponse {
+        success: out.0,
+        message: out.1,
+    }
 }

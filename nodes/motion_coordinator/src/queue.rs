@@ -1,0 +1,249 @@
+//! The motion queue of one grasp plan (paper section 3.6): preshape; approach
+//! to the pre-grasp pose and the guarded enclosure line to the grasp pose;
+//! close; lift to the transport height; carry above the drop-off and down;
+//! release; retreat to the safe position. Before any motion the plan is
+//! checked (finite poses, something to grasp) and every pose of the queue is
+//! checked against the hand arm's inverse kinematics (joint limits, no wrist
+//! singularity), so an unreachable grasp is reported before the arm moves.
+
+use retrieval_geometry::puma560::{Joints, Puma560};
+use retrieval_geometry::{Iso3, Vec3, iso_from_pose, pose_is_finite};
+use retrieval_msgs::msg::GraspPlan;
+
+/// One step of the queue.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Step {
+    /// Open the fingers to the preshape.
+    Preshape {
+        /// Aperture, metres.
+        aperture: f64,
+        /// Spread, radians.
+        spread: f64,
+        /// `GraspPlan.GRASP_*`.
+        grasp_type: u8,
+    },
+    /// A free move to `from`, then a straight line to `to`.
+    Line {
+        /// Phase name (approach, lift, transport, ...).
+        phase: &'static str,
+        /// Start pose.
+        from: Iso3,
+        /// End pose.
+        to: Iso3,
+        /// Speed, m/s.
+        speed: f64,
+        /// Stop at the first outer contact.
+        guarded: bool,
+        /// The target must stay held (inner contacts) during this line.
+        holding: bool,
+    },
+    /// Close on the target.
+    Close,
+    /// Release.
+    Open,
+    /// Return to the safe position.
+    Retreat,
+}
+
+impl Step {
+    /// The phase name for feedback.
+    pub fn phase(&self) -> &'static str {
+        match self {
+            Self::Preshape { .. } => "preshape",
+            Self::Line { phase, .. } => phase,
+            Self::Close => "enclose",
+            Self::Open => "release",
+            Self::Retreat => "retreat",
+        }
+    }
+}
+
+/// Why a plan was not executed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum QueueError {
+    /// The plan itself is invalid.
+    Rejected(String),
+    /// A pose is out of the arm's reach.
+    Unreachable(String),
+}
+
+/// The hand arm's model.
+pub fn hand_arm(base: &[f64]) -> Puma560 {
+    Puma560::new(
+        Iso3::from_parts(
+            nalgebra::Translation3::new(base[0], base[1], base[2]),
+            nalgebra::UnitQuaternion::from_axis_angle(&Vec3::z_axis(), base[3]),
+        ),
+        0.0,
+    )
+}
+
+/// The queue of `plan`, checked against `arm`.
+pub fn motion_queue(
+    plan: &GraspPlan,
+    drop_off: Vec3,
+    arm: &Puma560,
+    p: &crate::Params,
+) -> Result<Vec<Step>, QueueError> {
+    if !plan.graspable {
+        return Err(QueueError::Rejected("the plan has nothing to grasp".into()));
+    }
+    for (name, pose) in [
+        ("pre_grasp_pose", &plan.pre_grasp_pose),
+        ("grasp_pose", &plan.grasp_pose),
+        ("lift_pose", &plan.lift_pose),
+    ] {
+        if !pose_is_finite(pose) {
+            return Err(QueueError::Rejected(format!("{name} is not a finite pose")));
+        }
+    }
+    let pre = plan.preshape.aperture;
+    if !(pre.is_finite() && pre > 0.0) {
+        return Err(QueueError::Rejected(format!(
+            "preshape aperture {pre} must be a positive number"
+        )));
+    }
+    if !(plan.transport_height.is_finite()) {
+        return Err(QueueError::Rejected(
+            "transport height is not finite".into(),
+        ));
+    }
+    let (pre_grasp, grasp, lift) = (
+        iso_from_pose(&plan.pre_grasp_pose),
+        iso_from_pose(&plan.grasp_pose),
+        iso_from_pose(&plan.lift_pose),
+    );
+    let rot = grasp.rotation;
+    let above_drop = Iso3::from_parts(
+        nalgebra::Translation3::new(drop_off.x, drop_off.y, lift.translation.z.max(drop_off.z)),
+        rot,
+    );
+    let drop = Iso3::from_parts(drop_off.into(), rot);
+    let mut q: Joints = [0.0, 0.8, -0.8, 0.0, 0.8, 0.0];
+    for (name, pose) in [
+        ("pre-grasp", &pre_grasp),
+        ("grasp", &grasp),
+        ("lift", &lift),
+        ("above the drop-off", &above_drop),
+        ("drop-off", &drop),
+    ] {
+        q = arm
+            .inverse(pose, &q, p.wrist_margin)
+            .map_err(|e| QueueError::Unreachable(format!("the {name} pose is {e}")))?;
+    }
+    Ok(vec![
+        Step::Preshape {
+            aperture: pre,
+            spread: plan.preshape.spread,
+            grasp_type: plan.grasp_type,
+        },
+        Step::Line {
+            phase: "approach",
+            from: pre_grasp,
+            to: grasp,
+            speed: p.approach_speed,
+            guarded: true,
+            holding: false,
+        },
+        Step::Close,
+        Step::Line {
+            phase: "lift",
+            from: grasp,
+            to: lift,
+            speed: p.approach_speed,
+            guarded: true,
+            holding: true,
+        },
+        Step::Line {
+            phase: "transport",
+            from: lift,
+            to: above_drop,
+            speed: p.transport_speed,
+            guarded: true,
+            holding: true,
+        },
+        Step::Line {
+            phase: "transport",
+            from: above_drop,
+            to: drop,
+            speed: p.transport_speed,
+            guarded: false,
+            holding: true,
+        },
+        Step::Open,
+        Step::Retreat,
+    ])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use retrieval_geometry::pose_from_iso;
+    use retrieval_geometry::puma560::tool_down;
+
+    fn plan(x: f64, y: f64) -> GraspPlan {
+        let g = tool_down(Vec3::new(x, y, 0.2), 0.3);
+        let mut p = GraspPlan {
+            graspable: true,
+            grasp_type: GraspPlan::GRASP_CYLINDRICAL,
+            transport_height: 0.35,
+            ..Default::default()
+        };
+        p.pre_grasp_pose = pose_from_iso(&tool_down(Vec3::new(x, y, 0.3), 0.3));
+        p.grasp_pose = pose_from_iso(&g);
+        p.lift_pose = pose_from_iso(&tool_down(Vec3::new(x, y, 0.35), 0.3));
+        p.preshape.aperture = 0.06;
+        p
+    }
+
+    #[test]
+    fn a_reachable_plan_becomes_the_queue_of_the_paper() {
+        let p = crate::Params::default();
+        let arm = hand_arm(&p.hand_arm_base);
+        let drop = Vec3::new(p.drop_off[0], p.drop_off[1], p.drop_off[2]);
+        let q = motion_queue(&plan(0.05, 0.0), drop, &arm, &p).expect("reachable");
+        let phases: Vec<&str> = q.iter().map(Step::phase).collect();
+        assert_eq!(
+            phases,
+            [
+                "preshape",
+                "approach",
+                "enclose",
+                "lift",
+                "transport",
+                "transport",
+                "release",
+                "retreat"
+            ]
+        );
+        assert!(matches!(
+            q[1],
+            Step::Line {
+                guarded: true,
+                holding: false,
+                ..
+            }
+        ));
+    }
+
+    #[test]
+    fn bad_and_unreachable_plans_are_refused_with_reasons() {
+        let p = crate::Params::default();
+        let arm = hand_arm(&p.hand_arm_base);
+        let drop = Vec3::new(p.drop_off[0], p.drop_off[1], p.drop_off[2]);
+        let mut nan = plan(0.0, 0.0);
+        nan.grasp_pose.position.x = f64::NAN;
+        assert!(
+            matches!(motion_queue(&nan, drop, &arm, &p), Err(QueueError::Rejected(m)) if m.contains("grasp_pose"))
+        );
+        let mut none = plan(0.0, 0.0);
+        none.graspable = false;
+        assert!(matches!(
+            motion_queue(&none, drop, &arm, &p),
+            Err(QueueError::Rejected(_))
+        ));
+        assert!(
+            matches!(motion_queue(&plan(1.5, 0.0), drop, &arm, &p), Err(QueueError::Unreachable(m)) if m.contains("out of reach"))
+        );
+    }
+}

@@ -1,0 +1,144 @@
+"""The closed retrieval loop over real DDS, every node its own process:
+scenes cleared with every graspable object removed and no true collision,
+an ungraspable object left with its reason, a disturbance detected and
+recovered from, and bad goals refused."""
+import json
+import math
+import time
+
+import pytest
+
+from conftest import reliable
+
+pytestmark = pytest.mark.timeout(600)
+
+FAST = "8.0"
+
+
+def start_all(procs, scene, tmp_path=None, extra_mc=()):
+    procs.start("scene_sim", "--ros-args", "-p", f"scene_file:={scene}", "-p", f"time_scale:={FAST}")
+    time.sleep(0.3)
+    procs.start("gus")
+    time.sleep(0.3)
+    procs.start("image_coordinator", "--ros-args", "-p", f"time_scale:={FAST}")
+    time.sleep(0.3)
+    procs.start("segmentation")
+    time.sleep(0.3)
+    procs.start("retrieval_planner")
+    time.sleep(0.3)
+    args = ["--ros-args", "-p", f"time_scale:={FAST}", *extra_mc]
+    if tmp_path is not None:
+        args += ["-p", f"report_dir:={tmp_path}"]
+    procs.start("motion_coordinator", *args)
+
+
+def retrieve(ros, timeout=500, feedback=None):
+    from rclpy.action import ActionClient
+    from retrieval_msgs.action import RetrieveObjects
+
+    client = ActionClient(ros.node, RetrieveObjects, "/retrieve_objects")
+    assert ros.spin_until(client.server_is_ready, 40)
+    goal = RetrieveObjects.Goal(max_attempts=8)  # zero size: the coordinator's default region
+    handle = ros.wait_future(client.send_goal_async(goal, feedback_callback=feedback), 30)
+    assert handle.accepted
+    return ros.wait_future(handle.get_result_async(), timeout).result
+
+
+def truth_log(ros):
+    from std_msgs.msg import String
+
+    logs = []
+    ros.node.create_subscription(String, "/scene_sim/truth_log", lambda m: logs.append(json.loads(m.data)), reliable(1, transient=True))
+    return logs
+
+
+@pytest.mark.parametrize("scene,count", [("single", 1), ("three_separated", 3), ("tall_thin", 2)])
+def test_scenes_are_cleared_without_true_collisions(procs, ros, tmp_path, scene, count):
+    start_all(procs, scene, tmp_path)
+    logs = truth_log(ros)
+    stages = []
+    r = retrieve(ros, feedback=lambda f: stages.append(f.feedback.stage))
+    assert r.success, r.message
+    assert r.objects_removed == count, r
+    assert list(r.left_object_ids) == []
+    ros.spin_until(lambda: logs and len(logs[-1]["removed"]) == count, 10)
+    assert sorted(logs[-1]["removed"]) == list(range(1, count + 1))
+    assert logs[-1]["collisions"] == [], logs[-1]
+    assert logs[-1]["objects"] == []
+    assert {"scanning", "planning", "executing"} <= set(stages)
+    report = (tmp_path / "report.md").read_text()
+    assert f"| {count} |" in report and "succeeded" in report
+
+
+def test_an_object_too_large_for_the_hand_is_left_with_the_reason(procs, ros):
+    start_all(procs, "too_large")
+    logs = truth_log(ros)
+    r = retrieve(ros)
+    assert r.success, r.message
+    assert r.objects_removed == 1
+    assert len(r.left_object_ids) == 1
+    assert "too large" in r.left_reasons[0]
+    ros.spin_until(lambda: logs and logs[-1]["removed"] == [2], 10)
+    assert logs[-1]["removed"] == [2] and logs[-1]["collisions"] == []
+
+
+def test_a_disturbance_mid_task_is_detected_rescanned_and_recovered(procs, ros):
+    """The target is moved away after the scan: the hand closes on nothing,
+    backs off, and the loop rescans and still clears the table."""
+    from retrieval_msgs.srv import InjectFault
+    from retrieval_msgs.action import RetrieveObjects
+
+    start_all(procs, "single")
+    logs = truth_log(ros)
+    fault = ros.node.create_client(InjectFault, "/scene_sim/inject_fault")
+    assert fault.wait_for_service(timeout_sec=30)
+    stages = []
+    moved = []
+
+    def on_feedback(f):
+        stages.append(f.feedback.stage)
+        if f.feedback.stage == "executing" and not moved:
+            req = InjectFault.Request(kind=InjectFault.Request.MOVE_OBJECT, object_id=1)
+            req.pose.position.x, req.pose.position.y = 0.08, 0.08
+            req.pose.orientation.w = 1.0
+            moved.append(fault.call_async(req))
+
+    r = retrieve(ros, feedback=on_feedback)
+    assert moved and moved[0].done() and moved[0].result().success
+    assert r.success, r.message
+    assert r.anomalies >= 1 and r.rescans >= 1, r
+    assert r.objects_removed == 1
+    assert "recovering" in stages
+    ros.spin_until(lambda: logs and logs[-1]["removed"] == [1], 10)
+    assert logs[-1]["removed"] == [1]
+
+
+def test_bad_goals_are_refused_with_a_reason(procs, ros):
+    from rclpy.action import ActionClient
+    from retrieval_msgs.action import ExecuteGrasp, RetrieveObjects
+    from retrieval_msgs.msg import GraspPlan
+
+    start_all(procs, "single")
+    client = ActionClient(ros.node, RetrieveObjects, "/retrieve_objects")
+    assert ros.spin_until(client.server_is_ready, 40)
+    bad = RetrieveObjects.Goal(length_x=-1.0, length_y=0.2)
+    bad.world_from_region.orientation.w = 1.0
+    h = ros.wait_future(client.send_goal_async(bad), 30)
+    r = ros.wait_future(h.get_result_async(), 60).result
+    assert not r.success and "positive size" in r.message
+    exe = ActionClient(ros.node, ExecuteGrasp, "/execute_grasp")
+    assert ros.spin_until(exe.server_is_ready, 30)
+    plan = GraspPlan(graspable=True)
+    plan.grasp_pose.position.x = math.nan
+    plan.preshape.aperture = 0.05
+    h = ros.wait_future(exe.send_goal_async(ExecuteGrasp.Goal(plan=plan)), 30)
+    r = ros.wait_future(h.get_result_async(), 60).result
+    assert not r.success and r.outcome == ExecuteGrasp.Result.OUTCOME_REJECTED and "grasp_pose" in r.message
+    far = GraspPlan(graspable=True)
+    far.preshape.aperture = 0.05
+    for pose in (far.pre_grasp_pose, far.grasp_pose, far.lift_pose):
+        pose.position.x, pose.position.z = 1.5, 0.3
+        pose.orientation.x = 1.0
+    h = ros.wait_future(exe.send_goal_async(ExecuteGrasp.Goal(plan=far)), 30)
+    r = ros.wait_future(h.get_result_async(), 60).result
+    assert r.outcome == ExecuteGrasp.Result.OUTCOME_UNREACHABLE and "out of reach" in r.message
