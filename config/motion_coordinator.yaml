@@ -14,7 +14,7 @@ motion_coordinator:
     # Drop-off position [x, y, z] of the wrist in the world frame, metres (off the table).
     drop_off: [0.35, -0.4, 0.3]
     # Hand arm base [x, y, z, yaw] (the same as the arm's), for the reach check.
-    hand_arm_base: [0.0, -0.55, 0.35, 0.0]
+    hand_arm_base: [0.0, -0.65, 0.35, 0.0]
     # Closest |q5| to the wrist singularity accepted, radians.
     wrist_margin: 0.05
     # Back-off distance up from where an anomaly stopped the hand, metres.

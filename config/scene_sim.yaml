@@ -24,7 +24,7 @@ scene_sim:
     # Rate of /tf while the arm is idle, Hz.
     tf_rate_hz: 10.0
     # Hand arm base pose in the world: [x, y, z, yaw], metres and radians.
-    hand_arm_base: [0.0, -0.55, 0.35, 0.0]
+    hand_arm_base: [0.0, -0.65, 0.35, 0.0]
     # Safe position of the hand arm's wrist, world metres [x, y, z].
     hand_safe_position: [0.0, -0.25, 0.6]
     # Control rate of the hand arm's Cartesian moves, Hz.

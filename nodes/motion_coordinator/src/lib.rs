@@ -55,7 +55,7 @@ impl Default for Params {
             contact_threshold: 0.3,
             inner_contact_threshold: 0.5,
             drop_off: vec![0.35, -0.4, 0.3],
-            hand_arm_base: vec![0.0, -0.55, 0.35, 0.0],
+            hand_arm_base: vec![0.0, -0.65, 0.35, 0.0],
             wrist_margin: 0.05,
             back_off: 0.08,
             default_max_attempts: 30,

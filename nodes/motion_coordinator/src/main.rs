@@ -558,8 +558,11 @@ async fn retrieve(
         region = pose_from_iso(&Iso3::translation(d[0], d[1], d[2]));
         (lx, ly) = (d[3], d[4]);
     }
-    if !retrieval_geometry::pose_is_finite(&region)
-        || !(lx.is_finite() && ly.is_finite() && lx > 0.0 && ly > 0.0)
+    if !(retrieval_geometry::pose_is_finite(&region)
+        && lx.is_finite()
+        && ly.is_finite()
+        && lx > 0.0
+        && ly > 0.0)
     {
         return RetrieveObjectsResult {
             message: "the region must be a finite pose with a positive size".into(),

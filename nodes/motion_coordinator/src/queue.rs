@@ -113,23 +113,46 @@ pub fn motion_queue(
         iso_from_pose(&plan.grasp_pose),
         iso_from_pose(&plan.lift_pose),
     );
-    let rot = grasp.rotation;
+    // At the transport height (above everything) the wrist turns to the
+    // carrying posture, the tool pointing down as at the safe position, which
+    // the PUMA holds along the whole way to the drop-off; the grasp's own
+    // orientation may not be (a lateral grasp's horizontal tool, a top
+    // grasp's yaw near a joint limit).
+    let carry = retrieval_geometry::puma560::tool_down(drop_off, 0.0).rotation;
+    let turned = Iso3::from_parts(lift.translation, carry);
     let above_drop = Iso3::from_parts(
         nalgebra::Translation3::new(drop_off.x, drop_off.y, lift.translation.z.max(drop_off.z)),
-        rot,
+        carry,
     );
-    let drop = Iso3::from_parts(drop_off.into(), rot);
+    let drop = Iso3::from_parts(drop_off.into(), carry);
+    // The hand arrives high, above the pre-grasp pose at the transport height,
+    // and comes down in a straight guarded line: a joint-interpolated move
+    // straight to the pre-grasp pose could sweep through a tall neighbour.
+    let high = pre_grasp.translation.z.max(lift.translation.z);
+    let above_pre = Iso3::from_parts(
+        nalgebra::Translation3::new(pre_grasp.translation.x, pre_grasp.translation.y, high),
+        pre_grasp.rotation,
+    );
+    let lines: [(&str, &Iso3, &Iso3); 5] = [
+        ("approach", &above_pre, &pre_grasp),
+        ("enclosure", &pre_grasp, &grasp),
+        ("lift", &grasp, &lift),
+        ("transport", &turned, &above_drop),
+        ("descent to the drop-off", &above_drop, &drop),
+    ];
     let mut q: Joints = [0.0, 0.8, -0.8, 0.0, 0.8, 0.0];
-    for (name, pose) in [
-        ("pre-grasp", &pre_grasp),
-        ("grasp", &grasp),
-        ("lift", &lift),
-        ("above the drop-off", &above_drop),
-        ("drop-off", &drop),
-    ] {
-        q = arm
-            .inverse(pose, &q, p.wrist_margin)
-            .map_err(|e| QueueError::Unreachable(format!("the {name} pose is {e}")))?;
+    for (name, from, to) in lines {
+        // Every line is checked at its ends and at eight points between.
+        for k in 0..=9 {
+            let s = f64::from(k) / 9.0;
+            let pose = Iso3::from_parts(
+                (from.translation.vector * (1.0 - s) + to.translation.vector * s).into(),
+                from.rotation,
+            );
+            q = arm.inverse(&pose, &q, p.wrist_margin).map_err(|e| {
+                QueueError::Unreachable(format!("the {name} line at {:.0} % is {e}", s * 100.0))
+            })?;
+        }
     }
     Ok(vec![
         Step::Preshape {
@@ -139,6 +162,14 @@ pub fn motion_queue(
         },
         Step::Line {
             phase: "approach",
+            from: above_pre,
+            to: pre_grasp,
+            speed: p.transport_speed,
+            guarded: true,
+            holding: false,
+        },
+        Step::Line {
+            phase: "enclose",
             from: pre_grasp,
             to: grasp,
             speed: p.approach_speed,
@@ -156,7 +187,7 @@ pub fn motion_queue(
         },
         Step::Line {
             phase: "transport",
-            from: lift,
+            from: turned,
             to: above_drop,
             speed: p.transport_speed,
             guarded: true,
@@ -208,6 +239,7 @@ mod tests {
             [
                 "preshape",
                 "approach",
+                "enclose",
                 "enclose",
                 "lift",
                 "transport",

@@ -299,7 +299,16 @@ pub fn plan_next(
                 && az > p.lateral_height
                 && az / ax > p.rho_min
                 && az / ay > p.rho_min;
-            let transport_height = stratum_top + f.height + p.hand.palm_to_wrist + p.hand.clearance;
+            // The paper's transport height; never below the grasp itself (the
+            // wrist of a short object's grasp sits higher, so that the
+            // fingertips clear the table), so the lift never goes down.
+            let paper_height = stratum_top + f.height + p.hand.palm_to_wrist + p.hand.clearance;
+            let (_, top_grasp) = top_poses(&f, &p.hand, plane_z);
+            let transport_height = if lateral {
+                paper_height
+            } else {
+                paper_height.max(top_grasp.z + p.hand.clearance)
+            };
             #[allow(clippy::cast_possible_truncation)]
             let base =
                 |grasp, approach, pre, g, lift: Iso3, aperture, closing, stab, boxes| Chosen {

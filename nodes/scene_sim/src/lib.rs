@@ -74,7 +74,7 @@ impl Default for Params {
             scanner_safe_position: vec![0.0, 0.25, 0.6],
             wrist_margin: 0.05,
             tf_rate_hz: 10.0,
-            hand_arm_base: vec![0.0, -0.55, 0.35, 0.0],
+            hand_arm_base: vec![0.0, -0.65, 0.35, 0.0],
             hand_safe_position: vec![0.0, -0.25, 0.6],
             hand_rate_hz: 50.0,
             contact_stop_force: 0.3,

@@ -71,6 +71,7 @@ impl Which {
 struct TruthLog {
     removed: Vec<u32>,
     collisions: Vec<(u32, String)>,
+    target_contacts: Vec<(u32, String)>,
     released_on_table: Vec<u32>,
 }
 
@@ -365,17 +366,16 @@ fn publish_truth(shared: &Shared) {
         .iter()
         .map(|o| format!("{{\"id\": {}, \"name\": \"{}\"}}", o.id, o.name))
         .collect();
-    let collisions: Vec<String> = w
-        .log
-        .collisions
-        .iter()
-        .map(|(id, during)| format!("{{\"object\": {id}, \"during\": \"{during}\"}}"))
-        .collect();
+    let entry =
+        |(id, during): &(u32, String)| format!("{{\"object\": {id}, \"during\": \"{during}\"}}");
+    let collisions: Vec<String> = w.log.collisions.iter().map(entry).collect();
+    let target_contacts: Vec<String> = w.log.target_contacts.iter().map(entry).collect();
     let json = format!(
-        "{{\"objects\": [{}], \"removed\": {:?}, \"collisions\": [{}], \"released_on_table\": {:?}, \"held\": {}}}",
+        "{{\"objects\": [{}], \"removed\": {:?}, \"collisions\": [{}], \"target_contacts\": [{}], \"released_on_table\": {:?}, \"held\": {}}}",
         names.join(", "),
         w.log.removed,
         collisions.join(", "),
+        target_contacts.join(", "),
         w.log.released_on_table,
         w.hand.held.map_or("null".to_string(), |h| h.0.to_string())
     );
@@ -494,9 +494,28 @@ fn hand_step(shared: &Shared, w: &mut World, tool: &Iso3, during: &str) -> Touch
         .iter()
         .any(|f| *f >= shared.params.contact_stop_force)
     {
+        // The object on the hand's axis (between the fingers, ahead of the
+        // palm) is the one being grasped: touching it is a failed grasp, not
+        // a collision with a non-target object.
+        let axis: Vec<Vec3> = (0..50)
+            .map(|k| {
+                tool.transform_point(&Vec3::new(0.0, 0.0, f64::from(k) * 0.01).into())
+                    .coords
+            })
+            .collect();
         for id in touch.outer_objects.iter().filter(|id| **id != 0) {
-            if !w.log.collisions.iter().any(|(c, d)| c == id && d == during) {
-                w.log.collisions.push((*id, during.to_string()));
+            let target = w
+                .objects
+                .iter()
+                .find(|o| o.id == *id)
+                .is_some_and(|o| axis.iter().any(|p| o.sq.inside_outside(p) < 1.0));
+            let log = if target {
+                &mut w.log.target_contacts
+            } else {
+                &mut w.log.collisions
+            };
+            if !log.iter().any(|(c, d)| c == id && d == during) {
+                log.push((*id, during.to_string()));
             }
             if let Some(o) = w.objects.iter_mut().find(|o| o.id == *id) {
                 let c = o.sq.world_from_object.translation.vector;
