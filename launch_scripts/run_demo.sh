@@ -1,7 +1,14 @@
 #!/usr/bin/env bash
-# The main job: builds the workspace (release) and starts the node set, each
-# node its own process with its parameters from config/, then reports which
-# nodes answer over DDS. Pass --keep to leave the nodes running until Ctrl-C.
+# The main job: builds the workspace (release) and runs the full retrieval on
+# the demo scene: every node its own process with its parameters from
+# config/, the scanner scans the table from two directions, segmentation fits
+# superquadrics, the planner picks the next grasp, the motion coordinator
+# executes it and rescans, until the table is clear. Progress is printed as
+# it goes; the run report and the pictures go to the output folder named at
+# the end (default output/<scene>-<time>).
+#
+#   launch_scripts/run_demo.sh [--scene NAME] [--out DIR] [--time-scale X]
+#   launch_scripts/run_demo.sh --keep      # only start the nodes, until Ctrl-C
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$repo"
@@ -10,4 +17,4 @@ export RETRIEVAL_CONFIG_DIR="$repo/config"
 if [[ "${1:-}" == "--keep" ]]; then
   exec target/release/retrieval_launch
 fi
-exec target/release/retrieval_launch --check
+exec target/release/retrieval_launch --retrieve "$@"

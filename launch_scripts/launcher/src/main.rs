@@ -6,7 +6,14 @@
 //!
 //! ```text
 //! retrieval_launch [--check] [--bin-dir DIR] [--config-dir DIR] [--timeout SECONDS]
+//!                  [--retrieve [--scene NAME] [--out DIR] [--time-scale X]]
 //! ```
+//! With `--retrieve` the launcher runs the whole task once the nodes answer:
+//! it sends the motion coordinator's `retrieve_objects` goal for the scene
+//! (`config/scenes/NAME.yaml`, default `demo`), prints the progress as it
+//! goes, and stops the nodes at the end; the run report and the figures (the
+//! merged range image and the superquadrics of every scan) are written to
+//! `--out` (default `output/<scene>-<time>`), named at the end.
 //! The nodes inherit the environment, so `ROS_DOMAIN_ID` selects the domain.
 
 use std::path::{Path, PathBuf};
@@ -35,6 +42,10 @@ impl NodeParams for Params {}
 
 struct Options {
     check: bool,
+    retrieve: bool,
+    scene: String,
+    out: Option<PathBuf>,
+    time_scale: f64,
     bin_dir: PathBuf,
     config_dir: PathBuf,
     timeout: Duration,
@@ -47,6 +58,10 @@ fn options() -> Result<Options, String> {
         .unwrap_or_default();
     let mut o = Options {
         check: false,
+        retrieve: false,
+        scene: "demo".into(),
+        out: None,
+        time_scale: 4.0,
         config_dir: retrieval_kit::node::default_config_dir()
             .unwrap_or_else(|| PathBuf::from("config")),
         bin_dir: exe_dir,
@@ -56,6 +71,16 @@ fn options() -> Result<Options, String> {
     while let Some(a) = args.next() {
         match a.as_str() {
             "--check" => o.check = true,
+            "--retrieve" => o.retrieve = true,
+            "--scene" => o.scene = args.next().ok_or("--scene needs a value")?,
+            "--out" => o.out = Some(args.next().ok_or("--out needs a value")?.into()),
+            "--time-scale" => {
+                o.time_scale = args
+                    .next()
+                    .ok_or("--time-scale needs a value")?
+                    .parse()
+                    .map_err(|e| format!("--time-scale: {e}"))?;
+            }
             "--bin-dir" => o.bin_dir = args.next().ok_or("--bin-dir needs a value")?.into(),
             "--config-dir" => {
                 o.config_dir = args.next().ok_or("--config-dir needs a value")?.into()
@@ -70,7 +95,7 @@ fn options() -> Result<Options, String> {
             }
             "--ros-args" => break,
             "-h" | "--help" => {
-                return Err("usage: retrieval_launch [--check] [--bin-dir DIR] [--config-dir DIR] [--timeout SECONDS]".into());
+                return Err("usage: retrieval_launch [--check] [--bin-dir DIR] [--config-dir DIR] [--timeout SECONDS] [--retrieve [--scene NAME] [--out DIR] [--time-scale X]]".into());
             }
             other => return Err(format!("unknown argument {other:?}")),
         }
@@ -78,12 +103,26 @@ fn options() -> Result<Options, String> {
     Ok(o)
 }
 
-fn spawn(o: &Options, node: &str) -> Result<Child, String> {
+/// Per-node parameters of a retrieval run.
+fn run_params(o: &Options, node: &str, out: &Path) -> Vec<String> {
+    let ts = format!("time_scale:={}", o.time_scale);
+    let p = |v: String| ["-p".to_string(), v];
+    match node {
+        "scene_sim" => [p(format!("scene_file:={}", o.scene)), p(ts)].concat(),
+        "image_coordinator" => p(ts).to_vec(),
+        "segmentation" => p(format!("figure_dir:={}", out.display())).to_vec(),
+        "motion_coordinator" => [p(ts), p(format!("report_dir:={}", out.display()))].concat(),
+        _ => Vec::new(),
+    }
+}
+
+fn spawn(o: &Options, node: &str, extra: &[String]) -> Result<Child, String> {
     let exe = o.bin_dir.join(node);
     let params = o.config_dir.join(format!("{node}.yaml"));
     Command::new(&exe)
         .args(["--ros-args", "--params-file"])
         .arg(&params)
+        .args(extra)
         .env("RETRIEVAL_CONFIG_DIR", &o.config_dir)
         .stdin(Stdio::null())
         .spawn()
@@ -138,9 +177,34 @@ async fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
+    let out_dir = o.out.clone().unwrap_or_else(|| {
+        let stamp = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map(|d| d.as_secs())
+            .unwrap_or(0);
+        PathBuf::from("output").join(format!("{}-{stamp}", o.scene))
+    });
+    let out_dir = if o.retrieve {
+        if let Err(e) = std::fs::create_dir_all(&out_dir) {
+            eprintln!(
+                "[retrieval_launch] cannot create {}: {e}",
+                out_dir.display()
+            );
+            node.stop();
+            return ExitCode::FAILURE;
+        }
+        out_dir.canonicalize().unwrap_or(out_dir)
+    } else {
+        out_dir
+    };
     let mut children = Vec::new();
     for name in NODES {
-        match spawn(&o, name) {
+        let extra = if o.retrieve {
+            run_params(&o, name, &out_dir)
+        } else {
+            Vec::new()
+        };
+        match spawn(&o, name, &extra) {
             Ok(c) => children.push(((*name).to_string(), c)),
             Err(e) => {
                 eprintln!("[retrieval_launch] {e}");
@@ -221,15 +285,113 @@ async fn main() -> ExitCode {
         alive.len(),
         node.node.domain_id()
     );
-    if !o.check && all_alive {
+    let mut task_ok = true;
+    if o.retrieve && all_alive {
+        task_ok = retrieve(&mut node, &o, &out_dir).await;
+    } else if !o.check && all_alive {
         println!("running; press Ctrl-C to stop");
         shutdown_signal().await;
     }
     let clean = stop(&mut children);
     node.stop();
-    if all_alive && clean {
+    if all_alive && clean && task_ok {
         ExitCode::SUCCESS
     } else {
         ExitCode::FAILURE
+    }
+}
+
+/// Runs the retrieval through the motion coordinator's action, printing its progress.
+async fn retrieve(node: &mut RosNode<Params>, o: &Options, out: &Path) -> bool {
+    use retrieval_msgs::action::{RetrieveObjects, RetrieveObjectsGoal};
+    let client = match node.action_client::<RetrieveObjects>("/retrieve_objects") {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("[retrieval_launch] {e}");
+            return false;
+        }
+    };
+    println!(
+        "\nretrieving the objects of scene {:?} (time scale {}):",
+        o.scene, o.time_scale
+    );
+    let started = Instant::now();
+    let mut goal_id = None;
+    for _ in 0..6 {
+        match tokio::time::timeout(
+            Duration::from_secs(10),
+            client.async_send_goal(RetrieveObjectsGoal::default()),
+        )
+        .await
+        {
+            Ok(Ok((id, r))) if r.accepted => {
+                goal_id = Some(id);
+                break;
+            }
+            Ok(Ok(_)) => {
+                eprintln!("[retrieval_launch] the motion coordinator refused the goal");
+                return false;
+            }
+            _ => continue,
+        }
+    }
+    let Some(id) = goal_id else {
+        eprintln!("[retrieval_launch] the retrieve_objects action does not answer");
+        return false;
+    };
+    let feedback = async {
+        let mut s = Box::pin(client.feedback_stream(id));
+        let mut last = String::new();
+        while let Some(item) = futures::StreamExt::next(&mut s).await {
+            if let Ok(f) = item {
+                let line = format!(
+                    "{:>10} | removed {:>2} | attempts {:>2} | {}",
+                    f.stage, f.objects_removed, f.attempts, f.message
+                );
+                if line != last {
+                    println!("  [{:>6.1} s] {line}", started.elapsed().as_secs_f64());
+                    last = line;
+                }
+            }
+        }
+    };
+    let result = tokio::time::timeout(Duration::from_secs(3600), client.async_request_result(id));
+    tokio::pin!(feedback);
+    tokio::pin!(result);
+    let outcome = loop {
+        tokio::select! {
+            () = &mut feedback => {}
+            r = &mut result => break r,
+        }
+    };
+    match outcome {
+        Ok(Ok((_, r))) => {
+            println!(
+                "\n{}: {} object(s) removed in {} attempt(s), {} anomaly(ies), {} rescan(s), {:.0} s",
+                if r.success { "done" } else { "stopped" },
+                r.objects_removed,
+                r.attempts,
+                r.anomalies,
+                r.rescans,
+                started.elapsed().as_secs_f64()
+            );
+            println!("{}", r.message);
+            for (id, why) in r.left_object_ids.iter().zip(&r.left_reasons) {
+                println!("  left: object {id}: {why}");
+            }
+            println!("\nrun report and figures: {}", out.display());
+            if !r.report_path.is_empty() {
+                println!("  {}", r.report_path);
+            }
+            r.success
+        }
+        Ok(Err(e)) => {
+            eprintln!("[retrieval_launch] no result: {e:?}");
+            false
+        }
+        Err(_) => {
+            eprintln!("[retrieval_launch] the retrieval did not finish within an hour");
+            false
+        }
     }
 }

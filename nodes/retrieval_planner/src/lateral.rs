@@ -31,7 +31,11 @@ fn wrap(a: f64) -> f64 {
 }
 
 /// Searches the exterior interval `[start, start + width]` (radians,
-/// counter-clockwise) around `target` in `steps` samples.
+/// counter-clockwise) around `target` for the widest free interval. The
+/// approach is its bisector (the paper's rule); with `prefer` (the direction
+/// from the target towards the arm) it is moved from the bisector towards
+/// that side as far as the interval allows while keeping `alpha_min` free
+/// about it, so the wrist does not have to reach around the object.
 #[allow(clippy::cast_precision_loss)]
 pub fn find_cone(
     target: Vec2,
@@ -40,6 +44,7 @@ pub fn find_cone(
     width: f64,
     l_min: f64,
     alpha_min: f64,
+    prefer: Option<Vec2>,
 ) -> Result<ApproachCone, String> {
     let steps = 720usize;
     let free: Vec<bool> = (0..=steps)
@@ -83,6 +88,19 @@ pub fn find_cone(
         ));
     }
     let mid = start + width * (best.0 + best.1) as f64 / 2.0 / steps as f64;
+    let mid = match prefer {
+        // Within the free interval, keep a cone of alpha_min about the
+        // direction; move it from the bisector towards the preferred side.
+        Some(pref) => {
+            let lo = start + width * best.0 as f64 / steps as f64 + alpha_min / 2.0;
+            let hi = start + width * best.1 as f64 / steps as f64 - alpha_min / 2.0;
+            let p = pref.y.atan2(pref.x);
+            // the turn of p nearest to the interval's middle
+            let p = p + std::f64::consts::TAU * ((mid - p) / std::f64::consts::TAU).round();
+            p.clamp(lo.min(hi), hi.max(lo))
+        }
+        None => mid,
+    };
     Ok(ApproachCone {
         outward: Vec2::new(mid.cos(), mid.sin()),
         alpha,
@@ -121,10 +139,50 @@ mod tests {
             centre: Vec2::new(0.1, 0.0),
             radius: 0.05,
         }];
-        let cone =
-            find_cone(target, &obstacles, 0.0, std::f64::consts::TAU, 0.15, 0.6).expect("free");
+        let cone = find_cone(
+            target,
+            &obstacles,
+            0.0,
+            std::f64::consts::TAU,
+            0.15,
+            0.6,
+            None,
+        )
+        .expect("free");
         assert!(cone.outward.x < -0.99, "{:?}", cone.outward);
         assert!(cone.alpha > 3.0);
+    }
+
+    #[test]
+    fn the_cone_turns_towards_the_arm_within_the_free_interval() {
+        let obstacles = [Obstacle {
+            centre: Vec2::new(0.1, 0.0),
+            radius: 0.05,
+        }];
+        // The arm is at -y: the approach leaves the bisector (-x) for -y.
+        let cone = find_cone(
+            Vec2::zeros(),
+            &obstacles,
+            0.0,
+            std::f64::consts::TAU,
+            0.15,
+            0.6,
+            Some(Vec2::new(0.0, -1.0)),
+        )
+        .expect("free");
+        assert!(cone.outward.y < -0.99, "{:?}", cone.outward);
+        // Towards the obstacle it stops at the edge of the free interval, alpha_min / 2 away.
+        let toward = find_cone(
+            Vec2::zeros(),
+            &obstacles,
+            0.0,
+            std::f64::consts::TAU,
+            0.15,
+            0.6,
+            Some(Vec2::new(1.0, 0.0)),
+        )
+        .expect("free");
+        assert!(toward.outward.x < 0.9, "{:?}", toward.outward);
     }
 
     #[test]
@@ -145,6 +203,7 @@ mod tests {
             std::f64::consts::TAU,
             0.15,
             0.6,
+            None,
         )
         .expect_err("blocked");
         assert!(err.contains("no lateral approach cone"));

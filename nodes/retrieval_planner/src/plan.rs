@@ -347,7 +347,17 @@ pub fn plan_next(
                     })
                     .collect();
                 let (start, width) = exterior_interval(c, prev, next);
-                match find_cone(c, &obstacles, start, width, p.l_min, p.alpha_min) {
+                let towards_arm =
+                    (Vec2::new(wrist.translation.x, wrist.translation.y) - c).try_normalize(1e-9);
+                match find_cone(
+                    c,
+                    &obstacles,
+                    start,
+                    width,
+                    p.l_min,
+                    p.alpha_min,
+                    towards_arm,
+                ) {
                     Ok(cone) => {
                         let width_across = 2.0 * f.horizontal.0;
                         if width_across > p.hand.max_aperture - 2.0 * p.hand.clearance {
