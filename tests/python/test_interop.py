@@ -179,10 +179,10 @@ def test_rclpy_lists_nodes_topics_and_parameters_and_sets_one(procs, ros):
     expected = {
         "segmentation": {"height_threshold", "min_region_area", "erosion_radius", "max_pixels"},
         "retrieval_planner": {"d_t", "d_a", "rho_min", "lateral_height", "alpha_min", "l_min", "strata_gap"},
-        "gus": {"camera_rate_hz", "resolution_x", "resolution_z", "imaging_height"},
-        "image_coordinator": {"imaging_width", "imaging_length", "imaging_height", "default_velocity", "default_directions", "overlap"},
-        "motion_coordinator": {"approach_speed", "transport_speed", "contact_threshold", "drop_off"},
-        "scene_sim": {"world_frame", "time_scale", "camera_rate_hz", "scene_file"},
+        "gus": {"camera_rate_hz", "projection_correction", "min_peak", "scanner.standoff", "scanner.columns"},
+        "image_coordinator": {"imaging_length", "coverage_height", "default_velocity", "default_directions", "max_retries", "scanner.width"},
+        "motion_coordinator": {"approach_speed", "transport_speed", "contact_threshold", "drop_off", "hand_arm_base"},
+        "scene_sim": {"world_frame", "time_scale", "camera_rate_hz", "scene_file", "noise.pixel_noise", "hand.finger_length"},
     }
     for node, names in expected.items():
         listed = ros.call(ros.node.create_client(ListParameters, f"/{node}/list_parameters"), ListParameters.Request(), 30)

@@ -3,6 +3,9 @@
 //! 2-Mpixel synthetic tabletop; the whole segmentation of the 12-object
 //! cluster scene (scanned in process once, from two directions).
 
+#[path = "../tests/support/scan.rs"]
+mod support;
+
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
 use retrieval_geometry::{Iso3, SplitMix64, Superquadric, Vec3};
 use segmentation::front_end::{front_end, synthetic_tabletop};
@@ -24,63 +27,7 @@ fn box_points() -> Vec<Vec3> {
 }
 
 fn cluster_images() -> Vec<RangeImage> {
-    use gus::{Assembler, SubscanGeometry};
-    use image_coordinator::{Params as CoordParams, RegionRequest, decompose};
-    use scene_sim::scene::SceneFile;
-    use scene_sim::stripe_render::{SensorNoise, StripeRenderer};
-    let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/scenes/cluster.yaml");
-    let objects = SceneFile::load(&path)
-        .expect("scene")
-        .objects()
-        .expect("objects");
-    let cp = CoordParams::default();
-    let req = RegionRequest {
-        world_from_region: Iso3::identity(),
-        length_x: 0.3,
-        length_y: 0.3,
-        rows: 0,
-        cols: 0,
-        velocity: 0.04,
-        directions: 2,
-    };
-    let renderer = StripeRenderer::new(cp.scanner.clone(), SensorNoise::default());
-    let mut rng = SplitMix64::new(3);
-    decompose(&req, &cp.scanner, &cp.limits())
-        .expect("plans")
-        .iter()
-        .map(|p| {
-            let g = SubscanGeometry {
-                world_from_image: p.world_from_image,
-                resolution_x: p.resolution_x,
-                resolution_y: p.resolution_y,
-                columns: p.columns as usize,
-                rows: p.frames_expected as usize,
-            };
-            let mut asm = Assembler::new(g.clone(), cp.scanner.clone(), true, 40);
-            for k in 0..p.frames_expected {
-                let pose = Iso3::from_parts(
-                    (p.start_head.translation.vector
-                        + p.scan_direction * (f64::from(k) * p.resolution_y))
-                        .into(),
-                    p.start_head.rotation,
-                );
-                let _ = asm.add_frame(
-                    &renderer.render(&objects, 0.0, &pose, &mut rng),
-                    renderer.camera().width,
-                    &pose,
-                );
-            }
-            RangeImage {
-                world_from_image: g.world_from_image,
-                res_x: g.resolution_x,
-                res_y: g.resolution_y,
-                width: g.columns,
-                height: g.rows,
-                data: asm.data,
-            }
-        })
-        .collect()
+    support::scan(&support::scene("cluster"), 0.3)
 }
 
 fn bench(c: &mut Criterion) {

@@ -39,6 +39,31 @@ pub struct SegObject {
     pub split_from: u32,
 }
 
+impl SegObject {
+    /// An object from a fit of a region's points.
+    fn from_fit(
+        id: u32,
+        fitted: bool,
+        fit: &crate::superquadric_fit::Fit,
+        pts: &[Vec3],
+        plane_z: f64,
+        area: usize,
+        split_from: u32,
+    ) -> Self {
+        Self {
+            id,
+            fitted,
+            sq: fit.sq,
+            rms: fit.rms,
+            quality: fit.inlier_fraction,
+            bbox: bbox(pts, plane_z),
+            area,
+            num_points: pts.len(),
+            split_from,
+        }
+    }
+}
+
 /// Time spent per step, seconds.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Timings {
@@ -219,17 +244,15 @@ pub fn segment(
         };
         let region_id = next_id;
         if fit.inlier_fraction >= p.min_fit_quality {
-            objects.push(SegObject {
-                id: next_id,
-                fitted: true,
-                sq: fit.sq,
-                rms: fit.rms,
-                quality: fit.inlier_fraction,
-                bbox: bbox(&pts, plane_z),
-                area: region_cells.len(),
-                num_points: pts.len(),
-                split_from: 0,
-            });
+            objects.push(SegObject::from_fit(
+                next_id,
+                true,
+                &fit,
+                &pts,
+                plane_z,
+                region_cells.len(),
+                0,
+            ));
             next_id += 1;
             continue;
         }
@@ -260,31 +283,21 @@ pub fn segment(
         if split.len() >= 2 && split_quality > fit.inlier_fraction + 0.05 {
             for (f, pp, n) in split {
                 let good = f.inlier_fraction >= p.min_fit_quality;
-                objects.push(SegObject {
-                    id: next_id,
-                    fitted: good,
-                    sq: f.sq,
-                    rms: f.rms,
-                    quality: f.inlier_fraction,
-                    bbox: bbox(&pp, plane_z),
-                    area: n,
-                    num_points: pp.len(),
-                    split_from: region_id,
-                });
+                objects.push(SegObject::from_fit(
+                    next_id, good, &f, &pp, plane_z, n, region_id,
+                ));
                 next_id += 1;
             }
         } else {
-            objects.push(SegObject {
-                id: next_id,
-                fitted: false,
-                sq: fit.sq,
-                rms: fit.rms,
-                quality: fit.inlier_fraction,
-                bbox: bbox(&pts, plane_z),
-                area: region_cells.len(),
-                num_points: pts.len(),
-                split_from: 0,
-            });
+            objects.push(SegObject::from_fit(
+                next_id,
+                false,
+                &fit,
+                &pts,
+                plane_z,
+                region_cells.len(),
+                0,
+            ));
             next_id += 1;
         }
     }
