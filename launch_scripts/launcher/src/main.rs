@@ -13,7 +13,8 @@
 //! (`config/scenes/NAME.yaml`, default `demo`), prints the progress as it
 //! goes, and stops the nodes at the end; the run report and the figures (the
 //! merged range image and the superquadrics of every scan) are written to
-//! `--out` (default `output/<scene>-<time>`), named at the end.
+//! `--out` (default `output/<scene>-<time>`), named at the end, with the
+//! planner's picture of each plan (strata, hulls, the chosen grasp).
 //! The nodes inherit the environment, so `ROS_DOMAIN_ID` selects the domain.
 
 use std::path::{Path, PathBuf};
@@ -110,7 +111,9 @@ fn run_params(o: &Options, node: &str, out: &Path) -> Vec<String> {
     match node {
         "scene_sim" => [p(format!("scene_file:={}", o.scene)), p(ts)].concat(),
         "image_coordinator" => p(ts).to_vec(),
-        "segmentation" => p(format!("figure_dir:={}", out.display())).to_vec(),
+        "segmentation" | "retrieval_planner" => {
+            p(format!("figure_dir:={}", out.display())).to_vec()
+        }
         "motion_coordinator" => [p(ts), p(format!("report_dir:={}", out.display()))].concat(),
         _ => Vec::new(),
     }

@@ -10,6 +10,7 @@
 pub mod collision;
 pub mod convert;
 pub mod convex_hull;
+pub mod figure;
 pub mod grasp;
 pub mod groups;
 pub mod hand;

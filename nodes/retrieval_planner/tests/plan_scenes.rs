@@ -152,3 +152,18 @@ fn bad_objects_are_rejected_with_reasons_and_nothing_graspable_is_an_answer() {
     let dup = plan_next(&[good.clone(), good], 0.0, &wrist(), &p);
     assert!(dup.is_err());
 }
+
+#[test]
+fn the_plan_figure_is_written() {
+    let p = Params::default();
+    let objects = scene("cluster");
+    let out = plan_next(&objects, 0.0, &wrist(), &p).expect("valid");
+    let path = std::env::temp_dir().join(format!("plan_figure_test_{}.png", std::process::id()));
+    retrieval_planner::figure::write_plan_figure(&path, &objects, &out, p.vertical_epsilon, 400)
+        .expect("written");
+    let bytes = std::fs::read(&path).expect("file");
+    assert!(bytes.len() > 1000 && bytes.starts_with(b"\x89PNG"));
+    if std::env::var("KEEP_FIGURE").is_err() {
+        let _ = std::fs::remove_file(&path);
+    }
+}
