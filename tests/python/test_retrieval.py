@@ -142,3 +142,77 @@ def test_bad_goals_are_refused_with_a_reason(procs, ros):
     h = ros.wait_future(exe.send_goal_async(ExecuteGrasp.Goal(plan=far)), 30)
     r = ros.wait_future(h.get_result_async(), 60).result
     assert r.outcome == ExecuteGrasp.Result.OUTCOME_UNREACHABLE and "out of reach" in r.message
+
+
+def move_goal(x, y, z):
+    from retrieval_msgs.action import MoveLinear
+
+    g = MoveLinear.Goal(velocity=0.05)
+    for p in (g.start, g.end):
+        p.position.x, p.position.y, p.position.z = x, y, z
+        p.orientation.x, p.orientation.w = 1.0, 0.0  # tool pointing down
+    g.end.position.y = y + 0.02
+    return g
+
+
+def test_the_interlock_keeps_one_arm_out_of_the_workspace_at_a_time(procs, ros):
+    """No scan while the hand is out, no hand motion while the scanner is out."""
+    from rclpy.action import ActionClient
+    from retrieval_msgs.action import MoveLinear, ScanRegion
+
+    procs.start("scene_sim", "--ros-args", "-p", "scene_file:=single", "-p", f"time_scale:={FAST}")
+    time.sleep(0.3)
+    procs.start("gus")
+    time.sleep(0.3)
+    procs.start("image_coordinator", "--ros-args", "-p", f"time_scale:={FAST}", "-p", "max_retries:=0")
+    hand = ActionClient(ros.node, MoveLinear, "/hand_arm/move_linear")
+    scanner = ActionClient(ros.node, MoveLinear, "/scanner_arm/move_linear")
+    scan = ActionClient(ros.node, ScanRegion, "/scan_region")
+    for c in (hand, scanner, scan):
+        assert ros.spin_until(c.server_is_ready, 40)
+
+    def run(client, goal):
+        h = ros.wait_future(client.send_goal_async(goal), 30)
+        return ros.wait_future(h.get_result_async(), 120).result
+
+    assert run(hand, move_goal(0.1, -0.2, 0.35)).success, "the hand goes out"
+    region = ScanRegion.Goal(length_x=0.05, length_y=0.05, directions=1)
+    region.world_from_region.orientation.w = 1.0
+    r = run(scan, region)
+    assert not r.success and "interlock: the hand arm is out of its safe position" in r.message, r.message
+    back = MoveLinear.Goal(to_safe_position=True)
+    assert run(hand, back).success
+    assert run(scan, region).success, "with the hand home the scan runs"
+    assert run(scanner, move_goal(0.0, 0.1, 0.45)).success, "the scanner goes out"
+    r = run(hand, move_goal(0.1, -0.2, 0.35))
+    assert not r.success and "interlock: the scanner arm is out of its safe position" in r.message, r.message
+    assert run(scanner, back).success
+    assert run(hand, move_goal(0.1, -0.2, 0.35)).success
+
+
+def test_a_planner_killed_mid_task_and_restarted_resumes_from_a_rescan(procs, ros):
+    import signal
+
+    start_all(procs, "three_separated")
+    killed = []
+
+    def on_feedback(f):
+        if f.feedback.stage == "scanning" and f.feedback.attempts >= 1 and not killed:
+            procs.stop("retrieval_planner", sig=signal.SIGKILL)
+            killed.append(time.monotonic())
+
+    from rclpy.action import ActionClient
+    from retrieval_msgs.action import RetrieveObjects
+
+    client = ActionClient(ros.node, RetrieveObjects, "/retrieve_objects")
+    assert ros.spin_until(client.server_is_ready, 40)
+    handle = ros.wait_future(client.send_goal_async(RetrieveObjects.Goal(max_attempts=10), feedback_callback=on_feedback), 30)
+    result = handle.get_result_async()
+    assert ros.spin_until(lambda: killed, 200), "never got to a second scan"
+    # Down for longer than the coordinator waits for an answer: it must rescan.
+    ros.spin_until(lambda: time.monotonic() - killed[0] > 40, 45)
+    procs.start("retrieval_planner")
+    r = ros.wait_future(result, 400).result
+    assert r.success, r.message
+    assert r.objects_removed == 3
+    assert "the planner does not answer; rescanning" in procs.log("motion_coordinator")

@@ -108,3 +108,51 @@ def test_lost_frames_are_retried_and_reported_never_a_silent_hole(procs, ros):
     assert "failed after 1 retries" in r.message and "frames" in r.message, r.message
     assert r.subscans_failed == 1
     assert procs.log("image_coordinator").count("subscan 0: GUS assembled 0 of") == 2
+
+
+def test_malformed_frames_and_triggers_are_dropped_with_reasons(procs, ros):
+    from diagnostic_msgs.msg import DiagnosticArray
+    from retrieval_msgs.msg import ScanTrigger, StripeFrame
+
+    procs.start("gus")
+    diag = []
+    ros.node.create_subscription(DiagnosticArray, "/diagnostics", diag.append, reliable(50))
+    trig = ros.node.create_publisher(ScanTrigger, "/scan_trigger", reliable(10))
+    frames = ros.node.create_publisher(StripeFrame, "/stripe_frames", reliable(64))
+    assert ros.spin_until(lambda: trig.get_subscription_count() > 0 and frames.get_subscription_count() > 0, 30)
+    bad = ScanTrigger(command=ScanTrigger.START, set_id=1, resolution_x=0.00023, resolution_y=0.0006, columns=587, frames_expected=10)
+    bad.world_from_image.position.x = math.nan
+    trig.publish(bad)
+    good = ScanTrigger(command=ScanTrigger.START, set_id=2, resolution_x=0.00023, resolution_y=0.0006, columns=587, frames_expected=10)
+    good.world_from_image.orientation.w = 1.0
+    ros.spin_for(0.5)
+    trig.publish(good)
+    ros.spin_for(0.5)
+    wrong = StripeFrame(set_id=2, subscan_index=0, frame_index=0)
+    wrong.image.width, wrong.image.height, wrong.image.encoding, wrong.image.step = 100, 10, "mono8", 100
+    wrong.image.data = bytes(1000)
+    wrong.world_from_scanner.orientation.w = 1.0
+    frames.publish(wrong)
+    short = StripeFrame(set_id=2, subscan_index=0, frame_index=1)
+    short.image.width, short.image.height, short.image.encoding, short.image.step = 587, 272, "mono8", 587
+    short.image.data = bytes(587 * 272 - 5)
+    short.world_from_scanner.orientation.w = 1.0
+    frames.publish(short)
+    ros.spin_for(0.5)
+    trig.publish(ScanTrigger(command=ScanTrigger.STOP, set_id=2))
+
+    def rejected():
+        for a in diag:
+            for s in a.status:
+                if s.name == "gus: stripe_frames":
+                    kv = {k.key: k.value for k in s.values}
+                    if kv.get("rejected") == "2":
+                        return True
+        return False
+
+    assert ros.spin_until(rejected, 20)
+    log = procs.log("gus")
+    assert "world_from_image is not a finite pose" in log
+    assert "the camera is 587 x 272 mono8" in log
+    assert "data length" in log
+    assert "subscan 2/0 (stopped): 0 of 10 frames" in log
