@@ -512,18 +512,22 @@ fn outcome_name(o: u8) -> &'static str {
     }
 }
 
-/// Scans the region and waits for its scene.
+/// Scans the region and waits for its scene; adds the seconds spent to
+/// `times` (scanning, segmenting).
 async fn scan_and_segment(
     shared: &Shared,
     goal: &ScanRegionGoal,
-    p: &Params,
+    times: &mut [f64; 4],
 ) -> Result<SceneObjects, String> {
-    let r = call_action::<ScanRegion>(&shared.scan, goal.clone(), 600.0, "the image coordinator")
-        .await?;
+    let t0 = Instant::now();
+    let r =
+        call_action::<ScanRegion>(&shared.scan, goal.clone(), 600.0, "the image coordinator").await;
+    times[0] += t0.elapsed().as_secs_f64();
+    let r = r?;
     if !r.success {
         return Err(format!("scan failed: {}", r.message));
     }
-    let _ = p;
+    let t1 = Instant::now();
     let mut rx = shared.scenes.lock().await;
     let wait = tokio::time::timeout(Duration::from_secs(120), async {
         while let Some(s) = rx.recv().await {
@@ -534,6 +538,7 @@ async fn scan_and_segment(
         None
     })
     .await;
+    times[1] += t1.elapsed().as_secs_f64();
     match wait {
         Ok(Some(s)) => Ok(s),
         _ => Err(format!(
@@ -611,8 +616,7 @@ async fn retrieve(
                 fb("scanning", &result, 0, format!("scan {}", scans + 1)),
             )
             .await;
-        let t0 = Instant::now();
-        let scene = match scan_and_segment(shared, &scan_goal, &p).await {
+        let scene = match scan_and_segment(shared, &scan_goal, &mut report.stage_seconds).await {
             Ok(s) => s,
             Err(e) => {
                 warn!(shared.logger, "{e}; retrying the scan");
@@ -628,7 +632,6 @@ async fn retrieve(
             result.rescans += 1;
         }
         scans += 1;
-        report.stage_seconds[0] += t0.elapsed().as_secs_f64();
         let _ = server
             .publish_feedback(
                 executing.clone(),
@@ -764,7 +767,6 @@ async fn retrieve(
             }
         }
     }
-    // Segmentation time is inside the scan wait; report it apart from the motion.
     report.removed = result.objects_removed;
     report.anomalies = result.anomalies;
     report.rescans = result.rescans;
