@@ -24,11 +24,11 @@ def tall_thin():
     return SceneObjects(set_id=7, objects=[obj(1, 0.0, 0.0, (0.018, 0.018, 0.075)), obj(2, 0.09, 0.06, (0.02, 0.025, 0.02), (0.1, 0.1))])
 
 
-def test_plan_service_from_rclpy_plans_the_lateral_grasp_and_refuses_bad_scenes(procs, ros):
+def test_plan_service_from_rclpy_plans_the_lateral_grasp_and_refuses_bad_scenes(procs, ros, tmp_path):
     from retrieval_msgs.msg import GraspPlan
     from retrieval_msgs.srv import PlanGrasp
 
-    procs.start("retrieval_planner")
+    procs.start("retrieval_planner", "--ros-args", "-p", f"figure_dir:={tmp_path}")
     client = ros.node.create_client(PlanGrasp, "/retrieval_planner/plan")
     resp = ros.call(client, PlanGrasp.Request(scene=tall_thin()), timeout=30)
     assert resp.success, resp.message
@@ -37,6 +37,7 @@ def test_plan_service_from_rclpy_plans_the_lateral_grasp_and_refuses_bad_scenes(
     assert p.approach == GraspPlan.APPROACH_LATERAL and p.grasp_type == GraspPlan.GRASP_CYLINDRICAL
     assert p.transport_height == pytest.approx(0.41)
     assert p.preshape.closing_width == pytest.approx(0.036)
+    assert (tmp_path / "plan_7.png").read_bytes()[:4] == b"\x89PNG", "the figure of the plan"
     # Duplicate ids: the request is refused with the reason.
     dup = tall_thin()
     dup.objects[1].id = 1

@@ -27,6 +27,27 @@ fn plan(
     let objects = planner_objects(scene);
     let out = plan_next(&objects, scene.support_plane_z, &wrist_from(wrist), p)
         .map_err(|e| e.to_string())?;
+    if !p.figure_dir.is_empty() {
+        let dir = std::path::Path::new(&p.figure_dir);
+        let path = dir.join(format!("plan_{}.png", scene.set_id));
+        let written = std::fs::create_dir_all(dir)
+            .map_err(|e| e.to_string())
+            .and_then(|()| {
+                retrieval_planner::figure::write_plan_figure(
+                    &path,
+                    &objects,
+                    &out,
+                    p.vertical_epsilon,
+                    640,
+                )
+            });
+        if let Err(e) = written {
+            eprintln!(
+                "[WARN] [retrieval_planner]: cannot write {}: {e}",
+                path.display()
+            );
+        }
+    }
     let summary = match &out.chosen {
         Some(c) => format!(
             "object {}: {:?} grasp from the {}, stratum {}, group {}, hull layer {}, transport at {:.3} m ({} candidates turned down)",
