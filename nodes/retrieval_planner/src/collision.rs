@@ -151,10 +151,7 @@ pub fn finger_boxes(
         centre: c,
         axis: tx,
         half: Vec2::new(hand.palm_radius, hand.palm_radius),
-        z: (
-            f.top_z + hand.clearance,
-            f.top_z + hand.clearance + hand.palm_to_wrist,
-        ),
+        z: (palm, palm + hand.palm_to_wrist),
     });
     out
 }
