@@ -20,6 +20,7 @@ pub use superquadric::Superquadric;
 
 use nalgebra::{Isometry3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use retrieval_msgs::geometry_msgs::{Point, Pose, Quaternion};
+use retrieval_msgs::msg::SceneObject;
 
 /// A rigid transform between two frames.
 pub type Iso3 = Isometry3<f64>;
@@ -103,6 +104,51 @@ pub fn require_positive(name: &str, value: f64) -> Result<(), String> {
     }
 }
 
+/// A scene object message with the 11 superquadric parameters
+/// `{x, y, z, phi, theta, psi, a1, a2, a3, e1, e2}`, a status and the world
+/// bounding box; the fit statistics are left at zero for the caller.
+pub fn scene_object(id: u32, status: u8, params: &[f64; 11], bbox: (Vec3, Vec3)) -> SceneObject {
+    let point = |v: Vec3| Point {
+        x: v.x,
+        y: v.y,
+        z: v.z,
+    };
+    let [x, y, z, phi, theta, psi, a1, a2, a3, e1, e2] = *params;
+    SceneObject {
+        id,
+        status,
+        x,
+        y,
+        z,
+        phi,
+        theta,
+        psi,
+        a1,
+        a2,
+        a3,
+        e1,
+        e2,
+        bbox_min: point(bbox.0),
+        bbox_max: point(bbox.1),
+        ..Default::default()
+    }
+}
+
+/// The 11 superquadric parameters of a scene object message.
+pub fn scene_object_params(o: &SceneObject) -> [f64; 11] {
+    [
+        o.x, o.y, o.z, o.phi, o.theta, o.psi, o.a1, o.a2, o.a3, o.e1, o.e2,
+    ]
+}
+
+/// The world bounding box (min, max) of a scene object message.
+pub fn scene_object_bbox(o: &SceneObject) -> (Vec3, Vec3) {
+    (
+        Vec3::new(o.bbox_min.x, o.bbox_min.y, o.bbox_min.z),
+        Vec3::new(o.bbox_max.x, o.bbox_max.y, o.bbox_max.z),
+    )
+}
+
 /// Whether every number of a pose is finite.
 pub fn pose_is_finite(p: &Pose) -> bool {
     [
@@ -147,6 +193,16 @@ mod tests {
             let r2 = rotation_zyz(p, t, s);
             assert!((r.matrix() - r2.matrix()).norm() < 1e-9, "{a} {b} {c}");
         }
+    }
+
+    #[test]
+    fn scene_object_roundtrip() {
+        let p = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.01, 0.02, 0.03, 0.5, 0.7];
+        let bbox = (Vec3::new(-1.0, -2.0, 0.0), Vec3::new(1.0, 2.0, 3.0));
+        let o = scene_object(7, SceneObject::STATUS_UNIDENTIFIED, &p, bbox);
+        assert_eq!((o.id, o.status), (7, SceneObject::STATUS_UNIDENTIFIED));
+        assert_eq!(scene_object_params(&o), p);
+        assert_eq!(scene_object_bbox(&o), bbox);
     }
 
     #[test]

@@ -17,13 +17,8 @@ pub fn planner_objects(scene: &SceneObjects) -> Vec<PlannerObject> {
         .map(|o: &SceneObject| PlannerObject {
             id: o.id,
             fitted: o.status == SceneObject::STATUS_FITTED,
-            params: [
-                o.x, o.y, o.z, o.phi, o.theta, o.psi, o.a1, o.a2, o.a3, o.e1, o.e2,
-            ],
-            bbox: (
-                Vec3::new(o.bbox_min.x, o.bbox_min.y, o.bbox_min.z),
-                Vec3::new(o.bbox_max.x, o.bbox_max.y, o.bbox_max.z),
-            ),
+            params: retrieval_geometry::scene_object_params(o),
+            bbox: retrieval_geometry::scene_object_bbox(o),
         })
         .collect()
 }

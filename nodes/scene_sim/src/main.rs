@@ -322,34 +322,14 @@ async fn serve_arm(which: Which, action: Arc<ActionServerOf<MoveLinear>>, shared
 }
 
 fn object_message(o: &WorldObject) -> SceneObject {
-    let p = o.sq.params();
-    let (lo, hi) = o.sq.world_aabb();
     SceneObject {
-        id: o.id,
-        status: SceneObject::STATUS_FITTED,
-        x: p[0],
-        y: p[1],
-        z: p[2],
-        phi: p[3],
-        theta: p[4],
-        psi: p[5],
-        a1: p[6],
-        a2: p[7],
-        a3: p[8],
-        e1: p[9],
-        e2: p[10],
         fit_quality: 1.0,
-        bbox_min: retrieval_msgs::geometry_msgs::Point {
-            x: lo.x,
-            y: lo.y,
-            z: lo.z,
-        },
-        bbox_max: retrieval_msgs::geometry_msgs::Point {
-            x: hi.x,
-            y: hi.y,
-            z: hi.z,
-        },
-        ..Default::default()
+        ..retrieval_geometry::scene_object(
+            o.id,
+            SceneObject::STATUS_FITTED,
+            &o.sq.params(),
+            o.sq.world_aabb(),
+        )
     }
 }
 

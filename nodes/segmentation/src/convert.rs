@@ -31,40 +31,18 @@ pub fn scene_message(seg: &Segmentation, set_id: u32, plane_z: f64, frame: &str)
         .objects
         .iter()
         .map(|o: &SegObject| {
-            let p = o.sq.params();
+            let status = if o.fitted {
+                SceneObject::STATUS_FITTED
+            } else {
+                SceneObject::STATUS_UNIDENTIFIED
+            };
             SceneObject {
-                id: o.id,
-                status: if o.fitted {
-                    SceneObject::STATUS_FITTED
-                } else {
-                    SceneObject::STATUS_UNIDENTIFIED
-                },
-                x: p[0],
-                y: p[1],
-                z: p[2],
-                phi: p[3],
-                theta: p[4],
-                psi: p[5],
-                a1: p[6],
-                a2: p[7],
-                a3: p[8],
-                e1: p[9],
-                e2: p[10],
                 fit_residual: o.rms,
                 fit_quality: o.quality,
-                bbox_min: Point {
-                    x: o.bbox.0.x,
-                    y: o.bbox.0.y,
-                    z: o.bbox.0.z,
-                },
-                bbox_max: Point {
-                    x: o.bbox.1.x,
-                    y: o.bbox.1.y,
-                    z: o.bbox.1.z,
-                },
                 area_pixels: u32::try_from(o.area).unwrap_or(u32::MAX),
                 num_points: u32::try_from(o.num_points).unwrap_or(u32::MAX),
                 split_from: o.split_from,
+                ..retrieval_geometry::scene_object(o.id, status, &o.sq.params(), o.bbox)
             }
         })
         .collect();
