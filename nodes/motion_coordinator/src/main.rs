@@ -303,15 +303,19 @@ async fn back_off(shared: &Shared, at: &Iso3, open: bool, p: &Params) {
     }
 }
 
+/// Whether every finger's inner sensor feels at least `threshold`.
+fn all_inner(t: &TactileState, threshold: f64) -> bool {
+    !t.inner_contacts.is_empty() && t.inner_contacts.iter().all(|f| *f >= threshold)
+}
+
+/// Whether the latest tactile reading still holds the target.
 fn inner_held(shared: &Shared, threshold: f64) -> bool {
     shared
         .tactile
         .lock()
         .ok()
         .and_then(|t| t.clone())
-        .is_some_and(|t| {
-            !t.inner_contacts.is_empty() && t.inner_contacts.iter().all(|f| *f >= threshold)
-        })
+        .is_some_and(|t| all_inner(&t, threshold))
 }
 
 /// Executes one grasp plan; `feedback(phase, progress)` is called per step.
@@ -418,8 +422,7 @@ async fn execute(
                     Err(e) => return outcome_result(ExecuteGraspResult::OUTCOME_ABORTED, e),
                 };
                 let grasp = iso_from_pose(&plan.grasp_pose);
-                let inner = &r.tactile.inner_contacts;
-                if inner.is_empty() || inner.iter().any(|f| *f < p.inner_contact_threshold) {
+                if !all_inner(&r.tactile, p.inner_contact_threshold) {
                     warn!(
                         shared.logger,
                         "the hand closed on nothing ({}); backing off", r.message

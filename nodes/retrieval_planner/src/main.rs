@@ -23,6 +23,7 @@ fn plan(
     scene: &SceneObjects,
     wrist: &retrieval_msgs::geometry_msgs::Pose,
     p: &Params,
+    logger: &retrieval_kit::log::Logger,
 ) -> Result<(GraspPlan, MarkerArray, String), String> {
     let objects = planner_objects(scene);
     let out = plan_next(&objects, scene.support_plane_z, &wrist_from(wrist), p)
@@ -42,10 +43,7 @@ fn plan(
                 )
             });
         if let Err(e) = written {
-            eprintln!(
-                "[WARN] [retrieval_planner]: cannot write {}: {e}",
-                path.display()
-            );
+            warn!(logger, "cannot write {}: {e}", path.display());
         }
     }
     let summary = match &out.chosen {
@@ -124,7 +122,7 @@ async fn main() -> ExitCode {
             item = scene_stream.next() => {
                 let Some(item) = item else { break };
                 match item {
-                    Ok((scene, _)) => match plan(&scene, &rest_wrist, &node.params.get()) {
+                    Ok((scene, _)) => match plan(&scene, &rest_wrist, &node.params.get(), &node.logger) {
                         Ok((msg, m, summary)) => {
                             health.accept();
                             info!(node.logger, "scene {}: {summary}", scene.set_id);
@@ -148,7 +146,7 @@ async fn main() -> ExitCode {
                     warn!(node.logger, "undecodable plan request dropped");
                     continue;
                 };
-                let resp = match plan(&req.scene, &req.current_wrist, &node.params.get()) {
+                let resp = match plan(&req.scene, &req.current_wrist, &node.params.get(), &node.logger) {
                     Ok((msg, _, summary)) => {
                         info!(node.logger, "~/plan: {summary}");
                         PlanGraspResponse { success: true, message: summary, plan: msg }

@@ -39,6 +39,13 @@ pub struct ObjectFrame {
     pub horizontal: (f64, f64, Vec2),
 }
 
+impl ObjectFrame {
+    /// Whether the vertical axis carries the largest semi-axis (a_z is vertical).
+    pub fn vertical_axis_is_largest(&self) -> bool {
+        (self.a_vertical - self.a_sorted[2]).abs() < 1e-12
+    }
+}
+
 /// Builds the object frame; `None` when no axis is vertical within `eps`.
 pub fn object_frame(p: &[f64; 11], eps: f64) -> Option<ObjectFrame> {
     let r = rotation_zyz(p[3], p[4], p[5]);

@@ -499,10 +499,3 @@ pub fn plan_next(
 fn heights_of(items: &[Item], i: usize) -> f64 {
     items[i].frame.as_ref().map_or(0.0, |f| f.height)
 }
-
-impl ObjectFrame {
-    /// Whether the vertical axis carries the largest semi-axis (a_z is vertical).
-    pub fn vertical_axis_is_largest(&self) -> bool {
-        (self.a_vertical - self.a_sorted[2]).abs() < 1e-12
-    }
-}
