@@ -303,7 +303,7 @@ pub fn plan_next(
             // wrist of a short object's grasp sits higher, so that the
             // fingertips clear the table), so the lift never goes down.
             let paper_height = stratum_top + f.height + p.hand.palm_to_wrist + p.hand.clearance;
-            let (_, top_grasp) = top_poses(&f, &p.hand, plane_z);
+            let (top_pre, top_grasp) = top_poses(&f, &p.hand, plane_z);
             let transport_height = if lateral {
                 paper_height
             } else {
@@ -469,7 +469,7 @@ pub fn plan_next(
                     continue;
                 };
                 let q = nalgebra::UnitQuaternion::from_rotation_matrix(&rot);
-                let (pre, g) = top_poses(&f, &p.hand, plane_z);
+                let (pre, g) = (top_pre, top_grasp);
                 let lift = Vec3::new(g.x, g.y, transport_height);
                 let aperture = match t {
                     GraspType::Spherical => 2.0 * f.horizontal.1,
