@@ -377,37 +377,16 @@ async fn one_subscan(
 
 /// Sends one goal to the arm and waits for its result.
 async fn move_arm(shared: &Shared, goal: MoveLinearGoal, timeout: f64) -> Result<(), String> {
-    let mut goal_id = None;
-    for _ in 0..4 {
-        match tokio::time::timeout(
-            Duration::from_secs(8),
-            shared.arm.async_send_goal(goal.clone()),
-        )
-        .await
-        {
-            Ok(Ok((id, resp))) if resp.accepted => {
-                goal_id = Some(id);
-                break;
-            }
-            Ok(Ok(_)) => return Err("the scanner arm refused the motion (busy)".into()),
-            Ok(Err(e)) => return Err(format!("cannot reach the scanner arm: {e:?}")),
-            Err(_) => continue,
-        }
-    }
-    let Some(id) = goal_id else {
-        return Err("the scanner arm's move_linear action does not answer".into());
-    };
-    match tokio::time::timeout(
-        Duration::from_secs_f64(timeout),
-        shared.arm.async_request_result(id),
+    let r = retrieval_kit::calls::call_action::<MoveLinear>(
+        &shared.arm,
+        goal,
+        timeout,
+        "the scanner arm",
     )
-    .await
-    {
-        Ok(Ok((_, r))) if r.success => Ok(()),
-        Ok(Ok((_, r))) => Err(format!("the scanner arm failed: {}", r.message)),
-        Ok(Err(e)) => Err(format!("no result from the scanner arm: {e:?}")),
-        Err(_) => Err(format!(
-            "the scanner arm did not finish within {timeout:.0} s"
-        )),
+    .await?;
+    if r.success {
+        Ok(())
+    } else {
+        Err(format!("the scanner arm failed: {}", r.message))
     }
 }

@@ -21,10 +21,10 @@ use motion_coordinator::Params;
 use motion_coordinator::queue::{QueueError, Step, hand_arm, motion_queue};
 use motion_coordinator::report::{Attempt, RunReport};
 use retrieval_geometry::{Iso3, Vec3, iso_from_pose, pose_from_iso};
+use retrieval_kit::calls::{call_action, call_service};
 use retrieval_kit::log::Logger;
 use retrieval_kit::node::{ActionClientOf, ActionServerOf, shutdown_signal};
 use retrieval_kit::{RosNode, error, info, qos, warn};
-use retrieval_msgs::RosAction;
 use retrieval_msgs::action::{
     ExecuteGrasp, ExecuteGraspFeedback, ExecuteGraspResult, MoveLinear, MoveLinearGoal,
     MoveLinearResult, RetrieveObjects, RetrieveObjectsFeedback, RetrieveObjectsGoal,
@@ -161,65 +161,6 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
         }
     }
     Ok(())
-}
-
-/// Sends a goal (retrying while the server is not yet matched) and waits for its result.
-async fn call_action<A: RosAction>(
-    client: &ActionClientOf<A>,
-    goal: A::Goal,
-    timeout: f64,
-    what: &str,
-) -> Result<A::Result, String> {
-    let mut id = None;
-    for _ in 0..4 {
-        match tokio::time::timeout(Duration::from_secs(8), client.async_send_goal(goal.clone()))
-            .await
-        {
-            Ok(Ok((gid, resp))) if resp.accepted => {
-                id = Some(gid);
-                break;
-            }
-            Ok(Ok(_)) => return Err(format!("{what} refused the goal")),
-            Ok(Err(e)) => return Err(format!("cannot reach {what}: {e:?}")),
-            Err(_) => continue,
-        }
-    }
-    let Some(id) = id else {
-        return Err(format!("{what} does not answer"));
-    };
-    match tokio::time::timeout(
-        Duration::from_secs_f64(timeout),
-        client.async_request_result(id),
-    )
-    .await
-    {
-        Ok(Ok((_, r))) => Ok(r),
-        Ok(Err(e)) => Err(format!("no result from {what}: {e:?}")),
-        Err(_) => Err(format!("{what} did not finish within {timeout:.0} s")),
-    }
-}
-
-async fn call_service<
-    Req: ros2_client::Message + Clone + 'static,
-    Resp: ros2_client::Message + 'static,
->(
-    client: &Client<Req, Resp>,
-    req: Req,
-    what: &str,
-) -> Result<Resp, String> {
-    for _ in 0..4 {
-        match tokio::time::timeout(
-            Duration::from_secs(8),
-            client.async_call_service(req.clone()),
-        )
-        .await
-        {
-            Ok(Ok(r)) => return Ok(r),
-            Ok(Err(e)) => return Err(format!("{what}: {e:?}")),
-            Err(_) => continue,
-        }
-    }
-    Err(format!("{what} does not answer"))
 }
 
 fn outcome_result(outcome: u8, message: String) -> ExecuteGraspResult {

@@ -11,11 +11,13 @@
 //!   `ROS_DOMAIN_ID`, runs the spinner and shuts down cleanly on SIGINT/SIGTERM.
 //! - [`image`]: validation of incoming `sensor_msgs/Image` before any kernel
 //!   sees it.
+//! - [`calls`]: calls to services and actions with bounded waits.
 //! - [`diagnostics`]: counters of accepted and rejected input, published on
 //!   `/diagnostics`.
 #![warn(missing_docs)]
 
 pub mod args;
+pub mod calls;
 pub mod diagnostics;
 pub mod image;
 pub mod log;
