@@ -151,6 +151,8 @@ def test_malformed_frames_and_triggers_are_dropped_with_reasons(procs, ros):
         return False
 
     assert ros.spin_until(rejected, 20)
+    # The STOP closes the subscan after the late-frame grace.
+    ros.spin_until(lambda: "subscan 2/0 (stopped)" in procs.log("gus"), 10)
     log = procs.log("gus")
     assert "world_from_image is not a finite pose" in log
     assert "the camera is 587 x 272 mono8" in log
