@@ -18,6 +18,7 @@ os.environ.setdefault("RETRIEVAL_CONFIG_DIR", str(REPO / "config"))
 
 _DOMAINS = itertools.count(int(os.environ.get("RETRIEVAL_TEST_DOMAIN_BASE", "40")))
 
+STAGGER = 0.3
 NODES = ["scene_sim", "gus", "image_coordinator", "segmentation", "retrieval_planner", "motion_coordinator"]
 
 
@@ -34,8 +35,16 @@ class Processes:
         self.domain = domain
         self.tmp = tmp_path
         self.procs = {}
+        self.last_start = 0.0
 
     def start(self, binary, *args, name=None):
+        """Starts one node; starts are kept STAGGER apart, since RustDDS
+        participants created in the same instant can miss each other's
+        discovery."""
+        wait = self.last_start + STAGGER - time.monotonic()
+        if wait > 0:
+            time.sleep(wait)
+        self.last_start = time.monotonic()
         exe = BIN_DIR / binary
         assert exe.exists(), f"{exe} is not built (cargo build --workspace)"
         name = name or binary
@@ -45,12 +54,9 @@ class Processes:
         self.procs[name] = (p, log)
         return p
 
-    def start_nodes(self, names, stagger=0.3):
-        """Starts several nodes a little apart: RustDDS participants created in
-        the same instant can miss each other's discovery (seen with 6 at once)."""
+    def start_nodes(self, names):
         for n in names:
             self.start(n)
-            time.sleep(stagger)
 
     def log(self, name):
         p, log = self.procs[name]
@@ -76,11 +82,26 @@ class Processes:
             self.procs[name][1].close()
 
 
+@pytest.hookimpl(hookwrapper=True, tryfirst=True)
+def pytest_runtest_makereport(item, call):
+    """Keeps each phase's report on the test item, so fixtures can see a failure."""
+    outcome = yield
+    rep = outcome.get_result()
+    setattr(item, f"rep_{rep.when}", rep)
+
+
 @pytest.fixture
-def procs(domain_id, tmp_path):
+def procs(domain_id, tmp_path, request):
     ps = Processes(domain_id, tmp_path)
     yield ps
     ps.stop_all()
+    rep = getattr(request.node, "rep_call", None)
+    if rep is not None and rep.failed:
+        # The nodes' own logs tell why (pytest shows this with the failure).
+        for name in ps.procs:
+            text = (ps.tmp / f"{name}.log").read_text(errors="replace").splitlines()
+            print(f"----- {name} (exit {ps.procs[name][0].returncode}), last 40 of {len(text)} lines")
+            print("\n".join(text[-40:]))
 
 
 class Ros:

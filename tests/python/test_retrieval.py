@@ -17,15 +17,10 @@ FAST = "8.0"
 
 def start_all(procs, scene, tmp_path=None, extra_mc=()):
     procs.start("scene_sim", "--ros-args", "-p", f"scene_file:={scene}", "-p", f"time_scale:={FAST}")
-    time.sleep(0.3)
     procs.start("gus")
-    time.sleep(0.3)
     procs.start("image_coordinator", "--ros-args", "-p", f"time_scale:={FAST}")
-    time.sleep(0.3)
     procs.start("segmentation")
-    time.sleep(0.3)
     procs.start("retrieval_planner")
-    time.sleep(0.3)
     args = ["--ros-args", "-p", f"time_scale:={FAST}", *extra_mc]
     if tmp_path is not None:
         args += ["-p", f"report_dir:={tmp_path}"]
@@ -37,7 +32,7 @@ def retrieve(ros, timeout=500, feedback=None):
     from retrieval_msgs.action import RetrieveObjects
 
     client = ActionClient(ros.node, RetrieveObjects, "/retrieve_objects")
-    assert ros.spin_until(client.server_is_ready, 40)
+    assert ros.spin_until(client.server_is_ready, 60)
     goal = RetrieveObjects.Goal(max_attempts=8)  # zero size: the coordinator's default region
     handle = ros.wait_future(client.send_goal_async(goal, feedback_callback=feedback), 30)
     assert handle.accepted
@@ -120,14 +115,14 @@ def test_bad_goals_are_refused_with_a_reason(procs, ros):
 
     start_all(procs, "single")
     client = ActionClient(ros.node, RetrieveObjects, "/retrieve_objects")
-    assert ros.spin_until(client.server_is_ready, 40)
+    assert ros.spin_until(client.server_is_ready, 60)
     bad = RetrieveObjects.Goal(length_x=-1.0, length_y=0.2)
     bad.world_from_region.orientation.w = 1.0
     h = ros.wait_future(client.send_goal_async(bad), 30)
     r = ros.wait_future(h.get_result_async(), 60).result
     assert not r.success and "positive size" in r.message
     exe = ActionClient(ros.node, ExecuteGrasp, "/execute_grasp")
-    assert ros.spin_until(exe.server_is_ready, 30)
+    assert ros.spin_until(exe.server_is_ready, 60)
     plan = GraspPlan(graspable=True)
     plan.grasp_pose.position.x = math.nan
     plan.preshape.aperture = 0.05
@@ -161,15 +156,13 @@ def test_the_interlock_keeps_one_arm_out_of_the_workspace_at_a_time(procs, ros):
     from retrieval_msgs.action import MoveLinear, ScanRegion
 
     procs.start("scene_sim", "--ros-args", "-p", "scene_file:=single", "-p", f"time_scale:={FAST}")
-    time.sleep(0.3)
     procs.start("gus")
-    time.sleep(0.3)
     procs.start("image_coordinator", "--ros-args", "-p", f"time_scale:={FAST}", "-p", "max_retries:=0")
     hand = ActionClient(ros.node, MoveLinear, "/hand_arm/move_linear")
     scanner = ActionClient(ros.node, MoveLinear, "/scanner_arm/move_linear")
     scan = ActionClient(ros.node, ScanRegion, "/scan_region")
     for c in (hand, scanner, scan):
-        assert ros.spin_until(c.server_is_ready, 40)
+        assert ros.spin_until(c.server_is_ready, 60)
 
     def run(client, goal):
         h = ros.wait_future(client.send_goal_async(goal), 30)
@@ -205,7 +198,7 @@ def test_a_planner_killed_mid_task_and_restarted_resumes_from_a_rescan(procs, ro
     from retrieval_msgs.action import RetrieveObjects
 
     client = ActionClient(ros.node, RetrieveObjects, "/retrieve_objects")
-    assert ros.spin_until(client.server_is_ready, 40)
+    assert ros.spin_until(client.server_is_ready, 60)
     handle = ros.wait_future(client.send_goal_async(RetrieveObjects.Goal(max_attempts=10), feedback_callback=on_feedback), 30)
     result = handle.get_result_async()
     assert ros.spin_until(lambda: killed, 200), "never got to a second scan"

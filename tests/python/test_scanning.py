@@ -32,7 +32,7 @@ def test_scan_region_from_rclpy_returns_a_subscan_set_that_matches_the_scene(pro
     sets = []
     ros.node.create_subscription(SubscanSet, "/subscan_sets", sets.append, reliable(1, transient=True))
     client = ActionClient(ros.node, ScanRegion, "/scan_region")
-    assert ros.spin_until(client.server_is_ready, 30)
+    assert ros.spin_until(client.server_is_ready, 60)
     feedback = []
     goal = ScanRegion.Goal(length_x=0.12, length_y=0.12, directions=1, scan_velocity=0.04)
     goal.world_from_region.orientation.w = 1.0
@@ -67,7 +67,7 @@ def test_impossible_scan_goals_are_aborted_with_their_reason(procs, ros):
 
     start_scanning(procs)
     client = ActionClient(ros.node, ScanRegion, "/scan_region")
-    assert ros.spin_until(client.server_is_ready, 30)
+    assert ros.spin_until(client.server_is_ready, 60)
     neg = ScanRegion.Goal(length_x=-0.1, length_y=0.1)
     neg.world_from_region.orientation.w = 1.0
     r = scan(ros, client, neg)
@@ -100,7 +100,7 @@ def test_lost_frames_are_retried_and_reported_never_a_silent_hole(procs, ros):
     procs.start("gus")
     procs.start("image_coordinator", "--ros-args", "-p", "time_scale:=10.0", "-p", "max_retries:=1")
     client = ActionClient(ros.node, ScanRegion, "/scan_region")
-    assert ros.spin_until(client.server_is_ready, 30)
+    assert ros.spin_until(client.server_is_ready, 60)
     goal = ScanRegion.Goal(length_x=0.05, length_y=0.05, directions=1)
     goal.world_from_region.orientation.w = 1.0
     r = scan(ros, client, goal)

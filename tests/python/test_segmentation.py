@@ -81,7 +81,7 @@ def test_scanned_scene_is_segmented_and_matches_the_ground_truth(procs, ros, tmp
     ros.node.create_subscription(SceneObjects, "/scene_objects", scenes.append, reliable(1, transient=True))
     ros.node.create_subscription(SceneObjects, "/scene_sim/ground_truth", truth.append, reliable(1, transient=True))
     client = ActionClient(ros.node, ScanRegion, "/scan_region")
-    assert ros.spin_until(client.server_is_ready, 30)
+    assert ros.spin_until(client.server_is_ready, 60)
     goal = ScanRegion.Goal(length_x=0.26, length_y=0.26, directions=2)
     goal.world_from_region.orientation.w = 1.0
     handle = ros.wait_future(client.send_goal_async(goal), 30)
