@@ -56,6 +56,14 @@ fn bench(c: &mut Criterion) {
     });
     let images = cluster_images();
     let p = segmentation::Params::default();
+    let once = segmentation::pipeline::segment(&images, &Iso3::identity(), 0.3, 0.3, &p);
+    let pixels: usize = images.iter().map(|i| i.width * i.height).sum();
+    println!(
+        "cluster scene: {} subscans, {pixels} pixels, {} objects; one run: {:?}",
+        images.len(),
+        once.objects.len(),
+        once.timings
+    );
     let mut g = c.benchmark_group("segment_scene");
     g.sample_size(10);
     g.bench_function("cluster_12_objects", |b| {

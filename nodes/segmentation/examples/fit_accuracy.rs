@@ -17,9 +17,9 @@
 //! surfaces over the mean semi-axis, next to its floor (two independent
 //! samples of the true surface).
 
-use nalgebra::{Matrix3, SymmetricEigen, UnitQuaternion};
+use nalgebra::UnitQuaternion;
 use retrieval_geometry::{Iso3, Rot3, SplitMix64, Superquadric, Vec3};
-use segmentation::superquadric_fit::{FitOptions, Model, fit};
+use segmentation::superquadric_fit::{FitOptions, fit_general};
 
 fn random_rotation(rng: &mut SplitMix64) -> Rot3 {
     // Uniform quaternion (Shoemake).
@@ -43,48 +43,6 @@ fn sample_surface(sq: &Superquadric, n: usize, rng: &mut SplitMix64) -> Vec<Vec3
             )
         })
         .collect()
-}
-
-/// Moment initialisation: centroid, principal axes, half extents.
-fn initial(points: &[Vec3]) -> (Rot3, [f64; 11]) {
-    let n = points.len() as f64;
-    let c = points.iter().sum::<Vec3>() / n;
-    let mut cov = Matrix3::zeros();
-    for p in points {
-        let d = p - c;
-        cov += d * d.transpose();
-    }
-    let eig = SymmetricEigen::new(cov / n);
-    let mut axes = eig.eigenvectors;
-    if axes.determinant() < 0.0 {
-        axes.column_mut(2).neg_mut();
-    }
-    let r = Rot3::from_matrix_unchecked(axes);
-    let mut lo = Vec3::repeat(f64::INFINITY);
-    let mut hi = Vec3::repeat(f64::NEG_INFINITY);
-    for p in points {
-        let q = r.inverse() * (p - c);
-        lo = lo.inf(&q);
-        hi = hi.sup(&q);
-    }
-    let mid = r * ((lo + hi) / 2.0) + c;
-    let half = (hi - lo) / 2.0;
-    (
-        r,
-        [
-            mid.x,
-            mid.y,
-            mid.z,
-            0.0,
-            0.0,
-            0.0,
-            half.x.max(0.01),
-            half.y.max(0.01),
-            half.z.max(0.01),
-            0.5,
-            0.5,
-        ],
-    )
 }
 
 fn chamfer(a: &[Vec3], b: &[Vec3]) -> f64 {
@@ -119,6 +77,8 @@ fn main() {
         max_points: 800,
         inlier_distance: 0.05,
         max_iterations: 80,
+        sparse_ratio: 3.0,
+        mixture_weights: true,
         ..FitOptions::default()
     };
     println!("# Superquadric fit accuracy ({shapes} seeded shapes per condition)\n");
@@ -177,20 +137,7 @@ fn main() {
                 _ => {}
             }
             let start = std::time::Instant::now();
-            let (base, init) = initial(&pts);
-            let mut best: Option<segmentation::superquadric_fit::Fit> = None;
-            for e0 in [0.3, 0.9] {
-                let mut i = init;
-                i[9] = e0;
-                i[10] = e0;
-                if let Ok(f) = fit(Model::General { base }, &i, &pts, &options)
-                    && best
-                        .as_ref()
-                        .is_none_or(|b| f.mean_distance < b.mean_distance)
-                {
-                    best = Some(f);
-                }
-            }
+            let best = fit_general(&pts, &options).ok();
             times.push(start.elapsed().as_secs_f64() * 1e3);
             let Some(f) = best else { continue };
             let err = clean.iter().map(|p| f.sq.radial_distance(p)).sum::<f64>()

@@ -17,31 +17,45 @@ pub fn reject_speckles(
 ) -> usize {
     let src = data.to_vec();
     let mut dropped = 0;
-    for v in 0..height {
-        for u in 0..width {
-            let h = src[v * width + u];
-            if !h.is_finite() {
+    let (w, h) = (width as isize, height as isize);
+    const NEIGHBOURS: [(isize, isize); 8] = [
+        (-1, -1),
+        (0, -1),
+        (1, -1),
+        (-1, 0),
+        (1, 0),
+        (-1, 1),
+        (0, 1),
+        (1, 1),
+    ];
+    for v in 0..h {
+        for u in 0..w {
+            #[allow(clippy::cast_sign_loss)]
+            let at = |x: isize, y: isize| src[(y * w + x) as usize];
+            let c = at(u, v);
+            if !c.is_finite() {
                 continue;
             }
+            let interior = u > 0 && v > 0 && u + 1 < w && v + 1 < h;
             let mut support = 0;
-            for dv in -1i64..=1 {
-                for du in -1i64..=1 {
-                    if du == 0 && dv == 0 {
-                        continue;
-                    }
-                    let (x, y) = (u as i64 + du, v as i64 + dv);
-                    if x < 0 || y < 0 || x >= width as i64 || y >= height as i64 {
-                        continue;
-                    }
-                    #[allow(clippy::cast_sign_loss, clippy::cast_possible_truncation)]
-                    let n = src[y as usize * width + x as usize];
-                    if n.is_finite() && (n - h).abs() <= tolerance {
-                        support += 1;
+            for (du, dv) in NEIGHBOURS {
+                let (x, y) = (u + du, v + dv);
+                if !interior && (x < 0 || y < 0 || x >= w || y >= h) {
+                    continue;
+                }
+                // A NaN neighbour fails the comparison.
+                if (at(x, y) - c).abs() <= tolerance {
+                    support += 1;
+                    if support >= min_support {
+                        break;
                     }
                 }
             }
             if support < min_support {
-                data[v * width + u] = f32::NAN;
+                #[allow(clippy::cast_sign_loss)]
+                {
+                    data[(v * w + u) as usize] = f32::NAN;
+                }
                 dropped += 1;
             }
         }

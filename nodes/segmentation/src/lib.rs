@@ -117,4 +117,5 @@ pub mod height_map;
 pub mod merge;
 pub mod pipeline;
 pub mod region_growing;
+pub mod sparse_filter;
 pub mod superquadric_fit;

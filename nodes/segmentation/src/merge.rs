@@ -10,7 +10,7 @@
 //! speckle rejection, the remaining differences are a fraction of a
 //! millimetre, and a surface seen by only one view is still a surface).
 
-use retrieval_geometry::{Iso3, Vec3};
+use retrieval_geometry::Iso3;
 
 use crate::height_map::HeightMap;
 
@@ -60,47 +60,50 @@ pub fn region_map(
 )]
 pub fn splat(map: &mut HeightMap, img: &RangeImage) -> usize {
     let map_from_image = map.world_from_map.inverse() * img.world_from_image;
-    let image_from_map = map_from_image.inverse();
+    // The rigid map as a matrix and a vector: c = t + x X + y Y + h Z.
+    let rot = map_from_image.rotation.to_rotation_matrix().into_inner();
+    let t = map_from_image.translation.vector;
+    let (cx, cy, cz) = (
+        rot.column(0).into_owned(),
+        rot.column(1).into_owned(),
+        rot.column(2).into_owned(),
+    );
+    // The footprint, a hair larger so that rounding never leaves a seam between pixels.
+    const EPS: f64 = 1e-7;
+    let (hx, hy) = (img.res_x / 2.0 + EPS, img.res_y / 2.0 + EPS);
+    // Half extents of the footprint's bounding box in the map.
+    let ex = rot[(0, 0)].abs() * hx + rot[(0, 1)].abs() * hy;
+    let ey = rot[(1, 0)].abs() * hx + rot[(1, 1)].abs() * hy;
+    let (wmax, hmax) = (map.width as f64 - 1.0, map.height as f64 - 1.0);
     let mut touched = 0;
     for v in 0..img.height {
-        for u in 0..img.width {
-            let h = img.data[v * img.width + u];
+        let row = &img.data[v * img.width..(v + 1) * img.width];
+        let yc = v as f64 * img.res_y;
+        for (u, h) in row.iter().enumerate() {
             if !h.is_finite() {
                 continue;
             }
-            // The footprint, a hair larger so that rounding never leaves a seam between pixels.
-            const EPS: f64 = 1e-7;
-            let (x0, x1) = (u as f64 * img.res_x - EPS, (u + 1) as f64 * img.res_x + EPS);
-            let (y0, y1) = (
-                (v as f64 - 0.5) * img.res_y - EPS,
-                (v as f64 + 0.5) * img.res_y + EPS,
-            );
-            let centre = map_from_image
-                .transform_point(&Vec3::new((x0 + x1) / 2.0, (y0 + y1) / 2.0, f64::from(h)).into());
-            let z = centre.z as f32;
-            let mut lo = (f64::INFINITY, f64::INFINITY);
-            let mut hi = (f64::NEG_INFINITY, f64::NEG_INFINITY);
-            for (x, y) in [(x0, y0), (x1, y0), (x0, y1), (x1, y1)] {
-                let c = map_from_image.transform_point(&Vec3::new(x, y, 0.0).into());
-                lo = (lo.0.min(c.x), lo.1.min(c.y));
-                hi = (hi.0.max(c.x), hi.1.max(c.y));
-            }
-            let i0 = ((lo.0 / map.res_x - 0.5).ceil()).max(0.0) as usize;
-            let i1 = ((hi.0 / map.res_x - 0.5).floor()).min(map.width as f64 - 1.0);
-            let j0 = ((lo.1 / map.res_y - 0.5).ceil()).max(0.0) as usize;
-            let j1 = ((hi.1 / map.res_y - 0.5).floor()).min(map.height as f64 - 1.0);
-            if i1 < 0.0 || j1 < 0.0 {
+            let xc = (u as f64 + 0.5) * img.res_x;
+            // The footprint's centre on the image plane, and the return above it.
+            let foot = t + cx * xc + cy * yc;
+            let z = (foot.z + cz.z * f64::from(*h)) as f32;
+            let i0 = ((foot.x - ex) / map.res_x - 0.5).ceil().max(0.0);
+            let i1 = ((foot.x + ex) / map.res_x - 0.5).floor().min(wmax);
+            let j0 = ((foot.y - ey) / map.res_y - 0.5).ceil().max(0.0);
+            let j1 = ((foot.y + ey) / map.res_y - 0.5).floor().min(hmax);
+            if i1 < i0 || j1 < j0 {
                 continue;
             }
-            for j in j0..=(j1 as usize) {
-                for i in i0..=(i1 as usize) {
-                    let c = Vec3::new(
-                        (i as f64 + 0.5) * map.res_x,
-                        (j as f64 + 0.5) * map.res_y,
-                        0.0,
+            for j in (j0 as usize)..=(j1 as usize) {
+                let my = (j as f64 + 0.5) * map.res_y - foot.y;
+                for i in (i0 as usize)..=(i1 as usize) {
+                    let mx = (i as f64 + 0.5) * map.res_x - foot.x;
+                    // The cell centre in the image frame, relative to the footprint's centre.
+                    let (qx, qy) = (
+                        cx.x * mx + cx.y * my - cx.z * foot.z,
+                        cy.x * mx + cy.y * my - cy.z * foot.z,
                     );
-                    let q = image_from_map.transform_point(&c.into());
-                    if q.x < x0 || q.x >= x1 || q.y < y0 || q.y >= y1 {
+                    if qx < -hx || qx >= hx || qy < -hy || qy >= hy {
                         continue;
                     }
                     let cell = &mut map.data[j * map.width + i];
@@ -118,6 +121,7 @@ pub fn splat(map: &mut HeightMap, img: &RangeImage) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use retrieval_geometry::Vec3;
 
     #[test]
     fn two_views_fill_each_others_holes() {

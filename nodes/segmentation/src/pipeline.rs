@@ -14,7 +14,8 @@ use crate::erosion::{erode_mask, reject_speckles};
 use crate::height_map::HeightMap;
 use crate::merge::{RangeImage, region_map, splat};
 use crate::region_growing::label_regions;
-use crate::superquadric_fit::{FitOptions, fit_resting_with_walls};
+use crate::superquadric_fit::{Fit, FitOptions, fit_resting_with_walls};
+use rayon::prelude::*;
 
 /// One object of the scene.
 #[derive(Debug, Clone, PartialEq)]
@@ -177,6 +178,75 @@ fn split_at_edges(
     parts
 }
 
+/// One fitted part of a region: the whole region, or one side of a split.
+struct Part {
+    fit: Fit,
+    points: Vec<Vec3>,
+    cells: usize,
+    good: bool,
+}
+
+/// Fits one region; a poor fit is split at height edges, the split kept only
+/// when it explains more. Empty when no fit is possible.
+fn fit_region(
+    map: &HeightMap,
+    region_cells: &[usize],
+    plane_z: f64,
+    min_area: usize,
+    options: &FitOptions,
+    p: &Params,
+) -> Vec<Part> {
+    let (pts, walls) = points_of(map, region_cells);
+    let Ok(fit) = fit_resting_with_walls(&pts, &walls, plane_z, options) else {
+        return Vec::new();
+    };
+    let whole = |fit: Fit, good: bool, points: Vec<Vec3>| {
+        vec![Part {
+            fit,
+            points,
+            cells: region_cells.len(),
+            good,
+        }]
+    };
+    if fit.inlier_fraction >= p.min_fit_quality {
+        return whole(fit, true, pts);
+    }
+    let parts = split_at_edges(
+        map,
+        region_cells,
+        p.split_edge_height as f32,
+        min_area / 2,
+        1,
+    );
+    let mut split = Vec::new();
+    if parts.len() >= 2 {
+        for part in &parts {
+            let (pp, pw) = points_of(map, part);
+            if let Ok(f) = fit_resting_with_walls(&pp, &pw, plane_z, options) {
+                let good = f.inlier_fraction >= p.min_fit_quality;
+                split.push(Part {
+                    fit: f,
+                    points: pp,
+                    cells: part.len(),
+                    good,
+                });
+            }
+        }
+    }
+    let total: usize = split.iter().map(|s| s.cells).sum();
+    #[allow(clippy::cast_precision_loss)]
+    let split_quality = split
+        .iter()
+        .map(|s| s.fit.inlier_fraction * s.cells as f64)
+        .sum::<f64>()
+        / total.max(1) as f64;
+    if split.len() >= 2 && split_quality > fit.inlier_fraction + 0.05 {
+        split
+    } else {
+        whole(fit, false, pts)
+    }
+}
+
 /// Segments the subscans of a region.
 #[allow(
     clippy::cast_possible_truncation,
@@ -199,18 +269,39 @@ pub fn segment(
         p.map_margin,
         p.merge_resolution,
     );
-    let mut speckles = 0;
-    for img in images {
-        let mut img = img.clone();
-        speckles += reject_speckles(
-            &mut img.data,
-            img.width,
-            img.height,
-            p.speckle_tolerance as f32,
-            p.speckle_support as usize,
+    // Speckle rejection and splatting per subscan, in parallel: each worker
+    // splats into its own copy of the map, the copies are merged by the same
+    // rule (highest surface wins), so the result does not depend on the order.
+    let empty = map.clone();
+    let (merged, speckles) = images
+        .par_iter()
+        .fold(
+            || (empty.clone(), 0usize),
+            |(mut m, n), img| {
+                let mut img = img.clone();
+                let dropped = reject_speckles(
+                    &mut img.data,
+                    img.width,
+                    img.height,
+                    p.speckle_tolerance as f32,
+                    p.speckle_support as usize,
+                );
+                splat(&mut m, &img);
+                (m, n + dropped)
+            },
+        )
+        .reduce(
+            || (empty.clone(), 0usize),
+            |(mut a, na), (b, nb)| {
+                for (x, y) in a.data.iter_mut().zip(&b.data) {
+                    if x.is_nan() || *y > *x {
+                        *x = *y;
+                    }
+                }
+                (a, na + nb)
+            },
         );
-        splat(&mut map, &img);
-    }
+    map = merged;
     let t1 = Instant::now();
     let (w, h) = (map.width, map.height);
     let thr = p.height_threshold as f32;
@@ -235,68 +326,25 @@ pub fn segment(
         max_points: p.max_fit_points as usize,
         ..FitOptions::default()
     };
+    // Regions are independent: fitted in parallel, numbered in order after.
+    let outcomes: Vec<Vec<Part>> = cells
+        .par_iter()
+        .filter(|c| c.len() >= min_area)
+        .map(|region_cells| fit_region(&map, region_cells, plane_z, min_area, &options, p))
+        .collect();
     let mut objects = Vec::new();
     let mut next_id = 1u32;
-    for region_cells in cells.iter().filter(|c| c.len() >= min_area) {
-        let (pts, walls) = points_of(&map, region_cells);
-        let Ok(fit) = fit_resting_with_walls(&pts, &walls, plane_z, &options) else {
-            continue;
-        };
-        let region_id = next_id;
-        if fit.inlier_fraction >= p.min_fit_quality {
+    for parts in outcomes {
+        let region_id = if parts.len() >= 2 { next_id } else { 0 };
+        for part in parts {
             objects.push(SegObject::from_fit(
                 next_id,
-                true,
-                &fit,
-                &pts,
+                part.good,
+                &part.fit,
+                &part.points,
                 plane_z,
-                region_cells.len(),
-                0,
-            ));
-            next_id += 1;
-            continue;
-        }
-        // Poor fit: try the split at height edges, kept only when it explains more.
-        let parts = split_at_edges(
-            &map,
-            region_cells,
-            p.split_edge_height as f32,
-            min_area / 2,
-            1,
-        );
-        let mut split = Vec::new();
-        if parts.len() >= 2 {
-            for part in &parts {
-                let (pp, pw) = points_of(&map, part);
-                if let Ok(f) = fit_resting_with_walls(&pp, &pw, plane_z, &options) {
-                    split.push((f, pp, part.len()));
-                }
-            }
-        }
-        let total: usize = split.iter().map(|s| s.2).sum();
-        #[allow(clippy::cast_precision_loss)]
-        let split_quality = split
-            .iter()
-            .map(|(f, _, n)| f.inlier_fraction * *n as f64)
-            .sum::<f64>()
-            / total.max(1) as f64;
-        if split.len() >= 2 && split_quality > fit.inlier_fraction + 0.05 {
-            for (f, pp, n) in split {
-                let good = f.inlier_fraction >= p.min_fit_quality;
-                objects.push(SegObject::from_fit(
-                    next_id, good, &f, &pp, plane_z, n, region_id,
-                ));
-                next_id += 1;
-            }
-        } else {
-            objects.push(SegObject::from_fit(
-                next_id,
-                false,
-                &fit,
-                &pts,
-                plane_z,
-                region_cells.len(),
-                0,
+                part.cells,
+                region_id,
             ));
             next_id += 1;
         }

@@ -53,13 +53,23 @@ pub struct FitOptions {
     pub max_iterations: usize,
     /// Points used by the solver (a deterministic subsample).
     pub max_points: usize,
-    /// Cauchy scale of the robust weights, relative to the median residual (0 = no weights).
+    /// Scale of the robust weights (0 = no weights): Cauchy weights on the
+    /// residuals with this many median residuals as scale, or, with
+    /// `mixture_weights`, the inlier probability of a Gaussian inlier /
+    /// uniform outlier mixture on the radial distances, 1/2 at this many sigmas.
     pub robust_scale: f64,
+    /// Use the mixture weights (EM-like, EMS's model) instead of Cauchy's.
+    pub mixture_weights: bool,
+    /// The solver stops when a step lowers the cost by less than this share.
+    pub tolerance: f64,
     /// Radial distance under which a point counts as explained, metres.
     pub inlier_distance: f64,
     /// After the fit, points beyond this many median radial distances are
     /// dropped and the fit repeated once (0 = no trimmed pass).
     pub trim_factor: f64,
+    /// [`fit_general`] first drops points whose mean distance to their 8
+    /// nearest neighbours exceeds this many times the median one (0 = keep all).
+    pub sparse_ratio: f64,
 }
 
 impl Default for FitOptions {
@@ -74,6 +84,9 @@ impl Default for FitOptions {
             robust_scale: 3.0,
             inlier_distance: 0.002,
             trim_factor: 0.0,
+            sparse_ratio: 0.0,
+            mixture_weights: false,
+            tolerance: 1e-6,
         }
     }
 }
@@ -109,6 +122,8 @@ pub struct Fit {
     pub model: Model,
     /// Iterations run.
     pub iterations: usize,
+    /// The parameter vector of `model` at the solution (a start for refits).
+    pub parameters: Vec<f64>,
 }
 
 fn clamp(v: f64, lo: f64, hi: f64) -> f64 {
@@ -170,13 +185,148 @@ impl Model {
     }
 }
 
-fn residuals(sq: &Superquadric, pts: &[Vec3], out: &mut [f64]) {
-    let scale = (sq.a[0] * sq.a[1] * sq.a[2]).sqrt();
-    let inv = sq.world_from_object.inverse();
-    for (r, p) in out.iter_mut().zip(pts) {
-        let q = inv.transform_point(&(*p).into()).coords;
-        let f = sq.inside_outside_local(&q);
-        *r = scale * (f.powf(sq.e1) - 1.0);
+/// Residual of one local point and its derivatives: `(r, dr/dq, dr/da,
+/// dr/de1, dr/de2, radial distance)` with `r = sqrt(a1 a2 a3) (F^e1 - 1)`.
+#[allow(clippy::many_single_char_names)]
+fn local_residual(q: &Vec3, a: [f64; 3], e1: f64, e2: f64) -> (f64, Vec3, [f64; 3], f64, f64, f64) {
+    let k = (a[0] * a[1] * a[2]).sqrt();
+    let (ex, ez) = (2.0 / e2, 2.0 / e1);
+    // u = |x/a1|^(2/e2) with its log base; zero coordinates contribute nothing.
+    let term = |c: f64, ai: f64, p: f64| -> (f64, f64) {
+        let t = c.abs() / ai;
+        if t > 0.0 {
+            let l = t.ln();
+            ((p * l).exp(), l)
+        } else {
+            (0.0, 0.0)
+        }
+    };
+    let (u, lx) = term(q.x, a[0], ex);
+    let (v, ly) = term(q.y, a[1], ex);
+    let (w, lz) = term(q.z, a[2], ez);
+    let s = u + v;
+    let (g, ls) = if s > 0.0 {
+        let ls = s.ln();
+        ((e2 / e1 * ls).exp(), ls)
+    } else {
+        (0.0, 0.0)
+    };
+    let f = g + w;
+    if f <= 0.0 || !f.is_finite() {
+        let r = -k;
+        return (
+            r,
+            Vec3::zeros(),
+            [r / (2.0 * a[0]), r / (2.0 * a[1]), r / (2.0 * a[2])],
+            0.0,
+            0.0,
+            q.norm(),
+        );
+    }
+    let lf = f.ln();
+    let fe = (e1 * lf).exp();
+    let r = k * (fe - 1.0);
+    let dr_df = k * e1 * fe / f;
+    let gs = if s > 0.0 { g / s } else { 0.0 };
+    let over = |t: f64, c: f64| if c == 0.0 { 0.0 } else { t / c };
+    let dq = Vec3::new(
+        dr_df * ez * gs * over(u, q.x),
+        dr_df * ez * gs * over(v, q.y),
+        dr_df * ez * over(w, q.z),
+    );
+    let da = [
+        r / (2.0 * a[0]) - dr_df * ez * gs * u / a[0],
+        r / (2.0 * a[1]) - dr_df * ez * gs * v / a[1],
+        r / (2.0 * a[2]) - dr_df * ez * w / a[2],
+    ];
+    let df_de2 = if s > 0.0 {
+        g / e1 * (ls - ex * (u * lx + v * ly) / s)
+    } else {
+        0.0
+    };
+    let df_de1 = -g * ls * e2 / (e1 * e1) - w * lz * ez / e1;
+    let de1 = k * fe * lf + dr_df * df_de1;
+    let de2 = dr_df * df_de2;
+    let dist = q.norm() * (1.0 - (-0.5 * e1 * lf).exp()).abs();
+    (r, dq, da, de1, de2, dist)
+}
+
+impl Model {
+    /// Keeps the semi-axes and squarenesses of `t` within their bounds.
+    fn project(self, t: &mut [f64], o: &FitOptions) {
+        let (a0, e0) = match self {
+            Self::Upright { .. } | Self::Lying { .. } => (3, 6),
+            Self::General { .. } => (6, 9),
+        };
+        for v in &mut t[a0..a0 + 3] {
+            *v = clamp(*v, o.a_min, o.a_max);
+        }
+        for v in &mut t[e0..e0 + 2] {
+            *v = clamp(*v, o.e_min, o.e_max);
+        }
+    }
+
+    /// Folds the rotation vector of a general model into its base, so that
+    /// the Jacobian's rotation columns are exact at `t`.
+    fn rebase(&mut self, t: &mut [f64]) {
+        if let Self::General { base } = self {
+            let r = Vec3::new(t[3], t[4], t[5]);
+            if r.norm_squared() > 0.0 {
+                *base *= Rot3::new(r);
+                t[3..6].fill(0.0);
+            }
+        }
+    }
+}
+
+/// Residuals and radial distances of `pts` for the parameters `t` and, when
+/// `jac` is given, the analytic Jacobian (row-major, one row per point; the
+/// rotation columns of a general model are exact only after [`Model::rebase`]).
+fn evaluate(
+    model: Model,
+    t: &[f64],
+    o: &FitOptions,
+    pts: &[Vec3],
+    r: &mut [f64],
+    dist: &mut [f64],
+    mut jac: Option<&mut [f64]>,
+) {
+    let sq = model.superquadric(t, o);
+    let rot = sq.world_from_object.rotation.to_rotation_matrix();
+    let c = sq.world_from_object.translation.vector;
+    let m = model.size();
+    for (i, p) in pts.iter().enumerate() {
+        let d = p - c;
+        let q = rot.inverse() * d;
+        let (ri, dq, da, de1, de2, di) = local_residual(&q, sq.a, sq.e1, sq.e2);
+        r[i] = ri;
+        dist[i] = di;
+        let Some(j) = jac.as_deref_mut() else {
+            continue;
+        };
+        let row = &mut j[i * m..(i + 1) * m];
+        let gw = rot * dq;
+        match model {
+            Model::Upright { .. } | Model::Lying { .. } => {
+                let lying = matches!(model, Model::Lying { .. });
+                row[0] = -gw.x;
+                row[1] = -gw.y;
+                row[2] = gw.x * d.y - gw.y * d.x;
+                row[3] = da[0] - if lying { gw.z } else { 0.0 };
+                row[4] = da[1];
+                row[5] = da[2] - if lying { 0.0 } else { gw.z };
+                row[6] = de1;
+                row[7] = de2;
+            }
+            Model::General { .. } => {
+                let dr = dq.cross(&q);
+                row[..3].copy_from_slice(&[-gw.x, -gw.y, -gw.z]);
+                row[3..6].copy_from_slice(&[dr.x, dr.y, dr.z]);
+                row[6..9].copy_from_slice(&da);
+                row[9] = de1;
+                row[10] = de2;
+            }
+        }
     }
 }
 
@@ -184,6 +334,12 @@ fn residuals(sq: &Superquadric, pts: &[Vec3], out: &mut [f64]) {
 #[allow(clippy::cast_precision_loss)]
 pub fn goodness(sq: &Superquadric, pts: &[Vec3], inlier: f64) -> (f64, f64, f64) {
     let d: Vec<f64> = pts.iter().map(|p| sq.radial_distance(p)).collect();
+    distance_stats(&d, inlier)
+}
+
+/// (rms, mean, fraction within `inlier`) of radial distances.
+#[allow(clippy::cast_precision_loss)]
+fn distance_stats(d: &[f64], inlier: f64) -> (f64, f64, f64) {
     let n = d.len().max(1) as f64;
     let rms = (d.iter().map(|x| x * x).sum::<f64>() / n).sqrt();
     let mean = d.iter().sum::<f64>() / n;
@@ -227,42 +383,71 @@ pub fn fit_with_walls(
     let measured = pts.len();
     pts.extend(walls.iter().step_by(stride).copied());
     let (n, m) = (pts.len(), model.size());
+    let mut model = model;
     let mut t: Vec<f64> = init.to_vec();
+    model.project(&mut t, o);
     let mut r = vec![0.0; n];
+    let mut dist = vec![0.0; n];
     let mut w = vec![1.0; n];
-    let cost = |t: &[f64], w: &[f64], r: &mut [f64]| {
-        residuals(&model.superquadric(t, o), &pts, r);
-        r.iter().zip(w).map(|(x, w)| w * x * x).sum::<f64>()
-    };
-    let mut c = cost(&t, &w, &mut r);
+    let mut jac = vec![0.0; n * m];
+    let (mut rc, mut dc) = (vec![0.0; n], vec![0.0; n]);
+    let weighted = |r: &[f64], w: &[f64]| r.iter().zip(w).map(|(x, w)| w * x * x).sum::<f64>();
     let mut lambda = 1e-3;
-    let mut j = DMatrix::<f64>::zeros(n, m);
-    let mut rk = vec![0.0; n];
     let mut iterations = 0;
+    // Weight 1/2 at robust_scale sigmas: a Gaussian inlier / uniform outlier mixture.
+    let tau = (-0.5 * o.robust_scale * o.robust_scale).exp();
+    let mut sorted = vec![0.0; measured];
     for it in 0..o.max_iterations {
         iterations = it + 1;
+        model.rebase(&mut t);
+        evaluate(model, &t, o, &pts, &mut r, &mut dist, Some(&mut jac));
         if o.robust_scale > 0.0 && it >= 3 {
-            let mut abs: Vec<f64> = r[..measured].iter().map(|x| x.abs()).collect();
-            abs.sort_by(f64::total_cmp);
-            let s = (o.robust_scale * abs[measured / 2]).max(1e-12);
-            for (wi, ri) in w.iter_mut().zip(&r).take(measured) {
-                *wi = 1.0 / (1.0 + (ri / s).powi(2));
+            if o.mixture_weights {
+                // E step: each measured point's probability of being an
+                // inlier, from its radial distance (sigma from the median).
+                sorted.copy_from_slice(&dist[..measured]);
+                let mid = measured / 2;
+                let med = *sorted.select_nth_unstable_by(mid, f64::total_cmp).1;
+                let sigma = (1.4826 * med).max(1e-9);
+                for (wi, di) in w.iter_mut().zip(&dist).take(measured) {
+                    let phi = (-0.5 * (di / sigma).powi(2)).exp();
+                    *wi = phi / (phi + tau);
+                }
+            } else {
+                // Cauchy weights on the residuals, scaled by their median.
+                sorted.clear();
+                sorted.extend(r[..measured].iter().map(|x| x.abs()));
+                let mid = measured / 2;
+                let med = *sorted.select_nth_unstable_by(mid, f64::total_cmp).1;
+                let scale = (o.robust_scale * med).max(1e-12);
+                for (wi, ri) in w.iter_mut().zip(&r).take(measured) {
+                    *wi = 1.0 / (1.0 + (ri / scale).powi(2));
+                }
             }
-            c = r.iter().zip(&w).map(|(x, w)| w * x * x).sum();
+            // Walls keep weight 1.
         }
-        for k in 0..m {
-            let h = 1e-6 * t[k].abs().max(1e-2);
-            let mut tk = t.clone();
-            tk[k] += h;
-            residuals(&model.superquadric(&tk, o), &pts, &mut rk);
-            for i in 0..n {
-                j[(i, k)] = (rk[i] - r[i]) / h;
+        let c = weighted(&r, &w);
+        let mut jtj = DMatrix::<f64>::zeros(m, m);
+        let mut g = DVector::<f64>::zeros(m);
+        for i in 0..n {
+            let row = &jac[i * m..(i + 1) * m];
+            let wi = w[i];
+            if wi == 0.0 {
+                continue;
+            }
+            for a in 0..m {
+                let wa = wi * row[a];
+                g[a] += wa * r[i];
+                for b in a..m {
+                    jtj[(a, b)] += wa * row[b];
+                }
             }
         }
-        let wv = DVector::from_vec(w.clone());
-        let jw = DMatrix::from_fn(n, m, |i, k| j[(i, k)] * wv[i]);
-        let jtj = j.transpose() * &jw;
-        let g = jw.transpose() * DVector::from_vec(r.clone());
+        for a in 0..m {
+            for b in 0..a {
+                jtj[(a, b)] = jtj[(b, a)];
+            }
+        }
         let mut improved = false;
         for _ in 0..8 {
             let mut a = jtj.clone();
@@ -273,16 +458,15 @@ pub fn fit_with_walls(
                 lambda *= 10.0;
                 continue;
             };
-            let cand: Vec<f64> = t.iter().zip(step.iter()).map(|(a, b)| a + b).collect();
-            let mut rc = vec![0.0; n];
-            let cc = cost(&cand, &w, &mut rc);
+            let mut cand: Vec<f64> = t.iter().zip(step.iter()).map(|(a, b)| a + b).collect();
+            model.project(&mut cand, o);
+            evaluate(model, &cand, o, &pts, &mut rc, &mut dc, None);
+            let cc = weighted(&rc, &w);
             if cc.is_finite() && cc < c {
                 let rel = (c - cc) / c.max(1e-300);
                 t = cand;
-                r = rc;
-                c = cc;
                 lambda = (lambda / 3.0).max(1e-9);
-                improved = rel > 1e-9;
+                improved = rel > o.tolerance;
                 break;
             }
             lambda *= 4.0;
@@ -292,6 +476,8 @@ pub fn fit_with_walls(
         }
     }
     let mut sq = model.superquadric(&t, o);
+    let mut parameters = t.clone();
+    let mut trimmed = false;
     if o.robust_scale > 0.0 && o.trim_factor > 0.0 {
         // One trimmed pass: points far beyond the typical radial distance are
         // outliers; refit from here without them.
@@ -312,10 +498,28 @@ pub fn fit_with_walls(
             };
             if let Ok(f) = fit_with_walls(model, &t, &kept, walls, &inner) {
                 sq = f.sq;
+                trimmed = true;
+                model = f.model;
+                parameters = f.parameters;
             }
         }
     }
-    let (rms, mean_distance, inlier_fraction) = goodness(&sq, points, o.inlier_distance);
+    let (rms, mean_distance, inlier_fraction) = if trimmed {
+        goodness(&sq, points, o.inlier_distance)
+    } else {
+        // The solver's deterministic subsample of the measured points stands
+        // for them all.
+        evaluate(
+            model,
+            &t,
+            o,
+            &pts[..measured],
+            &mut r[..measured],
+            &mut dist[..measured],
+            None,
+        );
+        distance_stats(&dist[..measured], o.inlier_distance)
+    };
     Ok(Fit {
         sq,
         rms,
@@ -323,7 +527,134 @@ pub fn fit_with_walls(
         inlier_fraction,
         model,
         iterations,
+        parameters,
     })
+}
+
+const PERCENTILE_EXTENT: f64 = 0.02;
+
+/// Moment initialisation of a free superquadric: centroid, principal axes
+/// (right-handed), half extents along them; the rotation is the model's base.
+#[allow(
+    clippy::cast_precision_loss,
+    clippy::cast_possible_truncation,
+    clippy::cast_sign_loss
+)]
+pub fn general_initial(points: &[Vec3]) -> (Rot3, [f64; 11]) {
+    let n = points.len().max(1) as f64;
+    let c = points.iter().sum::<Vec3>() / n;
+    let mut cov = nalgebra::Matrix3::zeros();
+    for p in points {
+        let d = p - c;
+        cov += d * d.transpose();
+    }
+    let eig = nalgebra::SymmetricEigen::new(cov / n);
+    let mut axes = eig.eigenvectors;
+    if axes.determinant() < 0.0 {
+        axes.column_mut(2).neg_mut();
+    }
+    let r = Rot3::from_matrix_unchecked(axes);
+    // Extents between the 2nd and 98th percentiles along each axis: a few
+    // stray points do not inflate the start.
+    let local: Vec<Vec3> = points.iter().map(|p| r.inverse() * (p - c)).collect();
+    let (mut lo, mut hi) = (Vec3::zeros(), Vec3::zeros());
+    let mut col: Vec<f64> = Vec::with_capacity(local.len());
+    let q = PERCENTILE_EXTENT;
+    for k in 0..3 {
+        col.clear();
+        col.extend(local.iter().map(|v| v[k]));
+        let at = |col: &mut Vec<f64>, f: f64| {
+            let i = ((col.len() - 1) as f64 * f).round() as usize;
+            *col.select_nth_unstable_by(i, f64::total_cmp).1
+        };
+        lo[k] = at(&mut col, q);
+        hi[k] = at(&mut col, 1.0 - q);
+    }
+    let mid = r * ((lo + hi) / 2.0) + c;
+    let half = ((hi - lo) / 2.0).map(|v| v.max(1e-3));
+    (
+        r,
+        [
+            mid.x, mid.y, mid.z, 0.0, 0.0, 0.0, half.x, half.y, half.z, 0.5, 0.5,
+        ],
+    )
+}
+
+/// Mean of the smallest `keep` share of the radial distances (robust to outliers).
+#[allow(
+    clippy::cast_precision_loss,
+    clippy::cast_possible_truncation,
+    clippy::cast_sign_loss
+)]
+fn trimmed_mean_distance(sq: &Superquadric, points: &[Vec3], keep: f64) -> f64 {
+    let mut d: Vec<f64> = points.iter().map(|p| sq.radial_distance(p)).collect();
+    let k = ((d.len() as f64 * keep) as usize).clamp(1, d.len());
+    d.select_nth_unstable_by(k - 1, f64::total_cmp);
+    d[..k].iter().sum::<f64>() / k as f64
+}
+
+/// A free (11-parameter) fit with no prior on the pose: from the moments,
+/// the three choices of which principal axis is the superquadric's z axis
+/// (e1 acts along z, e2 around it, so they are not equivalent) times two
+/// squareness starts, each run a few iterations; the best start is refined.
+/// Then, when `o.trim_factor` is set, the trimmed pass of [`fit_with_walls`].
+/// With `o.sparse_ratio` set, scattered points are dropped first
+/// ([`crate::sparse_filter`]); the goodness is measured on the points kept.
+pub fn fit_general(all_points: &[Vec3], o: &FitOptions) -> Result<Fit, FitError> {
+    let need = Model::General {
+        base: Rot3::identity(),
+    }
+    .size()
+        + 4;
+    if all_points.len() < need {
+        return Err(FitError::TooFewPoints {
+            got: all_points.len(),
+            need,
+        });
+    }
+    if !all_points.iter().all(|p| p.iter().all(|v| v.is_finite())) {
+        return Err(FitError::NonFinite);
+    }
+    let filtered;
+    let points = if o.sparse_ratio > 0.0 {
+        filtered = crate::sparse_filter::drop_sparse_points(all_points, 8, o.sparse_ratio);
+        if filtered.len() < need {
+            all_points
+        } else {
+            &filtered
+        }
+    } else {
+        all_points
+    };
+    let (base, init) = general_initial(points);
+    let scout = FitOptions {
+        max_iterations: o.max_iterations.min(12),
+        trim_factor: 0.0,
+        ..o.clone()
+    };
+    let mut best: Option<(f64, Model, Vec<f64>)> = None;
+    for perm in 0..3 {
+        // Cyclic relabelling of the axes: a proper rotation.
+        let cols: Vec<_> = (0..3)
+            .map(|k| base.matrix().column((k + perm) % 3).into_owned())
+            .collect();
+        let b = Rot3::from_matrix_unchecked(nalgebra::Matrix3::from_columns(&cols));
+        for e0 in [0.3, 0.9] {
+            let mut i = init;
+            for k in 0..3 {
+                i[6 + k] = init[6 + (k + perm) % 3];
+            }
+            i[9] = e0;
+            i[10] = e0;
+            let f = fit(Model::General { base: b }, &i, points, &scout)?;
+            let score = trimmed_mean_distance(&f.sq, points, 0.75);
+            if best.as_ref().is_none_or(|(s, ..)| score < *s) {
+                best = Some((score, f.model, f.parameters));
+            }
+        }
+    }
+    let (_, model, t) = best.expect("six starts");
+    fit(model, &t, points, o)
 }
 
 /// Moment-based initial guesses for the two resting hypotheses: from the
@@ -384,8 +715,12 @@ pub fn fit_resting_with_walls(
     o: &FitOptions,
 ) -> Result<Fit, FitError> {
     let (up, lying) = resting_initial(points, plane_z);
-    let a = fit_with_walls(Model::Upright { plane_z }, &up, points, walls, o)?;
-    let b = fit_with_walls(Model::Lying { plane_z }, &lying, points, walls, o)?;
+    // The two hypotheses are independent: fitted side by side.
+    let (a, b) = rayon::join(
+        || fit_with_walls(Model::Upright { plane_z }, &up, points, walls, o),
+        || fit_with_walls(Model::Lying { plane_z }, &lying, points, walls, o),
+    );
+    let (a, b) = (a?, b?);
     Ok(if b.mean_distance < a.mean_distance * 0.9 {
         b
     } else {
@@ -413,6 +748,65 @@ mod tests {
             }
         }
         out
+    }
+
+    #[test]
+    fn analytic_jacobian_matches_finite_differences() {
+        let o = FitOptions::default();
+        let mut rng = retrieval_geometry::SplitMix64::new(7);
+        let pts: Vec<Vec3> = (0..40)
+            .map(|_| {
+                Vec3::new(
+                    rng.range(-0.08, 0.08),
+                    rng.range(-0.08, 0.08),
+                    rng.range(0.0, 0.1),
+                )
+            })
+            .collect();
+        let models = [
+            (
+                Model::Upright { plane_z: 0.0 },
+                vec![0.01, -0.02, 0.4, 0.03, 0.05, 0.04, 0.6, 0.4],
+            ),
+            (
+                Model::Lying { plane_z: 0.0 },
+                vec![0.01, -0.02, -0.7, 0.03, 0.05, 0.06, 0.3, 0.8],
+            ),
+            (
+                Model::General {
+                    base: Rot3::from_euler_angles(0.3, -0.2, 1.1),
+                },
+                vec![0.01, -0.02, 0.04, 0.0, 0.0, 0.0, 0.03, 0.05, 0.04, 0.7, 0.5],
+            ),
+        ];
+        for (model, t) in models {
+            let (n, m) = (pts.len(), model.size());
+            let (mut r, mut d, mut j) = (vec![0.0; n], vec![0.0; n], vec![0.0; n * m]);
+            evaluate(model, &t, &o, &pts, &mut r, &mut d, Some(&mut j));
+            for k in 0..m {
+                let h = 1e-7;
+                let (mut tp, mut tm) = (t.clone(), t.clone());
+                tp[k] += h;
+                tm[k] -= h;
+                let (mut rp, mut rm) = (vec![0.0; n], vec![0.0; n]);
+                evaluate(model, &tp, &o, &pts, &mut rp, &mut d, None);
+                evaluate(model, &tm, &o, &pts, &mut rm, &mut d, None);
+                for i in 0..n {
+                    let fd = (rp[i] - rm[i]) / (2.0 * h);
+                    let an = j[i * m + k];
+                    assert!(
+                        (fd - an).abs() <= 1e-5 * (1.0 + fd.abs()),
+                        "{model:?} column {k} point {i}: analytic {an} vs numeric {fd}"
+                    );
+                }
+            }
+            // The radial distances are the exact ones.
+            evaluate(model, &t, &o, &pts, &mut r, &mut d, None);
+            let sq = model.superquadric(&t, &o);
+            for (p, di) in pts.iter().zip(&d) {
+                assert!((sq.radial_distance(p) - di).abs() < 1e-9);
+            }
+        }
     }
 
     #[test]
