@@ -25,6 +25,9 @@ segmentation:
     min_fit_quality: 0.8
     # Height step that separates objects in contact when a poor region is split, metres.
     split_edge_height: 0.008
+    # Explained fraction below which a split of the region is tried (kept
+    # only when the parts explain more; at least min_fit_quality).
+    split_below_quality: 0.95
     # Points the fit uses at most (a deterministic subsample).
     max_fit_points: 800
     # Directory for the merged range image and superquadric PNGs; empty = none.

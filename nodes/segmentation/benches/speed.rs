@@ -1,4 +1,6 @@
-//! Segmentation speed: one resting and one general fit of 2,000 points; the
+//! Segmentation speed: one upright fit, the resting fit (upright and lying
+//! hypotheses) and one general fit of 2,000 points (run with
+//! `RAYON_NUM_THREADS=1` for one core); the
 //! front end (threshold + erosion + labelling + region statistics) on a
 //! 2-Mpixel synthetic tabletop; the whole segmentation of the 12-object
 //! cluster scene (scanned in process once, from two directions).
@@ -33,6 +35,10 @@ fn cluster_images() -> Vec<RangeImage> {
 fn bench(c: &mut Criterion) {
     let pts = box_points();
     let o = FitOptions::default();
+    let (up, _) = segmentation::superquadric_fit::resting_initial(&pts, 0.0);
+    c.bench_function("fit_upright_2000_points", |b| {
+        b.iter(|| fit(Model::Upright { plane_z: 0.0 }, &up, black_box(&pts), &o))
+    });
     c.bench_function("fit_resting_2000_points", |b| {
         b.iter(|| fit_resting(black_box(&pts), 0.0, &o))
     });

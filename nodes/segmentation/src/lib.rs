@@ -33,6 +33,9 @@ pub struct Params {
     pub min_fit_quality: f64,
     /// Height step that separates objects in contact when a poor region is split, metres.
     pub split_edge_height: f64,
+    /// Explained fraction below which a split of the region is tried (kept
+    /// only when the parts explain more; at least `min_fit_quality`).
+    pub split_below_quality: f64,
     /// Points the fit uses at most (a deterministic subsample).
     pub max_fit_points: i64,
     /// Directory for the merged range image and superquadric PNGs; empty = none.
@@ -53,6 +56,7 @@ impl Default for Params {
             inlier_distance: 0.002,
             min_fit_quality: 0.8,
             split_edge_height: 0.008,
+            split_below_quality: 0.95,
             max_fit_points: 800,
             figure_dir: String::new(),
         }
@@ -67,9 +71,10 @@ impl NodeParams for Params {
             && self.max_pixels > 0
             && (0..=8).contains(&self.speckle_support)
             && (0.0..=1.0).contains(&self.min_fit_quality)
+            && (self.min_fit_quality..=1.0).contains(&self.split_below_quality)
             && self.max_fit_points >= 20)
         {
-            return Err("height_threshold >= 0, min_region_area >= 1, erosion_radius >= 0, max_pixels > 0, speckle_support in 0..=8, min_fit_quality in [0, 1], max_fit_points >= 20".to_string());
+            return Err("height_threshold >= 0, min_region_area >= 1, erosion_radius >= 0, max_pixels > 0, speckle_support in 0..=8, min_fit_quality in [0, 1], split_below_quality in [min_fit_quality, 1], max_fit_points >= 20".to_string());
         }
         for (n, v) in [
             ("merge_resolution", self.merge_resolution),

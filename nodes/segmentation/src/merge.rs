@@ -31,6 +31,17 @@ pub struct RangeImage {
     pub data: Vec<f32>,
 }
 
+impl RangeImage {
+    /// The image's geometry with no data (to pair with other data).
+    #[must_use]
+    pub fn clone_header(&self) -> Self {
+        Self {
+            data: Vec::new(),
+            ..*self
+        }
+    }
+}
+
 /// The empty map of a region `length_x` x `length_y` centred on
 /// `world_from_region`, with `margin` around it.
 #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
@@ -50,6 +61,21 @@ pub fn region_map(
         (wx / resolution).ceil() as usize,
         (wy / resolution).ceil() as usize,
     )
+}
+
+/// `floor` of a finite value in `i64` range, without a libm call (the
+/// baseline x86-64 target has no rounding instruction).
+#[allow(clippy::cast_possible_truncation, clippy::cast_precision_loss)]
+fn floor_i(x: f64) -> i64 {
+    let t = x as i64;
+    t - i64::from(x < t as f64)
+}
+
+/// `ceil` of a finite value in `i64` range.
+#[allow(clippy::cast_possible_truncation, clippy::cast_precision_loss)]
+fn ceil_i(x: f64) -> i64 {
+    let t = x as i64;
+    t + i64::from(x > t as f64)
 }
 
 /// Splats `img` into `map`; returns the cells it touched.
@@ -75,6 +101,7 @@ pub fn splat(map: &mut HeightMap, img: &RangeImage) -> usize {
     let ex = rot[(0, 0)].abs() * hx + rot[(0, 1)].abs() * hy;
     let ey = rot[(1, 0)].abs() * hx + rot[(1, 1)].abs() * hy;
     let (wmax, hmax) = (map.width as f64 - 1.0, map.height as f64 - 1.0);
+    let (inv_rx, inv_ry) = (1.0 / map.res_x, 1.0 / map.res_y);
     let mut touched = 0;
     for v in 0..img.height {
         let row = &img.data[v * img.width..(v + 1) * img.width];
@@ -87,10 +114,10 @@ pub fn splat(map: &mut HeightMap, img: &RangeImage) -> usize {
             // The footprint's centre on the image plane, and the return above it.
             let foot = t + cx * xc + cy * yc;
             let z = (foot.z + cz.z * f64::from(*h)) as f32;
-            let i0 = ((foot.x - ex) / map.res_x - 0.5).ceil().max(0.0);
-            let i1 = ((foot.x + ex) / map.res_x - 0.5).floor().min(wmax);
-            let j0 = ((foot.y - ey) / map.res_y - 0.5).ceil().max(0.0);
-            let j1 = ((foot.y + ey) / map.res_y - 0.5).floor().min(hmax);
+            let i0 = ceil_i(((foot.x - ex) * inv_rx - 0.5).max(-1.0)).max(0);
+            let i1 = floor_i(((foot.x + ex) * inv_rx - 0.5).min(wmax));
+            let j0 = ceil_i(((foot.y - ey) * inv_ry - 0.5).max(-1.0)).max(0);
+            let j1 = floor_i(((foot.y + ey) * inv_ry - 0.5).min(hmax));
             if i1 < i0 || j1 < j0 {
                 continue;
             }
@@ -122,6 +149,14 @@ pub fn splat(map: &mut HeightMap, img: &RangeImage) -> usize {
 mod tests {
     use super::*;
     use retrieval_geometry::Vec3;
+
+    #[test]
+    fn integer_floor_and_ceil_match_the_float_ones() {
+        for x in [-2.5, -2.0, -0.3, 0.0, 0.3, 1.0, 1.7, 1e9 + 0.5] {
+            assert_eq!(floor_i(x) as f64, f64::floor(x), "{x}");
+            assert_eq!(ceil_i(x) as f64, f64::ceil(x), "{x}");
+        }
+    }
 
     #[test]
     fn two_views_fill_each_others_holes() {

@@ -178,6 +178,88 @@ fn split_at_edges(
     parts
 }
 
+/// Candidate splits of a region across its major axis, at its silhouette's
+/// waist or its largest step in width, where two touching objects of the
+/// same height meet; each candidate is two parts.
+#[allow(
+    clippy::cast_possible_truncation,
+    clippy::cast_sign_loss,
+    clippy::cast_precision_loss
+)]
+fn split_at_waist(map: &HeightMap, cells: &[usize], min_area: usize) -> Vec<Vec<Vec<usize>>> {
+    let w = map.width;
+    let n = cells.len() as f64;
+    if cells.len() < 2 * min_area.max(1) {
+        return Vec::new();
+    }
+    let xy: Vec<(f64, f64)> = cells
+        .iter()
+        .map(|&c| ((c % w) as f64, (c / w) as f64))
+        .collect();
+    let (mx, my) = xy
+        .iter()
+        .fold((0.0, 0.0), |a, p| (a.0 + p.0 / n, a.1 + p.1 / n));
+    let (mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0);
+    for (x, y) in &xy {
+        sxx += (x - mx) * (x - mx);
+        syy += (y - my) * (y - my);
+        sxy += (x - mx) * (y - my);
+    }
+    let angle = 0.5 * (2.0 * sxy).atan2(sxx - syy);
+    let (c, s) = (angle.cos(), angle.sin());
+    let along: Vec<f64> = xy
+        .iter()
+        .map(|(x, y)| (x - mx) * c + (y - my) * s)
+        .collect();
+    let lo = along.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = along.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let bins = (hi - lo).ceil() as usize + 1;
+    if bins < 10 {
+        return Vec::new();
+    }
+    let mut width = vec![0usize; bins];
+    for a in &along {
+        width[(a - lo) as usize] += 1;
+    }
+    // Candidate cuts in the middle 60 %: the narrowest bin when it is clearly
+    // narrower than both sides (a waist), and the largest step in width (two
+    // objects of different widths face to face).
+    let (from, to) = (bins / 5, bins - bins / 5);
+    let mut cuts = Vec::new();
+    if let Some(cut) = (from..to).min_by_key(|&b| width[b]) {
+        let left = width[..cut].iter().copied().max().unwrap_or(0);
+        let right = width[cut + 1..].iter().copied().max().unwrap_or(0);
+        if (width[cut] as f64) <= WAIST_RATIO * left.min(right) as f64 {
+            cuts.push(cut);
+        }
+    }
+    let step = |b: usize| width[b + 1].abs_diff(width[b.saturating_sub(1)]);
+    if let Some(cut) = (from.max(1)..to.min(bins - 1)).max_by_key(|&b| step(b))
+        && (step(cut) as f64) >= STEP_RATIO * width[cut].max(1) as f64
+        && !cuts.contains(&cut)
+    {
+        cuts.push(cut);
+    }
+    cuts.into_iter()
+        .filter_map(|cut| {
+            let cut_at = lo + cut as f64 + 0.5;
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            for (c, x) in cells.iter().zip(&along) {
+                if *x < cut_at { a.push(*c) } else { b.push(*c) }
+            }
+            let parts: Vec<Vec<usize>> =
+                [a, b].into_iter().filter(|p| p.len() >= min_area).collect();
+            (parts.len() == 2).then_some(parts)
+        })
+        .collect()
+}
+
+/// A step is a change of width of at least this share between neighbouring bins.
+const STEP_RATIO: f64 = 0.2;
+
+/// A waist is a cut whose width is below this share of the narrower side's widest.
+const WAIST_RATIO: f64 = 0.8;
+
 /// One fitted part of a region: the whole region, or one side of a split.
 struct Part {
     fit: Fit,
@@ -208,18 +290,26 @@ fn fit_region(
             good,
         }]
     };
-    if fit.inlier_fraction >= p.min_fit_quality {
-        return whole(fit, true, pts);
+    let good = fit.inlier_fraction >= p.min_fit_quality;
+    if fit.inlier_fraction >= p.split_below_quality {
+        return whole(fit, good, pts);
     }
-    let parts = split_at_edges(
+    // Candidate partitions: at height edges, else at the silhouette's waist or step.
+    let edges = split_at_edges(
         map,
         region_cells,
         p.split_edge_height as f32,
         min_area / 2,
         1,
     );
-    let mut split = Vec::new();
-    if parts.len() >= 2 {
+    let candidates = if edges.len() >= 2 {
+        vec![edges]
+    } else {
+        split_at_waist(map, region_cells, min_area / 2)
+    };
+    let mut best: Option<(f64, Vec<Part>)> = None;
+    for parts in candidates {
+        let mut split = Vec::new();
         for part in &parts {
             let (pp, pw) = points_of(map, part);
             if let Ok(f) = fit_resting_with_walls(&pp, &pw, plane_z, options) {
@@ -232,18 +322,22 @@ fn fit_region(
                 });
             }
         }
+        let total: usize = split.iter().map(|s| s.cells).sum();
+        #[allow(clippy::cast_precision_loss)]
+        let quality = split
+            .iter()
+            .map(|s| s.fit.inlier_fraction * s.cells as f64)
+            .sum::<f64>()
+            / total.max(1) as f64;
+        if split.len() >= 2 && best.as_ref().is_none_or(|(q, _)| quality > *q) {
+            best = Some((quality, split));
+        }
     }
-    let total: usize = split.iter().map(|s| s.cells).sum();
-    #[allow(clippy::cast_precision_loss)]
-    let split_quality = split
-        .iter()
-        .map(|s| s.fit.inlier_fraction * s.cells as f64)
-        .sum::<f64>()
-        / total.max(1) as f64;
+    let (split_quality, split) = best.unwrap_or((0.0, Vec::new()));
     if split.len() >= 2 && split_quality > fit.inlier_fraction + 0.05 {
         split
     } else {
-        whole(fit, false, pts)
+        whole(fit, good, pts)
     }
 }
 
@@ -272,35 +366,40 @@ pub fn segment(
     // Speckle rejection and splatting per subscan, in parallel: each worker
     // splats into its own copy of the map, the copies are merged by the same
     // rule (highest surface wins), so the result does not depend on the order.
-    let empty = map.clone();
+    let workers = rayon::current_num_threads().clamp(1, images.len().max(1));
     let (merged, speckles) = images
-        .par_iter()
-        .fold(
-            || (empty.clone(), 0usize),
-            |(mut m, n), img| {
-                let mut img = img.clone();
-                let dropped = reject_speckles(
-                    &mut img.data,
+        .par_chunks(images.len().div_ceil(workers).max(1))
+        .map(|chunk| {
+            let mut m = map.clone();
+            let mut dropped = 0;
+            for img in chunk {
+                let mut data = img.data.clone();
+                dropped += reject_speckles(
+                    &mut data,
                     img.width,
                     img.height,
                     p.speckle_tolerance as f32,
                     p.speckle_support as usize,
                 );
-                splat(&mut m, &img);
-                (m, n + dropped)
-            },
-        )
-        .reduce(
-            || (empty.clone(), 0usize),
-            |(mut a, na), (b, nb)| {
-                for (x, y) in a.data.iter_mut().zip(&b.data) {
-                    if x.is_nan() || *y > *x {
-                        *x = *y;
-                    }
+                splat(
+                    &mut m,
+                    &RangeImage {
+                        data,
+                        ..img.clone_header()
+                    },
+                );
+            }
+            (m, dropped)
+        })
+        .reduce_with(|(mut a, na), (b, nb)| {
+            for (x, y) in a.data.iter_mut().zip(&b.data) {
+                if x.is_nan() || *y > *x {
+                    *x = *y;
                 }
-                (a, na + nb)
-            },
-        );
+            }
+            (a, na + nb)
+        })
+        .unwrap_or_else(|| (map.clone(), 0));
     map = merged;
     let t1 = Instant::now();
     let (w, h) = (map.width, map.height);

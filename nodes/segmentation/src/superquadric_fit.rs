@@ -86,7 +86,7 @@ impl Default for FitOptions {
             trim_factor: 0.0,
             sparse_ratio: 0.0,
             mixture_weights: false,
-            tolerance: 1e-6,
+            tolerance: 1e-4,
         }
     }
 }

@@ -121,6 +121,28 @@ fn objects_in_contact_are_one_region_and_the_split_separates_them() {
 }
 
 #[test]
+fn touching_objects_of_the_same_height_are_split_at_the_waist() {
+    let truth = scene("contact_equal");
+    let seg = scan_and_segment(&truth, 0.2);
+    println!(
+        "contact_equal: {:?}",
+        seg.objects
+            .iter()
+            .map(|o| (o.id, o.fitted, o.quality, o.split_from))
+            .collect::<Vec<_>>()
+    );
+    let fitted: Vec<_> = seg.objects.iter().filter(|o| o.fitted).collect();
+    assert_eq!(fitted.len(), 2, "both cylinders fitted after the split");
+    assert!(
+        fitted.iter().all(|o| o.split_from > 0),
+        "they came from one region"
+    );
+    for (c, s, _) in errors(&seg, &truth) {
+        assert!(c < 4e-3 && s < 4e-3, "{c} {s}");
+    }
+}
+
+#[test]
 fn the_demo_scene_with_a_lying_cylinder_is_fitted() {
     let truth = scene("demo");
     let seg = scan_and_segment(&truth, 0.3);
