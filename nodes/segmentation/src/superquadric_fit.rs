@@ -702,6 +702,10 @@ pub fn resting_initial(points: &[Vec3], plane_z: f64) -> ([f64; 8], [f64; 8]) {
     (upright, lying)
 }
 
+/// How far (as a share of the smaller half-width) the half-height of a region
+/// may differ from it for the lying hypothesis to be tried.
+const LYING_TOLERANCE: f64 = 0.35;
+
 /// The better of the upright and lying fits of a resting object.
 pub fn fit_resting(points: &[Vec3], plane_z: f64, o: &FitOptions) -> Result<Fit, FitError> {
     fit_resting_with_walls(points, &[], plane_z, o)
@@ -715,6 +719,13 @@ pub fn fit_resting_with_walls(
     o: &FitOptions,
 ) -> Result<Fit, FitError> {
     let (up, lying) = resting_initial(points, plane_z);
+    // A lying object's cross-section is round or square, so its height is
+    // about its smaller width; otherwise the lying hypothesis is not tried
+    // (an object lying on a flat face is an upright box to the fit).
+    let (half_h, half_w) = (up[5], up[3].min(up[4]));
+    if (half_h - half_w).abs() > LYING_TOLERANCE * half_w {
+        return fit_with_walls(Model::Upright { plane_z }, &up, points, walls, o);
+    }
     // The two hypotheses are independent: fitted side by side.
     let (a, b) = rayon::join(
         || fit_with_walls(Model::Upright { plane_z }, &up, points, walls, o),
