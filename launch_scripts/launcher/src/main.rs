@@ -6,7 +6,7 @@
 //!
 //! ```text
 //! retrieval_launch [--check] [--bin-dir DIR] [--config-dir DIR] [--timeout SECONDS]
-//!                  [--retrieve [--scene NAME] [--out DIR] [--time-scale X]]
+//!                  [--retrieve [--scene NAME] [--out DIR] [--time-scale X] [--record]]
 //! ```
 //! With `--retrieve` the launcher runs the whole task once the nodes answer:
 //! it sends the motion coordinator's `retrieve_objects` goal for the scene
@@ -15,6 +15,10 @@
 //! merged range image and the superquadrics of every scan) are written to
 //! `--out` (default `output/<scene>-<time>`), named at the end, with the
 //! planner's picture of each plan (strata, hulls, the chosen grasp).
+//! With `--record` the run is also recorded to `OUT/recording` (rosbag2,
+//! MCAP) by `retrieval-record` (the Python tools; `RETRIEVAL_PYTHON` names the
+//! Python that has them, default `python3`): every topic but the raw camera
+//! frames (`/stripe_frames`, about 40 MB/s) and `/parameter_events`.
 //! The nodes inherit the environment, so `ROS_DOMAIN_ID` selects the domain.
 
 use std::path::{Path, PathBuf};
@@ -47,6 +51,7 @@ struct Options {
     scene: String,
     out: Option<PathBuf>,
     time_scale: f64,
+    record: bool,
     bin_dir: PathBuf,
     config_dir: PathBuf,
     timeout: Duration,
@@ -63,6 +68,7 @@ fn options() -> Result<Options, String> {
         scene: "demo".into(),
         out: None,
         time_scale: 4.0,
+        record: false,
         config_dir: retrieval_kit::node::default_config_dir()
             .unwrap_or_else(|| PathBuf::from("config")),
         bin_dir: exe_dir,
@@ -73,6 +79,7 @@ fn options() -> Result<Options, String> {
         match a.as_str() {
             "--check" => o.check = true,
             "--retrieve" => o.retrieve = true,
+            "--record" => o.record = true,
             "--scene" => o.scene = args.next().ok_or("--scene needs a value")?,
             "--out" => o.out = Some(args.next().ok_or("--out needs a value")?.into()),
             "--time-scale" => {
@@ -96,7 +103,7 @@ fn options() -> Result<Options, String> {
             }
             "--ros-args" => break,
             "-h" | "--help" => {
-                return Err("usage: retrieval_launch [--check] [--bin-dir DIR] [--config-dir DIR] [--timeout SECONDS] [--retrieve [--scene NAME] [--out DIR] [--time-scale X]]".into());
+                return Err("usage: retrieval_launch [--check] [--bin-dir DIR] [--config-dir DIR] [--timeout SECONDS] [--retrieve [--scene NAME] [--out DIR] [--time-scale X] [--record]]".into());
             }
             other => return Err(format!("unknown argument {other:?}")),
         }
@@ -132,14 +139,39 @@ fn spawn(o: &Options, node: &str, extra: &[String]) -> Result<Child, String> {
         .map_err(|e| format!("cannot start {}: {e}", exe.display()))
 }
 
+/// Topics the demo's recording leaves out (regex).
+const RECORD_EXCLUDE: &str = "^/parameter_events$|^/stripe_frames$";
+
+/// Starts the recorder of the Python tools, writing to `out/recording`.
+fn spawn_recorder(o: &Options, out: &Path) -> Result<Child, String> {
+    let python = std::env::var("RETRIEVAL_PYTHON").unwrap_or_else(|_| "python3".into());
+    let profile = o.config_dir.join("fastdds_large_data.xml");
+    let mut cmd = Command::new(&python);
+    cmd.args(["-m", "retrieval_tools.record", "-o"])
+        .arg(out.join("recording"))
+        .args(["--exclude", RECORD_EXCLUDE])
+        .stdin(Stdio::null());
+    if std::env::var_os("FASTRTPS_DEFAULT_PROFILES_FILE").is_none() {
+        // Large messages from the Rust nodes need Fast DDS's bigger socket buffers.
+        cmd.env("FASTRTPS_DEFAULT_PROFILES_FILE", profile);
+    }
+    cmd.spawn()
+        .map_err(|e| format!("cannot start the recorder ({python} -m retrieval_tools.record): {e}"))
+}
+
 fn stop(children: &mut [(String, Child)]) -> bool {
+    stop_within(children, Duration::from_secs(10))
+}
+
+/// SIGINT to each child, SIGKILL to those still running after `grace`.
+fn stop_within(children: &mut [(String, Child)], grace: Duration) -> bool {
     for (_, c) in children.iter() {
         let _ = Command::new("kill")
             .arg("-INT")
             .arg(c.id().to_string())
             .status();
     }
-    let deadline = Instant::now() + Duration::from_secs(10);
+    let deadline = Instant::now() + grace;
     let mut clean = true;
     for (name, c) in children.iter_mut() {
         let status = loop {
@@ -201,6 +233,17 @@ async fn main() -> ExitCode {
         out_dir
     };
     let mut children = Vec::new();
+    if o.retrieve && o.record {
+        // First, so that it sees every node and latched message from the start.
+        match spawn_recorder(&o, &out_dir) {
+            Ok(c) => children.push(("retrieval-record".to_string(), c)),
+            Err(e) => {
+                eprintln!("[retrieval_launch] {e}");
+                node.stop();
+                return ExitCode::FAILURE;
+            }
+        }
+    }
     for name in NODES {
         let extra = if o.retrieve {
             run_params(&o, name, &out_dir)
@@ -224,7 +267,7 @@ async fn main() -> ExitCode {
     // One list_parameters client per node, all asked at once.
     let q = retrieval_kit::qos::services();
     let mut clients = Vec::new();
-    for (name, child) in &children {
+    for (name, child) in children.iter().filter(|(n, _)| NODES.contains(&n.as_str())) {
         let client = Name::new(&format!("/{name}"), "list_parameters")
             .map_err(|e| format!("{e:?}"))
             .and_then(|n| {
@@ -295,7 +338,22 @@ async fn main() -> ExitCode {
         println!("running; press Ctrl-C to stop");
         shutdown_signal().await;
     }
-    let clean = stop(&mut children);
+    let recording = o.retrieve && o.record;
+    let clean = if recording && !children.is_empty() {
+        // The recorder first, with time to close the recording.
+        let (rec, nodes) = children.split_at_mut(1);
+        let rec_ok = stop_within(rec, Duration::from_secs(60));
+        let nodes_ok = stop(nodes);
+        if rec_ok {
+            println!(
+                "recording: {} (retrieval-replay, rosbags, Foxglove or ros2 bag open it)",
+                out_dir.join("recording").display()
+            );
+        }
+        rec_ok && nodes_ok
+    } else {
+        stop(&mut children)
+    };
     node.stop();
     if all_alive && clean && task_ok {
         ExitCode::SUCCESS

@@ -40,8 +40,12 @@ pub fn rotation_zyz(phi: f64, theta: f64, psi: f64) -> Rot3 {
 /// At theta = 0 or pi (gimbal lock) psi is 0 and phi takes the whole yaw.
 pub fn euler_zyz(r: &Rot3) -> (f64, f64, f64) {
     let m = r.matrix();
-    let theta = m[(2, 2)].clamp(-1.0, 1.0).acos();
-    if theta.sin().abs() < 1e-9 {
+    // sin(theta) from the off-diagonal terms: acos of m22 near 1 turns
+    // rounding noise of 1e-16 into an angle of 1e-8, whose phi and psi would
+    // then be read from noise.
+    let s = m[(0, 2)].hypot(m[(1, 2)]);
+    let theta = s.atan2(m[(2, 2)]);
+    if s < 1e-7 {
         let phi = if m[(2, 2)] > 0.0 {
             m[(1, 0)].atan2(m[(0, 0)])
         } else {
@@ -178,6 +182,24 @@ mod tests {
         // phi = pi/2 then: onto world y.
         let r = rotation_zyz(FRAC_PI_2, FRAC_PI_2, 0.0);
         assert!((r.matrix().column(2).into_owned() - Vec3::y()).norm() < 1e-12);
+    }
+
+    #[test]
+    fn zyz_of_a_yaw_with_rounding_noise_keeps_the_yaw() {
+        // A pure yaw through a float32 quaternion, as a message carries it.
+        let q = UnitQuaternion::from_axis_angle(&Vec3::z_axis(), 0.35);
+        let q32 = nalgebra::Quaternion::new(
+            f64::from(q.w as f32),
+            f64::from(q.i as f32),
+            f64::from(q.j as f32),
+            f64::from(q.k as f32),
+        );
+        let r = UnitQuaternion::from_quaternion(q32).to_rotation_matrix();
+        let (p, t, s) = euler_zyz(&r);
+        assert!(t.abs() < 1e-6, "{t}");
+        assert!((p + s - 0.35).abs() < 1e-6, "{p} {s}");
+        let back = rotation_zyz(p, t, s);
+        assert!((back.matrix() - r.matrix()).norm() < 1e-6);
     }
 
     #[test]

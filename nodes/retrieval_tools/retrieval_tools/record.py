@@ -1,0 +1,135 @@
+"""Records topics of a running graph to a rosbag2 recording in MCAP format
+(zstd-compressed chunks), with each type's ROS 2 message definition and
+RIHS01 hash embedded, so ``ros2 bag info/play``, Foxglove and the Python
+readers (rosbags, mcap-ros2-support) open it.
+
+    retrieval-record -o OUT_DIR [--topics T ...] [--exclude REGEX]
+                     [--duration S] [--domain N]
+
+Topics are discovered while recording (every half second), so nodes may
+start later; each is subscribed with the QoS its publishers offer (a
+transient-local topic's latched message is recorded too). The messages are
+stored as they arrived on the wire (serialized CDR, never decoded). Stops on
+Ctrl-C / SIGTERM / --duration, closing the recording cleanly.
+"""
+from __future__ import annotations
+
+import argparse
+import re
+import signal
+import sys
+import time
+from pathlib import Path
+
+from .qos import subscription_qos, to_bag
+from .types import UnknownType, definition, python_class, typestore
+
+DEFAULT_EXCLUDE = r"^/parameter_events$"
+
+
+class Recorder:
+    def __init__(self, node, out: Path, topics, exclude, log=print):
+        from rosbags.rosbag2 import StoragePlugin, Writer
+
+        self.node = node
+        self.topics = set(topics or [])
+        self.exclude = re.compile(exclude) if exclude else None
+        self.log = log
+        self.store = typestore()
+        self.writer = Writer(out, version=8, storage_plugin=StoragePlugin.MCAP)
+        from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
+
+        self.writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
+        self.writer.open()
+        self.connections = {}
+        self.subs = []
+        self.skipped = set()
+        self.counts = {}
+
+    def wanted(self, topic: str) -> bool:
+        if self.topics:
+            return topic in self.topics
+        return not (self.exclude and self.exclude.search(topic))
+
+    def discover(self):
+        for topic, types in self.node.get_topic_names_and_types():
+            if topic in self.connections or topic in self.skipped or not self.wanted(topic):
+                continue
+            infos = self.node.get_publishers_info_by_topic(topic)
+            if not infos:
+                continue
+            type_name = types[0]
+            try:
+                cls = python_class(type_name)
+                msgdef, rihs = definition(self.store, type_name)
+            except (UnknownType, KeyError, AssertionError) as e:
+                self.log(f"not recording {topic}: {e}")
+                self.skipped.add(topic)
+                continue
+            hashes = {str(getattr(i, "topic_type_hash", "")) for i in infos}
+            qos = subscription_qos(infos)
+            conn = self.writer.add_connection(
+                topic,
+                type_name,
+                msgdef=msgdef,
+                rihs01=rihs,
+                offered_qos_profiles=[to_bag(i.qos_profile) for i in infos],
+            )
+            self.connections[topic] = conn
+            self.counts[topic] = 0
+
+            def on_msg(data, conn=conn, topic=topic):
+                self.writer.write(conn, time.time_ns(), bytes(data))
+                self.counts[topic] += 1
+
+            self.subs.append(self.node.create_subscription(cls, topic, on_msg, qos, raw=True))
+            self.log(f"recording {topic} [{type_name}]" + (f" ({len(hashes)} type hashes seen)" if len(hashes) > 1 else ""))
+
+    def close(self):
+        self.writer.close()
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("-o", "--output", required=True, type=Path, help="recording directory to create")
+    ap.add_argument("--topics", nargs="*", default=None, help="only these topics (default: all)")
+    ap.add_argument("--exclude", default=DEFAULT_EXCLUDE, help="regex of topics not to record")
+    ap.add_argument("--duration", type=float, default=0.0, help="stop after this many seconds (0 = until Ctrl-C)")
+    ap.add_argument("--domain", type=int, default=None, help="ROS domain (default: ROS_DOMAIN_ID)")
+    args = ap.parse_args(argv)
+    if args.output.exists():
+        print(f"retrieval-record: {args.output} exists already; not overwriting", file=sys.stderr)
+        return 2
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=args.domain) if args.domain is not None else rclpy.init(context=ctx)
+    node = rclpy.create_node("retrieval_record", context=ctx)
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(node)
+    rec = Recorder(node, args.output, args.topics, args.exclude,
+                   log=lambda m: print(f"retrieval-record: {m}", flush=True))
+    stop = []
+    signal.signal(signal.SIGINT, lambda *_: stop.append(1))
+    signal.signal(signal.SIGTERM, lambda *_: stop.append(1))
+    start = time.monotonic()
+    next_discovery = 0.0
+    try:
+        while not stop and (args.duration <= 0 or time.monotonic() - start < args.duration):
+            if time.monotonic() >= next_discovery:
+                rec.discover()
+                next_discovery = time.monotonic() + 0.5
+            ex.spin_once(timeout_sec=0.05)
+    finally:
+        rec.close()
+        total = sum(rec.counts.values())
+        print(f"retrieval-record: {total} messages on {len(rec.counts)} topics written to {args.output}", flush=True)
+        ex.shutdown()
+        node.destroy_node()
+        rclpy.shutdown(context=ctx)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
