@@ -67,6 +67,9 @@ def fill(msg, values, path="") -> None:
 
 class Graph:
     def __init__(self, domain=None, timeout=10.0):
+        from .qos import large_data_profile
+
+        large_data_profile()
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
 

@@ -3,6 +3,18 @@ converted between rclpy and rosbags (the recording's
 ``offered_qos_profiles``)."""
 from __future__ import annotations
 
+import os
+from pathlib import Path
+
+
+def large_data_profile() -> None:
+    """Points Fast DDS at the project's profile with 4 MiB socket buffers
+    (large messages from the Rust nodes are lost without it), unless the
+    user named a profile; call before rclpy.init."""
+    profile = Path(__file__).resolve().parents[3] / "config" / "fastdds_large_data.xml"
+    if profile.is_file():
+        os.environ.setdefault("FASTRTPS_DEFAULT_PROFILES_FILE", str(profile))
+
 
 def subscription_qos(infos):
     """A subscription QoS compatible with every publisher in ``infos``

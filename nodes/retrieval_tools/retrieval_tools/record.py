@@ -100,6 +100,9 @@ def main(argv=None) -> int:
     if args.output.exists():
         print(f"retrieval-record: {args.output} exists already; not overwriting", file=sys.stderr)
         return 2
+    from .qos import large_data_profile
+
+    large_data_profile()
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
 

@@ -67,6 +67,9 @@ def main(argv=None) -> int:
     except BadRecording as e:
         print(f"retrieval-replay: {e}", file=sys.stderr)
         return 2
+    from .qos import large_data_profile
+
+    large_data_profile()
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
 
