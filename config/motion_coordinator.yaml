@@ -31,3 +31,6 @@ motion_coordinator:
     time_scale: 4.0
     # Folder for the run reports; empty = none.
     report_dir: ""
+    # Stop the retrieval after this many unsuccessful attempts in a row
+    # (the clutter benchmark's rounds stop at 2, as VGN's do); 0 = never.
+    stop_after_failures: 0

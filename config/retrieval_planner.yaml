@@ -19,6 +19,15 @@ retrieval_planner:
     vertical_epsilon: 0.05
     # Directory for a figure (PNG) of each plan; empty = none.
     figure_dir: ""
+    # Object order: "paper" (strata, groups, hull layers) or "random" (a
+    # seeded shuffle, for the benchmark's ablation).
+    ordering: "paper"
+    # Seed of the "random" ordering (mixed with the scene's object ids).
+    order_seed: 0
+    # Lateral approaches for tall thin objects (false: top grasps only).
+    lateral_approaches: true
+    # Collision screening of the finger boxes against the neighbours.
+    collision_screening: true
     # The PENN hand's geometry.
     hand:
       # Finger length from the palm to the fingertip, metres.

@@ -35,6 +35,9 @@ scene_sim:
     grip_force: 5.0
     # The table's extent [x_min, x_max, y_min, y_max]: an object released outside it leaves the scene.
     table_extent: [-0.3, 0.3, -0.3, 0.3]
+    # File the truth log (the JSON of ~/truth_log) is written to on every
+    # change, for benchmarks; empty = none.
+    truth_file: ""
     # Geometry of the scanner head (the same as gus's).
     scanner:
       # Laser source to support plane, metres.

@@ -28,6 +28,9 @@ segmentation:
     # Explained fraction below which a split of the region is tried (kept
     # only when the parts explain more; at least min_fit_quality).
     split_below_quality: 0.95
+    # Try to split poor regions holding touching objects (false: never, the
+    # benchmark's ablation).
+    split_touching: true
     # Points the fit uses at most (a deterministic subsample).
     max_fit_points: 800
     # Directory for the merged range image and superquadric PNGs; empty = none.

@@ -6,6 +6,7 @@
 //!
 //! ```text
 //! retrieval_launch [--check] [--bin-dir DIR] [--config-dir DIR] [--timeout SECONDS]
+//!                  [--param NODE:NAME:=VALUE ...]
 //!                  [--retrieve [--scene NAME] [--out DIR] [--time-scale X] [--record]]
 //! ```
 //! With `--retrieve` the launcher runs the whole task once the nodes answer:
@@ -52,6 +53,8 @@ struct Options {
     out: Option<PathBuf>,
     time_scale: f64,
     record: bool,
+    /// Extra `(node, "name:=value")` parameters.
+    params: Vec<(String, String)>,
     bin_dir: PathBuf,
     config_dir: PathBuf,
     timeout: Duration,
@@ -69,6 +72,7 @@ fn options() -> Result<Options, String> {
         out: None,
         time_scale: 4.0,
         record: false,
+        params: Vec::new(),
         config_dir: retrieval_kit::node::default_config_dir()
             .unwrap_or_else(|| PathBuf::from("config")),
         bin_dir: exe_dir,
@@ -80,6 +84,16 @@ fn options() -> Result<Options, String> {
             "--check" => o.check = true,
             "--retrieve" => o.retrieve = true,
             "--record" => o.record = true,
+            "--param" => {
+                let v = args.next().ok_or("--param needs NODE:NAME:=VALUE")?;
+                let (node, rest) = v
+                    .split_once(':')
+                    .filter(|(n, r)| NODES.contains(n) && r.contains(":="))
+                    .ok_or(format!(
+                        "--param {v:?}: want NODE:NAME:=VALUE with NODE one of {NODES:?}"
+                    ))?;
+                o.params.push((node.to_string(), rest.to_string()));
+            }
             "--scene" => o.scene = args.next().ok_or("--scene needs a value")?,
             "--out" => o.out = Some(args.next().ok_or("--out needs a value")?.into()),
             "--time-scale" => {
@@ -103,7 +117,7 @@ fn options() -> Result<Options, String> {
             }
             "--ros-args" => break,
             "-h" | "--help" => {
-                return Err("usage: retrieval_launch [--check] [--bin-dir DIR] [--config-dir DIR] [--timeout SECONDS] [--retrieve [--scene NAME] [--out DIR] [--time-scale X] [--record]]".into());
+                return Err("usage: retrieval_launch [--check] [--bin-dir DIR] [--config-dir DIR] [--timeout SECONDS] [--param NODE:NAME:=VALUE ...] [--retrieve [--scene NAME] [--out DIR] [--time-scale X] [--record]]".into());
             }
             other => return Err(format!("unknown argument {other:?}")),
         }
@@ -245,11 +259,15 @@ async fn main() -> ExitCode {
         }
     }
     for name in NODES {
-        let extra = if o.retrieve {
+        let mut extra = if o.retrieve {
             run_params(&o, name, &out_dir)
         } else {
             Vec::new()
         };
+        // Last, so that they win over the run's own.
+        for (_, v) in o.params.iter().filter(|(n, _)| n == name) {
+            extra.extend(["-p".to_string(), v.clone()]);
+        }
         match spawn(&o, name, &extra) {
             Ok(c) => children.push(((*name).to_string(), c)),
             Err(e) => {

@@ -25,6 +25,8 @@ struct Open {
     asm: Assembler,
     opened: Instant,
     stop_deadline: Option<Instant>,
+    /// Time spent detecting and triangulating this subscan's frames.
+    busy: Duration,
 }
 
 #[tokio::main(flavor = "multi_thread", worker_threads = 2)]
@@ -93,14 +95,15 @@ async fn main() -> ExitCode {
         let valid = o.asm.data.iter().filter(|v| v.is_finite()).count();
         info!(
             logger,
-            "subscan {}/{} ({why}): {} of {} frames, {} x {} px, {:.1} % with a return",
+            "subscan {}/{} ({why}): {} of {} frames, {} x {} px, {:.1} % with a return; processing {:.1} ms",
             t.set_id,
             t.subscan_index,
             o.asm.frames_received,
             t.frames_expected,
             g.columns,
             g.rows,
-            100.0 * valid as f64 / o.asm.data.len().max(1) as f64
+            100.0 * valid as f64 / o.asm.data.len().max(1) as f64,
+            o.busy.as_secs_f64() * 1e3
         );
         let _ = out.publish(msg);
     };
@@ -144,7 +147,7 @@ async fn main() -> ExitCode {
                             }
                             #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
                             let asm = Assembler::new(g, params.scanner.clone(), params.projection_correction, params.min_peak as u8);
-                            let mut o = Open { trigger: t, asm, opened: Instant::now(), stop_deadline: None };
+                            let mut o = Open { trigger: t, asm, opened: Instant::now(), stop_deadline: None, busy: Duration::ZERO };
                             for f in std::mem::take(&mut early) {
                                 if f.set_id == o.trigger.set_id && f.subscan_index == o.trigger.subscan_index {
                                     add(&mut o, &f, &mut frame_health, &node.logger);
@@ -236,11 +239,14 @@ fn add(
             }
         })
         .and_then(|()| {
-            o.asm.add_frame(
+            let started = Instant::now();
+            let r = o.asm.add_frame(
                 &img.data,
                 img.step as usize,
                 &iso_from_pose(&f.world_from_scanner),
-            )
+            );
+            o.busy += started.elapsed();
+            r
         });
     match checked {
         Ok(_) => health.accept(),

@@ -45,6 +45,9 @@ pub struct Params {
     pub time_scale: f64,
     /// Folder for the run reports; empty = none.
     pub report_dir: String,
+    /// Stop the retrieval after this many unsuccessful attempts in a row
+    /// (the clutter benchmark's rounds stop at 2, as VGN's do); 0 = never.
+    pub stop_after_failures: i64,
 }
 
 impl Default for Params {
@@ -64,6 +67,7 @@ impl Default for Params {
             scan_velocity: 0.04,
             time_scale: 4.0,
             report_dir: String::new(),
+            stop_after_failures: 0,
         }
     }
 }
@@ -80,6 +84,9 @@ impl NodeParams for Params {
             ("time_scale", self.time_scale),
         ] {
             retrieval_geometry::require_positive(n, v)?;
+        }
+        if self.stop_after_failures < 0 {
+            return Err("stop_after_failures must be >= 0".into());
         }
         if self.drop_off.len() != 3
             || self.hand_arm_base.len() != 4

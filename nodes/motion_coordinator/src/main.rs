@@ -543,6 +543,8 @@ async fn retrieve(
     let mut unreachable_at: Vec<(f64, f64)> = Vec::new();
     let mut scans = 0u32;
     let mut failures_in_a_row = 0;
+    // Unsuccessful attempts in a row, whatever the outcome (stop_after_failures).
+    let mut misses_in_a_row = 0i64;
     let fb = |stage: &str, result: &RetrieveObjectsResult, obj: u32, message: String| {
         RetrieveObjectsFeedback {
             stage: stage.into(),
@@ -679,10 +681,24 @@ async fn retrieve(
             outcome: outcome_name(r.outcome).into(),
             message: r.message.clone(),
         });
+        if r.outcome != ExecuteGraspResult::OUTCOME_SUCCEEDED {
+            misses_in_a_row += 1;
+        }
+        if p.stop_after_failures > 0 && misses_in_a_row >= p.stop_after_failures {
+            if r.outcome == ExecuteGraspResult::OUTCOME_UNEXPECTED_CONTACT
+                || r.outcome == ExecuteGraspResult::OUTCOME_LOST_CONTACT
+            {
+                result.anomalies += 1;
+            }
+            final_message =
+                format!("stopped after {misses_in_a_row} unsuccessful attempts in a row");
+            break;
+        }
         match r.outcome {
             ExecuteGraspResult::OUTCOME_SUCCEEDED => {
                 result.objects_removed += 1;
                 failures_in_a_row = 0;
+                misses_in_a_row = 0;
             }
             ExecuteGraspResult::OUTCOME_UNEXPECTED_CONTACT
             | ExecuteGraspResult::OUTCOME_LOST_CONTACT => {
@@ -732,6 +748,9 @@ async fn retrieve(
             let path = dir.join("report.md");
             if std::fs::write(&path, report.markdown()).is_ok() {
                 result.report_path = path.display().to_string();
+            }
+            if let Err(e) = std::fs::write(dir.join("report.json"), report.json()) {
+                warn!(shared.logger, "cannot write report.json: {e}");
             }
         }
     }

@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 
 /// One attempt of the loop.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Attempt {
     /// Scene (subscan set) it was planned from.
     pub set_id: u32,
@@ -19,7 +19,7 @@ pub struct Attempt {
 }
 
 /// The whole run.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
 pub struct RunReport {
     /// Scene file or region, for the title.
     pub title: String,
@@ -42,6 +42,11 @@ pub struct RunReport {
 }
 
 impl RunReport {
+    /// The report as JSON (for programs: the clutter benchmark reads it).
+    pub fn json(&self) -> String {
+        serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+    }
+
     /// The report as markdown.
     pub fn markdown(&self) -> String {
         let mut s = String::new();

@@ -48,6 +48,15 @@ pub struct Params {
     pub vertical_epsilon: f64,
     /// Directory for a figure (PNG) of each plan; empty = none.
     pub figure_dir: String,
+    /// Object order: "paper" (strata, groups, hull layers) or "random" (a
+    /// seeded shuffle, for the benchmark's ablation).
+    pub ordering: String,
+    /// Seed of the "random" ordering (mixed with the scene's object ids).
+    pub order_seed: i64,
+    /// Lateral approaches for tall thin objects (false: top grasps only).
+    pub lateral_approaches: bool,
+    /// Collision screening of the finger boxes against the neighbours.
+    pub collision_screening: bool,
     /// The PENN hand's geometry.
     pub hand: HandModel,
 }
@@ -64,6 +73,10 @@ impl Default for Params {
             strata_gap: 0.03,
             vertical_epsilon: 0.05,
             figure_dir: String::new(),
+            ordering: "paper".into(),
+            order_seed: 0,
+            lateral_approaches: true,
+            collision_screening: true,
             hand: HandModel::default(),
         }
     }
@@ -80,11 +93,12 @@ impl NodeParams for Params {
             && self.strata_gap > 0.0
             && self.vertical_epsilon > 0.0
             && self.vertical_epsilon < 1.0
+            && (self.ordering == "paper" || self.ordering == "random")
         {
             self.hand.validate()
         } else {
             Err(
-                "all distances and ratios must be > 0, d_a > d_t, vertical_epsilon in (0, 1)"
+                "all distances and ratios must be > 0, d_a > d_t, vertical_epsilon in (0, 1), ordering \"paper\" or \"random\""
                     .to_string(),
             )
         }

@@ -225,11 +225,16 @@ pub fn plan_next(
         .iter()
         .map(|&i| items[i].frame.as_ref().map_or(0.0, |f| f.height))
         .collect();
-    let strata_local = crate::strata::height_strata(&heights, p.strata_gap);
-    let strata: Vec<Vec<usize>> = strata_local
-        .iter()
-        .map(|s| s.iter().map(|&k| targets[k]).collect())
-        .collect();
+    let random = p.ordering == "random";
+    let strata: Vec<Vec<usize>> = if random {
+        // The ablation: no strata, one shuffled list.
+        vec![targets.clone()]
+    } else {
+        crate::strata::height_strata(&heights, p.strata_gap)
+            .iter()
+            .map(|s| s.iter().map(|&k| targets[k]).collect())
+            .collect()
+    };
     let centres: Vec<Vec2> = items.iter().map(|it| it.footprint.centre).collect();
     let mut outcome = PlanOutcome {
         chosen: None,
@@ -285,6 +290,24 @@ pub fn plan_next(
             }
         }
         outcome.hulls.push(stratum_hulls);
+        if random {
+            #[allow(clippy::cast_sign_loss)]
+            let mut seed = p.order_seed as u64;
+            for &(i, ..) in &candidates {
+                seed = seed.rotate_left(7) ^ u64::from(items[i].obj.id);
+            }
+            let mut rng = retrieval_geometry::SplitMix64::new(seed);
+            // Fisher-Yates.
+            for k in (1..candidates.len()).rev() {
+                #[allow(
+                    clippy::cast_possible_truncation,
+                    clippy::cast_sign_loss,
+                    clippy::cast_precision_loss
+                )]
+                let j = ((rng.uniform() * (k + 1) as f64) as usize).min(k);
+                candidates.swap(k, j);
+            }
+        }
         let stratum_top = stratum
             .iter()
             .filter_map(|&i| items[i].frame.as_ref().map(|f| f.top_z))
@@ -295,7 +318,8 @@ pub fn plan_next(
             };
             let id = items[i].obj.id;
             let [ax, ay, az] = f.a_sorted;
-            let lateral = f.vertical_axis_is_largest()
+            let lateral = p.lateral_approaches
+                && f.vertical_axis_is_largest()
                 && az > p.lateral_height
                 && az / ax > p.rho_min
                 && az / ay > p.rho_min;
@@ -447,11 +471,14 @@ pub fn plan_next(
                 let mut blocker = 0;
                 for rot in &orientations {
                     let boxes = finger_boxes(&f, t, rot, &p.hand);
-                    match items
-                        .iter()
-                        .enumerate()
-                        .find(|(j, it)| *j != i && boxes.iter().any(|b| b.overlaps(&it.footprint)))
-                    {
+                    let blocking = if p.collision_screening {
+                        items.iter().enumerate().find(|(j, it)| {
+                            *j != i && boxes.iter().any(|b| b.overlaps(&it.footprint))
+                        })
+                    } else {
+                        None
+                    };
+                    match blocking {
                         Some((_, it)) => blocker = it.obj.id,
                         None => {
                             found = Some((*rot, boxes));

@@ -167,3 +167,54 @@ fn the_plan_figure_is_written() {
         let _ = std::fs::remove_file(&path);
     }
 }
+
+#[test]
+fn the_ablations_switch_off_the_lateral_approach_the_screening_and_the_order() {
+    // Without lateral approaches the bottle is taken from the top.
+    let p = Params {
+        lateral_approaches: false,
+        ..Params::default()
+    };
+    let out = plan_next(&scene("tall_thin"), 0.0, &wrist(), &p).expect("valid");
+    assert_eq!(out.chosen.expect("a plan").approach, Approach::Top);
+    // Without collision screening no grasp is ever rejected for its finger boxes.
+    let objects = scene("cluster");
+    let p = Params {
+        collision_screening: false,
+        ..Params::default()
+    };
+    let out = plan_next(&objects, 0.0, &wrist(), &p).expect("valid");
+    assert!(out.chosen.is_some());
+    assert!(!out.rejected.iter().any(|r| r.reason.contains("collide")));
+    // The random order is seeded: the same seed, the same choice; over seeds,
+    // objects other than the paper's first are chosen.
+    let paper = plan_next(&objects, 0.0, &wrist(), &Params::default())
+        .expect("valid")
+        .chosen
+        .expect("a plan")
+        .object_id;
+    let random = |seed| {
+        let p = Params {
+            ordering: "random".into(),
+            order_seed: seed,
+            ..Params::default()
+        };
+        plan_next(&objects, 0.0, &wrist(), &p)
+            .expect("valid")
+            .chosen
+            .expect("a plan")
+            .object_id
+    };
+    assert_eq!(random(3), random(3));
+    let chosen: std::collections::HashSet<u32> = (0..20).map(random).collect();
+    assert!(
+        chosen.len() > 3 && chosen.iter().any(|&id| id != paper),
+        "{chosen:?}"
+    );
+    // Only the two words are orderings.
+    let bad = Params {
+        ordering: "alphabetical".into(),
+        ..Params::default()
+    };
+    assert!(retrieval_kit::NodeParams::validate(&bad).is_err());
+}

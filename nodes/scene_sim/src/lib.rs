@@ -53,6 +53,9 @@ pub struct Params {
     pub grip_force: f64,
     /// The table's extent [x_min, x_max, y_min, y_max]: an object released outside it leaves the scene.
     pub table_extent: Vec<f64>,
+    /// File the truth log (the JSON of `~/truth_log`) is written to on every
+    /// change, for benchmarks; empty = none.
+    pub truth_file: String,
     /// Geometry of the scanner head.
     pub scanner: ScannerHead,
     /// Geometry of the hand (the same as the planner's).
@@ -80,6 +83,7 @@ impl Default for Params {
             contact_stop_force: 0.3,
             grip_force: 5.0,
             table_extent: vec![-0.3, 0.3, -0.3, 0.3],
+            truth_file: String::new(),
             scanner: ScannerHead::default(),
             hand: retrieval_geometry::hand::HandModel::default(),
             noise: SensorNoise::default(),

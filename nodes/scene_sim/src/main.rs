@@ -360,6 +360,13 @@ fn publish_truth(shared: &Shared) {
         w.hand.held.map_or("null".to_string(), |h| h.0.to_string())
     );
     drop(w);
+    if !shared.params.truth_file.is_empty() {
+        // Written whole to a temporary name, then renamed: a reader never sees half.
+        let tmp = format!("{}.tmp", shared.params.truth_file);
+        if std::fs::write(&tmp, &json).is_ok() {
+            let _ = std::fs::rename(&tmp, &shared.params.truth_file);
+        }
+    }
     let _ = shared.truth.publish(scene);
     let _ = shared.truth_log.publish(StringMsg { data: json });
 }

@@ -36,6 +36,9 @@ pub struct Params {
     /// Explained fraction below which a split of the region is tried (kept
     /// only when the parts explain more; at least `min_fit_quality`).
     pub split_below_quality: f64,
+    /// Try to split poor regions holding touching objects (false: never, the
+    /// benchmark's ablation).
+    pub split_touching: bool,
     /// Points the fit uses at most (a deterministic subsample).
     pub max_fit_points: i64,
     /// Directory for the merged range image and superquadric PNGs; empty = none.
@@ -57,6 +60,7 @@ impl Default for Params {
             min_fit_quality: 0.8,
             split_edge_height: 0.008,
             split_below_quality: 0.95,
+            split_touching: true,
             max_fit_points: 800,
             figure_dir: String::new(),
         }

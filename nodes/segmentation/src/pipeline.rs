@@ -291,7 +291,7 @@ fn fit_region(
         }]
     };
     let good = fit.inlier_fraction >= p.min_fit_quality;
-    if fit.inlier_fraction >= p.split_below_quality {
+    if fit.inlier_fraction >= p.split_below_quality || !p.split_touching {
         return whole(fit, good, pts);
     }
     // Candidate partitions: at height edges, else at the silhouette's waist or step.

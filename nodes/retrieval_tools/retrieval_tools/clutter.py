@@ -1,0 +1,301 @@
+"""The clutter-removal benchmark: the full retrieval on seeded random scenes
+(see :mod:`retrieval_tools.scenes`), through the real node graph (every node
+its own process over DDS, started by ``retrieval_launch`` for each round),
+the full system and its ablations, with a markdown and PNG report.
+
+    retrieval-clutter-bench [--quick | --full] [-o DIR] [--families F ...]
+                            [--ablations A ...] [--scenes N] [--time-scale X]
+
+A round is one scene: it ends as VGN's do, when the table is clear, when no
+grasp is found, or after two unsuccessful attempts in a row (the motion
+coordinator's ``stop_after_failures: 2``). What really happened comes from
+the simulator's truth log (objects removed at the drop-off, true collisions
+with objects other than the target), the attempts and the time per stage from
+the motion coordinator's ``report.json``, the GUS and fitting times from the
+nodes' logs.
+
+Metrics per family and ablation: grasp success rate (successful attempts /
+attempts), declutter rate (objects removed / objects placed), true
+collisions, anomalies and rescans per round, and the time per stage per round
+(median and 90th percentile).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import statistics
+import subprocess
+import sys
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+from .scenes import FAMILIES, generate, write
+
+REPO = Path(__file__).resolve().parents[3]
+
+ABLATIONS = {
+    "full": [],
+    "random_order_top_only": ["retrieval_planner:ordering:=random", "retrieval_planner:lateral_approaches:=false"],
+    "no_collision_screening": ["retrieval_planner:collision_screening:=false"],
+    "no_lateral": ["retrieval_planner:lateral_approaches:=false"],
+    "no_split": ["segmentation:split_touching:=false"],
+}
+STAGES = ("scanning", "gus", "segmentation", "fitting", "planning", "motion")
+
+
+@dataclass
+class Round:
+    ablation: str
+    family: str
+    seed: int
+    placed: int
+    removed: int = 0
+    attempts: int = 0
+    successes: int = 0
+    collisions: int = 0
+    anomalies: int = 0
+    rescans: int = 0
+    outcomes: dict = field(default_factory=dict)
+    left: list = field(default_factory=list)
+    verdict: str = ""
+    stages: dict = field(default_factory=dict)
+    wall: float = 0.0
+    error: str = ""
+
+
+def _ms(log: str, pattern: str) -> float:
+    return sum(float(m) for m in re.findall(pattern, log)) / 1e3
+
+
+def run_round(ablation, family, seed, out: Path, time_scale: float, domain: int, timeout: float, bin_dir: Path) -> Round:
+    scene = generate(family, seed)
+    d = out / "rounds" / ablation / f"{family}-{seed:03d}"
+    d.mkdir(parents=True, exist_ok=True)
+    scene_file = d / "scene.yaml"
+    write(scene, scene_file)
+    truth = d / "truth.json"
+    r = Round(ablation, family, seed, placed=len(scene["objects"]))
+    cmd = [str(bin_dir / "retrieval_launch"), "--retrieve", "--scene", str(scene_file), "--out", str(d),
+           "--time-scale", str(time_scale), "--param", "motion_coordinator:stop_after_failures:=2",
+           "--param", f"scene_sim:truth_file:={truth}"]
+    for p in ABLATIONS[ablation]:
+        cmd += ["--param", p]
+    if ablation.startswith("random"):
+        cmd += ["--param", f"retrieval_planner:order_seed:={seed}"]
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), RETRIEVAL_CONFIG_DIR=str(REPO / "config"))
+    started = time.monotonic()
+    with open(d / "launch.log", "w") as log:
+        try:
+            subprocess.run(cmd, env=env, stdout=log, stderr=subprocess.STDOUT, timeout=timeout, check=False)
+        except subprocess.TimeoutExpired:
+            r.error = f"round timed out after {timeout:.0f} s"
+    r.wall = time.monotonic() - started
+    text = (d / "launch.log").read_text(errors="replace")
+    try:
+        rep = json.loads((d / "report.json").read_text())
+        tl = json.loads(truth.read_text())
+    except (OSError, ValueError) as e:
+        r.error = r.error or f"no report: {e}"
+        return r
+    r.removed = len(tl.get("removed", []))
+    r.collisions = len(tl.get("collisions", []))
+    r.attempts = len(rep["attempts"])
+    r.successes = sum(1 for a in rep["attempts"] if a["outcome"] == "succeeded")
+    for a in rep["attempts"]:
+        r.outcomes[a["outcome"]] = r.outcomes.get(a["outcome"], 0) + 1
+    r.anomalies = rep["anomalies"]
+    r.rescans = rep["rescans"]
+    r.left = [why for _, why in rep.get("left", [])]
+    r.verdict = rep.get("verdict", "")
+    scan, seg, plan, motion = rep["stage_seconds"]
+    gus = _ms(text, r"processing ([0-9.]+) ms")
+    merge = _ms(text, r"merge ([0-9.]+) ms") + _ms(text, r"regions ([0-9.]+) ms")
+    fitting = _ms(text, r"fitting ([0-9.]+) ms")
+    r.stages = {"scanning": scan, "gus": gus, "segmentation": merge, "fitting": fitting,
+                "planning": plan, "motion": motion}
+    return r
+
+
+def pct(v, q):
+    if not v:
+        return float("nan")
+    v = sorted(v)
+    return v[min(len(v) - 1, max(0, round(q * (len(v) - 1))))]
+
+
+def summarise(rounds):
+    out = {}
+    for r in rounds:
+        out.setdefault((r.ablation, r.family), []).append(r)
+    rows = []
+    for (ab, fam), rs in sorted(out.items(), key=lambda kv: (list(ABLATIONS).index(kv[0][0]), kv[0][1])):
+        ok = [r for r in rs if not r.error]
+        att = sum(r.attempts for r in ok)
+        rows.append({
+            "ablation": ab, "family": fam, "rounds": len(rs), "failed_rounds": len(rs) - len(ok),
+            "placed": sum(r.placed for r in ok), "removed": sum(r.removed for r in ok),
+            "attempts": att, "successes": sum(r.successes for r in ok),
+            "gsr": sum(r.successes for r in ok) / att if att else float("nan"),
+            "dr": sum(r.removed for r in ok) / max(1, sum(r.placed for r in ok)),
+            "collisions_per_round": statistics.mean([r.collisions for r in ok]) if ok else float("nan"),
+            "anomalies_per_round": statistics.mean([r.anomalies for r in ok]) if ok else float("nan"),
+            "rescans_per_round": statistics.mean([r.rescans for r in ok]) if ok else float("nan"),
+        })
+    return rows
+
+
+def report(rounds, out: Path, settings: str) -> Path:
+    rows = summarise(rounds)
+    lines = ["# Clutter-removal benchmark", "", settings, "",
+             "Every round runs the whole node graph over DDS (`retrieval_launch --retrieve`). "
+             "GSR = successful attempts / attempts; DR = objects removed / objects placed; "
+             "collisions are true collisions of the hand with objects other than its target (the simulator's truth).", "",
+             "| ablation | family | rounds | objects | removed | DR | attempts | GSR | collisions / round | anomalies / round | rescans / round |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for x in rows:
+        lines.append(f"| {x['ablation']} | {x['family']} | {x['rounds']}{' (' + str(x['failed_rounds']) + ' failed)' if x['failed_rounds'] else ''} "
+                     f"| {x['placed']} | {x['removed']} | {100 * x['dr']:.1f} % | {x['attempts']} | {100 * x['gsr']:.1f} % "
+                     f"| {x['collisions_per_round']:.2f} | {x['anomalies_per_round']:.2f} | {x['rescans_per_round']:.2f} |")
+    ok = [r for r in rounds if not r.error]
+    lines += ["", "## Time per stage per round (seconds, full system)", "",
+              "| family | " + " | ".join(f"{s} median | {s} p90" for s in STAGES) + " |",
+              "|---|" + "---|" * (2 * len(STAGES))]
+    for fam in FAMILIES:
+        rs = [r for r in ok if r.family == fam and r.ablation == "full"]
+        if rs:
+            cells = []
+            for s in STAGES:
+                v = [r.stages.get(s, 0.0) for r in rs]
+                cells += [f"{pct(v, 0.5):.2f}", f"{pct(v, 0.9):.2f}"]
+            lines.append(f"| {fam} | " + " | ".join(cells) + " |")
+    lines += ["", "(Scanning is wall time of the simulated scans at the benchmark's time scale, GUS included; "
+              "GUS is its processing time alone; segmentation is the merge, threshold and labelling.)", "",
+              "## Where it falls short", "",
+              "| ablation | family | attempts by outcome | objects left, by reason | rounds ended by |", "|---|---|---|---|---|"]
+    groups = {}
+    for r in ok:
+        g = groups.setdefault((r.ablation, r.family), {"out": {}, "left": {}, "end": {}})
+        for k, v in r.outcomes.items():
+            g["out"][k] = g["out"].get(k, 0) + v
+        for why in r.left:
+            key = re.sub(r"[0-9]+(\.[0-9]+)?", "N", why)[:70]
+            g["left"][key] = g["left"].get(key, 0) + 1
+        end = re.sub(r"\([0-9]+ s\)", "", r.verdict).strip()
+        end = re.sub(r"[0-9]+", "N", end)
+        g["end"][end] = g["end"].get(end, 0) + 1
+    fmt = lambda d: "; ".join(f"{k}: {v}" for k, v in sorted(d.items(), key=lambda kv: -kv[1])) or "–"
+    for (ab, fam), g in sorted(groups.items(), key=lambda kv: (list(ABLATIONS).index(kv[0][0]), kv[0][1])):
+        lines.append(f"| {ab} | {fam} | {fmt(g['out'])} | {fmt(g['left'])} | {fmt(g['end'])} |")
+    errors = [r for r in rounds if r.error]
+    if errors:
+        lines += ["", "## Rounds that did not finish", ""] + [f"- {r.ablation} {r.family} seed {r.seed}: {r.error}" for r in errors]
+    figs = plots(rows, ok, out)
+    lines += ["", "## Figures", ""] + [f"![{f.stem}]({f.name})" for f in figs]
+    path = out / "report.md"
+    path.write_text("\n".join(lines) + "\n")
+    (out / "rounds.json").write_text(json.dumps([asdict(r) for r in rounds], indent=1))
+    return path
+
+
+def plots(rows, rounds, out: Path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    figs = []
+    labels = [f"{x['ablation']}\n{x['family']}" for x in rows]
+    fig, ax = plt.subplots(figsize=(max(6, 0.9 * len(rows)), 4))
+    xs = range(len(rows))
+    ax.bar([x - 0.2 for x in xs], [100 * r["gsr"] for r in rows], 0.4, label="grasp success rate")
+    ax.bar([x + 0.2 for x in xs], [100 * r["dr"] for r in rows], 0.4, label="declutter rate")
+    ax.set_xticks(list(xs), labels, rotation=60, ha="right", fontsize=7)
+    ax.set_ylabel("%")
+    ax.set_ylim(0, 105)
+    ax.legend(loc="lower right")
+    ax.set_title("Rates per family and ablation")
+    fig.tight_layout()
+    figs.append(out / "rates.png")
+    fig.savefig(figs[-1], dpi=110)
+    plt.close(fig)
+
+    full = [r for r in rounds if r.ablation == "full"]
+    if full:
+        fig, ax = plt.subplots(figsize=(6, 3.5))
+        med = [pct([r.stages.get(s, 0.0) for r in full], 0.5) for s in STAGES]
+        p90 = [pct([r.stages.get(s, 0.0) for r in full], 0.9) for s in STAGES]
+        ax.bar(STAGES, med, label="median")
+        ax.scatter(STAGES, p90, color="k", marker="_", s=300, label="90th percentile")
+        ax.set_yscale("log")
+        ax.set_ylabel("seconds per round")
+        ax.set_title("Time per stage (full system)")
+        ax.legend()
+        fig.tight_layout()
+        figs.append(out / "stages.png")
+        fig.savefig(figs[-1], dpi=110)
+        plt.close(fig)
+
+        fig, ax = plt.subplots(figsize=(6, 3.5))
+        for fam in FAMILIES:
+            rs = [r for r in full if r.family == fam]
+            if rs:
+                ax.scatter([r.placed for r in rs], [r.wall for r in rs], label=fam)
+        ax.set_xlabel("objects placed")
+        ax.set_ylabel("round wall time (s)")
+        ax.set_title("Time against the number of objects (full system)")
+        ax.legend()
+        fig.tight_layout()
+        figs.append(out / "time_vs_objects.png")
+        fig.savefig(figs[-1], dpi=110)
+        plt.close(fig)
+    return figs
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    mode = ap.add_mutually_exclusive_group()
+    mode.add_argument("--quick", action="store_true", help="1 scene per family and ablation (the default)")
+    mode.add_argument("--full", action="store_true", help="100 scenes per family for the full system, 20 per ablation")
+    ap.add_argument("-o", "--output", type=Path, default=None, help="report folder (default output/clutter-<time>)")
+    ap.add_argument("--families", nargs="*", default=list(FAMILIES), choices=FAMILIES)
+    ap.add_argument("--ablations", nargs="*", default=list(ABLATIONS), choices=list(ABLATIONS))
+    ap.add_argument("--scenes", type=int, default=None, help="scenes per family (overrides the mode)")
+    ap.add_argument("--first-seed", type=int, default=0)
+    ap.add_argument("--time-scale", type=float, default=16.0)
+    ap.add_argument("--round-timeout", type=float, default=1200.0)
+    ap.add_argument("--bin-dir", type=Path, default=REPO / "target" / "release")
+    ap.add_argument("--domain-base", type=int, default=150)
+    args = ap.parse_args(argv)
+    from tqdm import tqdm
+
+    out = args.output or REPO / "output" / f"clutter-{time.strftime('%Y%m%d-%H%M%S')}"
+    out.mkdir(parents=True, exist_ok=True)
+    plan = []
+    for ab in args.ablations:
+        n = args.scenes if args.scenes is not None else (100 if ab == "full" else 20) if args.full else 1
+        for fam in args.families:
+            plan += [(ab, fam, args.first_seed + s) for s in range(n)]
+    settings = (f"{len(plan)} rounds: {', '.join(args.ablations)} on {', '.join(args.families)}; "
+                f"seeds from {args.first_seed}; time scale {args.time_scale}; "
+                f"`{' '.join(['retrieval-clutter-bench', *(argv if argv is not None else sys.argv[1:])])}`")
+    rounds = []
+    bar = tqdm(plan, unit="round", dynamic_ncols=True)
+    for i, (ab, fam, seed) in enumerate(bar):
+        bar.set_description(f"{ab} {fam} {seed}")
+        r = run_round(ab, fam, seed, out, args.time_scale, args.domain_base + i % 60, args.round_timeout, args.bin_dir)
+        rounds.append(r)
+        done = [x for x in rounds if not x.error]
+        att = sum(x.attempts for x in done)
+        bar.set_postfix(GSR=f"{100 * sum(x.successes for x in done) / att:.0f}%" if att else "-",
+                        DR=f"{100 * sum(x.removed for x in done) / max(1, sum(x.placed for x in done)):.0f}%",
+                        coll=sum(x.collisions for x in done))
+    path = report(rounds, out, settings)
+    print(f"report: {path}")
+    return 0 if all(not r.error for r in rounds) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
