@@ -231,7 +231,11 @@ async fn main() -> ExitCode {
             .duration_since(std::time::UNIX_EPOCH)
             .map(|d| d.as_secs())
             .unwrap_or(0);
-        PathBuf::from("output").join(format!("{}-{stamp}", o.scene))
+        // A scene given as a path is named by its file's stem.
+        let name = Path::new(&o.scene)
+            .file_stem()
+            .map_or_else(|| o.scene.clone(), |s| s.to_string_lossy().to_string());
+        PathBuf::from("output").join(format!("{name}-{stamp}"))
     });
     let out_dir = if o.retrieve {
         if let Err(e) = std::fs::create_dir_all(&out_dir) {

@@ -89,9 +89,24 @@ pub fn footprint(f: &ObjectFrame, plane_z: f64) -> Box2 {
     }
 }
 
+/// Half the object's width along the hand's closing axis (the tool y) for
+/// the hand orientation `rot`: the minor half-width when the hand closes
+/// across the narrow side, the major one when turned by pi/2.
+pub fn closing_half_width(f: &ObjectFrame, rot: &retrieval_geometry::Rot3) -> f64 {
+    let (_, ty) = plane_axes(rot);
+    half_width_along(f, ty)
+}
+
+/// Half the object's footprint width along the horizontal unit vector `d`.
+fn half_width_along(f: &ObjectFrame, d: Vec2) -> f64 {
+    let (minor, major, major_dir) = f.horizontal;
+    let along = d.dot(&major_dir).abs().min(1.0);
+    along * major + (1.0 - along * along).max(0.0).sqrt() * minor
+}
+
 /// Conservative boxes swept by the fingers (and the palm) of a top grasp
 /// with hand rotation axes `(x, y)` in the plane, from fully open to contact.
-/// Fingers close along the tool y on the object's narrow side (the thumb on
+/// Fingers close along the tool y (across the object's narrow side, or its wide one when the hand is turned) (the thumb on
 /// one side, the coupled fingers on the other); for a spherical grasp the
 /// coupled fingers spread to 120 degrees about the thumb.
 pub fn finger_boxes(
@@ -102,7 +117,10 @@ pub fn finger_boxes(
 ) -> Vec<Box2> {
     let (tx, ty) = plane_axes(rot);
     let c = Vec2::new(f.centre.x, f.centre.y);
-    let (minor, major, _) = f.horizontal;
+    let major = f.horizontal.1;
+    // The widths across and along the closing direction (minor and major
+    // when the hand closes across the narrow side).
+    let (minor, along) = (half_width_along(f, ty), half_width_along(f, tx));
     // The fingertips stop `clearance` above the table (see `top_poses`).
     let palm =
         (f.top_z + hand.clearance).max(f.top_z - f.height + hand.clearance + hand.finger_length);
@@ -137,7 +155,7 @@ pub fn finger_boxes(
             let s = hand.finger_spacing / 2.0;
             for side in [-1.0, 1.0] {
                 let mut b = sweep(ty, minor);
-                b.centre += tx * side * s.min(major);
+                b.centre += tx * side * s.min(along);
                 out.push(b);
             }
         }

@@ -246,6 +246,13 @@ pub fn plan_next(
         hulls: Vec::new(),
     };
     let current_rot: Rot3 = wrist.rotation.to_rotation_matrix();
+    // The top of everything still on the table (fitted or not, any stratum):
+    // what a carried object must clear.
+    let scene_top = items
+        .iter()
+        .map(|it| it.frame.as_ref().map_or(it.obj.bbox.1.z, |f| f.top_z))
+        .filter(|z| z.is_finite())
+        .fold(plane_z, f64::max);
     for (si, stratum) in strata.iter().enumerate() {
         let pts: Vec<Vec2> = stratum.iter().map(|&i| centres[i]).collect();
         let table = DistanceTable::new(&pts);
@@ -328,10 +335,21 @@ pub fn plan_next(
             // fingertips clear the table), so the lift never goes down.
             let paper_height = stratum_top + f.height + p.hand.palm_to_wrist + p.hand.clearance;
             let (top_pre, top_grasp) = top_poses(&f, &p.hand, plane_z);
+            // Beyond the paper: lifted by at least what puts the lowest point
+            // of the object and hand (the object's bottom, on the plane at the
+            // grasp) above everything left on the table. The paper's height
+            // assumes the palm on the object's top; for a short object the
+            // palm rides higher (the fingertips keep off the table), and an
+            // object left for a later pass can stand above the stratum.
+            let clear_all =
+                |wrist_above_lowest: f64| scene_top + p.hand.clearance + wrist_above_lowest;
             let transport_height = if lateral {
-                paper_height
+                let half_span = p.hand.finger_spacing / 2.0 + p.hand.finger_width;
+                paper_height.max(clear_all((0.4 * f.height).max(half_span)))
             } else {
-                paper_height.max(top_grasp.z + p.hand.clearance)
+                paper_height
+                    .max(top_grasp.z + p.hand.clearance)
+                    .max(clear_all(top_grasp.z - plane_z))
             };
             #[allow(clippy::cast_possible_truncation)]
             let base =
@@ -456,7 +474,12 @@ pub fn plan_next(
                 let second = if first == pair[0] { pair[1] } else { pair[0] };
                 vec![first, second]
             };
-            if f.horizontal.1 / f.horizontal.0 <= p.hand.spherical_aspect {
+            // Beyond the paper: when the long side fits the hand too, the
+            // pair turned by pi/2 (closing across the long side) is tried
+            // last, for objects whose narrow sides touch a neighbour.
+            if f.horizontal.1 / f.horizontal.0 <= p.hand.spherical_aspect
+                || 2.0 * (f.horizontal.1 + p.hand.clearance) <= p.hand.max_aperture
+            {
                 let quarter = Rot3::from_axis_angle(&Vec3::z_axis(), std::f64::consts::FRAC_PI_2);
                 let extra: Vec<Rot3> = orientations.iter().map(|r| r * quarter).collect();
                 orientations.extend(extra);
@@ -500,7 +523,7 @@ pub fn plan_next(
                 let lift = Vec3::new(g.x, g.y, transport_height);
                 let aperture = match t {
                     GraspType::Spherical => 2.0 * f.horizontal.1,
-                    _ => 2.0 * f.horizontal.0,
+                    _ => 2.0 * crate::collision::closing_half_width(&f, &rot),
                 } + 2.0 * p.hand.clearance;
                 let closing = aperture - 2.0 * p.hand.clearance;
                 outcome.chosen = Some(base(

@@ -218,3 +218,24 @@ fn the_ablations_switch_off_the_lateral_approach_the_screening_and_the_order() {
     };
     assert!(retrieval_kit::NodeParams::validate(&bad).is_err());
 }
+
+#[test]
+fn a_carried_object_clears_everything_left_on_the_table() {
+    // Through the whole cluster and a generated packed scene's kind of mix:
+    // the lift raises the object's bottom (on the plane at the grasp) above
+    // the top of every object still standing.
+    let p = Params::default();
+    let mut left = scene("cluster");
+    let top_of = |objs: &[PlannerObject]| objs.iter().map(|o| o.bbox.1.z).fold(0.0, f64::max);
+    while let Some(c) = plan_next(&left, 0.0, &wrist(), &p).expect("valid").chosen {
+        let raised = c.transport_height - c.grasp_pose.translation.z;
+        assert!(
+            raised >= top_of(&left) + p.hand.clearance - 1e-9,
+            "object {}: raised {raised:.3} m, table top {:.3} m",
+            c.object_id,
+            top_of(&left)
+        );
+        left.retain(|o| o.id != c.object_id);
+    }
+    assert!(left.is_empty());
+}

@@ -207,6 +207,13 @@ def plots(rows, rounds, out: Path):
     import matplotlib.pyplot as plt
 
     figs = []
+
+    def save(fig, name):
+        fig.tight_layout()
+        figs.append(out / name)
+        fig.savefig(figs[-1], dpi=110)
+        plt.close(fig)
+
     labels = [f"{x['ablation']}\n{x['family']}" for x in rows]
     fig, ax = plt.subplots(figsize=(max(6, 0.9 * len(rows)), 4))
     xs = range(len(rows))
@@ -217,10 +224,7 @@ def plots(rows, rounds, out: Path):
     ax.set_ylim(0, 105)
     ax.legend(loc="lower right")
     ax.set_title("Rates per family and ablation")
-    fig.tight_layout()
-    figs.append(out / "rates.png")
-    fig.savefig(figs[-1], dpi=110)
-    plt.close(fig)
+    save(fig, "rates.png")
 
     full = [r for r in rounds if r.ablation == "full"]
     if full:
@@ -233,10 +237,7 @@ def plots(rows, rounds, out: Path):
         ax.set_ylabel("seconds per round")
         ax.set_title("Time per stage (full system)")
         ax.legend()
-        fig.tight_layout()
-        figs.append(out / "stages.png")
-        fig.savefig(figs[-1], dpi=110)
-        plt.close(fig)
+        save(fig, "stages.png")
 
         fig, ax = plt.subplots(figsize=(6, 3.5))
         for fam in FAMILIES:
@@ -247,10 +248,7 @@ def plots(rows, rounds, out: Path):
         ax.set_ylabel("round wall time (s)")
         ax.set_title("Time against the number of objects (full system)")
         ax.legend()
-        fig.tight_layout()
-        figs.append(out / "time_vs_objects.png")
-        fig.savefig(figs[-1], dpi=110)
-        plt.close(fig)
+        save(fig, "time_vs_objects.png")
     return figs
 
 

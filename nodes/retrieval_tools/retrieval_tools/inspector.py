@@ -25,6 +25,7 @@ import time
 import yaml
 
 from .qos import subscription_qos
+from .session import Session
 from .types import UnknownType, python_class
 
 
@@ -65,34 +66,9 @@ def fill(msg, values, path="") -> None:
                 raise Failure(f"field '{path}{k}': {e}") from None
 
 
-class Graph:
+class Graph(Session):
     def __init__(self, domain=None, timeout=10.0):
-        from .qos import large_data_profile
-
-        large_data_profile()
-        import rclpy
-        from rclpy.executors import SingleThreadedExecutor
-
-        self.rclpy = rclpy
-        self.timeout = timeout
-        self.ctx = rclpy.Context()
-        rclpy.init(context=self.ctx, domain_id=domain) if domain is not None else rclpy.init(context=self.ctx)
-        self.node = rclpy.create_node("retrieval_inspect", context=self.ctx)
-        self.ex = SingleThreadedExecutor(context=self.ctx)
-        self.ex.add_node(self.node)
-
-    def close(self):
-        self.ex.shutdown()
-        self.node.destroy_node()
-        self.rclpy.shutdown(context=self.ctx)
-
-    def spin_until(self, pred, timeout=None):
-        end = time.monotonic() + (self.timeout if timeout is None else timeout)
-        v = pred()
-        while not v and time.monotonic() < end:
-            self.ex.spin_once(timeout_sec=0.05)
-            v = pred()
-        return v
+        super().__init__("retrieval_inspect", domain, timeout)
 
     def settle(self, seconds=1.5):
         """Lets discovery fill the graph."""
@@ -169,19 +145,20 @@ def cmd_rate(g, args, bandwidth):
               f"min {min(gaps):.4f} s max {max(gaps):.4f} s std dev {sd:.4f} s")
 
 
-def _service_type(g, name):
-    found = g.spin_until(lambda: dict(g.node.get_service_names_and_types()).get(name))
+def _interface(g, names, key, what, suffix=""):
+    """The Python class of the interface registered under ``key`` in the
+    graph listing ``names()`` (minus ``suffix`` in its type name)."""
+    found = g.spin_until(lambda: dict(names()).get(key))
     if not found:
-        raise Failure(f"no service {name} in the graph")
-    return found[0]
+        raise Failure(f"no {what} in the graph")
+    try:
+        return python_class(found[0].removesuffix(suffix))
+    except UnknownType as e:
+        raise Failure(str(e)) from None
 
 
 def cmd_call(g, args):
-    type_name = _service_type(g, args.service)
-    try:
-        srv = python_class(type_name)
-    except UnknownType as e:
-        raise Failure(str(e)) from None
+    srv = _interface(g, g.node.get_service_names_and_types, args.service, f"service {args.service}")
     req = srv.Request()
     fill(req, yaml.safe_load(args.values) or {})
     client = g.node.create_client(srv, args.service)
@@ -196,18 +173,9 @@ def cmd_call(g, args):
 def cmd_send_goal(g, args):
     from rclpy.action import ActionClient
 
-    g.settle(0.5)
     # An action is known by its hidden feedback topic's type.
-    topics = dict(g.node.get_topic_names_and_types())
-    fb = g.spin_until(lambda: dict(g.node.get_topic_names_and_types()).get(f"{args.action}/_action/feedback")) or \
-        topics.get(f"{args.action}/_action/feedback")
-    if not fb:
-        raise Failure(f"no action {args.action} in the graph")
-    type_name = fb[0].replace("_FeedbackMessage", "")
-    try:
-        action = python_class(type_name)
-    except UnknownType as e:
-        raise Failure(str(e)) from None
+    action = _interface(g, g.node.get_topic_names_and_types, f"{args.action}/_action/feedback",
+                        f"action {args.action}", suffix="_FeedbackMessage")
     goal = action.Goal()
     fill(goal, yaml.safe_load(args.values) or {})
     client = ActionClient(g.node, action, args.action)

@@ -100,18 +100,10 @@ def main(argv=None) -> int:
     if args.output.exists():
         print(f"retrieval-record: {args.output} exists already; not overwriting", file=sys.stderr)
         return 2
-    from .qos import large_data_profile
+    from .session import Session
 
-    large_data_profile()
-    import rclpy
-    from rclpy.executors import SingleThreadedExecutor
-
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx, domain_id=args.domain) if args.domain is not None else rclpy.init(context=ctx)
-    node = rclpy.create_node("retrieval_record", context=ctx)
-    ex = SingleThreadedExecutor(context=ctx)
-    ex.add_node(node)
-    rec = Recorder(node, args.output, args.topics, args.exclude,
+    ros = Session("retrieval_record", args.domain)
+    rec = Recorder(ros.node, args.output, args.topics, args.exclude,
                    log=lambda m: print(f"retrieval-record: {m}", flush=True))
     stop = []
     signal.signal(signal.SIGINT, lambda *_: stop.append(1))
@@ -123,14 +115,12 @@ def main(argv=None) -> int:
             if time.monotonic() >= next_discovery:
                 rec.discover()
                 next_discovery = time.monotonic() + 0.5
-            ex.spin_once(timeout_sec=0.05)
+            ros.spin_once()
     finally:
         rec.close()
         total = sum(rec.counts.values())
         print(f"retrieval-record: {total} messages on {len(rec.counts)} topics written to {args.output}", flush=True)
-        ex.shutdown()
-        node.destroy_node()
-        rclpy.shutdown(context=ctx)
+        ros.close()
     return 0
 
 

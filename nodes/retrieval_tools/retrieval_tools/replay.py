@@ -67,17 +67,10 @@ def main(argv=None) -> int:
     except BadRecording as e:
         print(f"retrieval-replay: {e}", file=sys.stderr)
         return 2
-    from .qos import large_data_profile
+    from .session import Session
 
-    large_data_profile()
-    import rclpy
-    from rclpy.executors import SingleThreadedExecutor
-
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx, domain_id=args.domain) if args.domain is not None else rclpy.init(context=ctx)
-    node = rclpy.create_node("retrieval_replay", context=ctx)
-    ex = SingleThreadedExecutor(context=ctx)
-    ex.add_node(node)
+    ros = Session("retrieval_replay", args.domain)
+    node = ros.node
     code = 0
     sent = 0
     try:
@@ -89,7 +82,7 @@ def main(argv=None) -> int:
         # Let discovery match the subscribers before the first message.
         end = time.monotonic() + args.wait_subscribers
         while time.monotonic() < end and any(p.get_subscription_count() == 0 for p in pubs.values()):
-            ex.spin_once(timeout_sec=0.05)
+            ros.spin_once()
         for name, p in pubs.items():
             if p.get_subscription_count() == 0:
                 print(f"retrieval-replay: no subscriber on {remap.get(name, name)}; publishing anyway", file=sys.stderr)
@@ -101,23 +94,21 @@ def main(argv=None) -> int:
             if args.rate > 0:
                 due = start + (stamp - first_stamp) / 1e9 / args.rate
                 while time.monotonic() < due:
-                    ex.spin_once(timeout_sec=min(0.05, max(0.0, due - time.monotonic())))
+                    ros.spin_once(min(0.05, max(0.0, due - time.monotonic())))
             pubs[topic].publish(data)
             sent += 1
-            ex.spin_once(timeout_sec=0)
+            ros.spin_once(0)
         # Give reliable writers a moment to deliver the last samples.
         end = time.monotonic() + 1.0
         while time.monotonic() < end:
-            ex.spin_once(timeout_sec=0.05)
+            ros.spin_once()
         print(f"retrieval-replay: {sent} messages on {len(chosen)} topics replayed", flush=True)
     except BadRecording as e:
         print(f"retrieval-replay: {e} (after {sent} messages)", file=sys.stderr)
         code = 2
     finally:
         recording.close()
-        ex.shutdown()
-        node.destroy_node()
-        rclpy.shutdown(context=ctx)
+        ros.close()
     return code
 
 

@@ -97,12 +97,13 @@ fn three_separated_objects_are_found_and_fitted() {
     }
 }
 
-#[test]
-fn objects_in_contact_are_one_region_and_the_split_separates_them() {
-    let truth = scene("contact_pair");
+/// Scans `name` (two objects in contact, one region after thresholding) and
+/// checks that the split gives both objects, fitted, within 4 mm.
+fn assert_split_into_two(name: &str) {
+    let truth = scene(name);
     let seg = scan_and_segment(&truth, 0.2);
     println!(
-        "contact_pair: {:?}",
+        "{name}: {:?}",
         seg.objects
             .iter()
             .map(|o| (o.id, o.fitted, o.quality, o.split_from))
@@ -110,7 +111,7 @@ fn objects_in_contact_are_one_region_and_the_split_separates_them() {
     );
     assert!(seg.regions_found >= 1);
     let fitted: Vec<_> = seg.objects.iter().filter(|o| o.fitted).collect();
-    assert_eq!(fitted.len(), 2, "both boxes fitted after the split");
+    assert_eq!(fitted.len(), 2, "both objects fitted after the split");
     assert!(
         fitted.iter().all(|o| o.split_from > 0),
         "they came from one region"
@@ -121,25 +122,15 @@ fn objects_in_contact_are_one_region_and_the_split_separates_them() {
 }
 
 #[test]
+fn objects_in_contact_are_one_region_and_the_split_separates_them() {
+    // Different heights: split at the height edge.
+    assert_split_into_two("contact_pair");
+}
+
+#[test]
 fn touching_objects_of_the_same_height_are_split_at_the_waist() {
-    let truth = scene("contact_equal");
-    let seg = scan_and_segment(&truth, 0.2);
-    println!(
-        "contact_equal: {:?}",
-        seg.objects
-            .iter()
-            .map(|o| (o.id, o.fitted, o.quality, o.split_from))
-            .collect::<Vec<_>>()
-    );
-    let fitted: Vec<_> = seg.objects.iter().filter(|o| o.fitted).collect();
-    assert_eq!(fitted.len(), 2, "both cylinders fitted after the split");
-    assert!(
-        fitted.iter().all(|o| o.split_from > 0),
-        "they came from one region"
-    );
-    for (c, s, _) in errors(&seg, &truth) {
-        assert!(c < 4e-3 && s < 4e-3, "{c} {s}");
-    }
+    // Same height, different widths: split at the silhouette's step.
+    assert_split_into_two("contact_equal");
 }
 
 #[test]

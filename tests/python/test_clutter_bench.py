@@ -1,0 +1,65 @@
+"""The clutter benchmark's scene generator (seeded, non-overlapping, the
+families' properties) and one round of the benchmark end to end through the
+node graph, with its report."""
+import json
+import math
+import os
+import subprocess
+import sys
+
+import pytest
+
+from conftest import REPO
+
+pytestmark = pytest.mark.timeout(600)
+
+
+def test_generated_scenes_are_seeded_and_follow_their_family():
+    from retrieval_tools.scenes import FAMILIES, HALF_SQUARE, _corners, _overlap, generate
+
+    assert generate("packed", 7) == generate("packed", 7)
+    assert generate("packed", 7) != generate("packed", 8)
+    with pytest.raises(ValueError):
+        generate("pile", 0)
+    contacts = 0
+    for fam in FAMILIES:
+        for seed in range(30):
+            objs = generate(fam, seed)["objects"]
+            lo, hi = {"isolated": (4, 5), "packed": (5, 12), "tall": (5, 8)}[fam]
+            assert lo <= len(objs) <= hi, (fam, seed, len(objs))
+            assert len({o["name"] for o in objs}) == len(objs)
+            for i, a in enumerate(objs):
+                assert all(abs(x) <= HALF_SQUARE + 1e-9 and abs(y) <= HALF_SQUARE + 1e-9 for x, y in _corners(a))
+                # Every object fits the PENN hand (13 cm aperture) across its smaller width.
+                assert 2 * min(a["size"][0], a["size"][1]) < 0.11
+                for b in objs[i + 1:]:
+                    assert not _overlap(a, b, -1e-4), (fam, seed, a, b)
+                    if fam == "isolated":
+                        assert math.hypot(a["x"] - b["x"], a["y"] - b["y"]) >= 0.085
+                    if fam == "packed" and _overlap(a, b, 0.002):
+                        contacts += 1
+            if fam == "tall":
+                tall = [o for o in objs if o["size"][2] > 0.06 and o["size"][2] / max(o["size"][:2]) > 2]
+                assert len(tall) >= 0.3 * len(objs), (seed, objs)
+    assert contacts >= 30, "packed scenes hold objects in contact"
+
+
+def test_one_benchmark_round_through_the_node_graph_writes_the_report(tmp_path, domain_id):
+    out = tmp_path / "bench"
+    env = dict(os.environ)
+    r = subprocess.run([sys.executable, "-m", "retrieval_tools.clutter", "--families", "isolated",
+                        "--ablations", "full", "--scenes", "1", "-o", str(out), "--domain-base", str(domain_id),
+                        "--bin-dir", os.environ.get("RETRIEVAL_BIN_DIR", str(REPO / "target" / "release"))],
+                       env=env, capture_output=True, text=True, timeout=540)
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-3000:]
+    (rnd,) = json.loads((out / "rounds.json").read_text())
+    assert rnd["error"] == ""
+    # The isolated scene of seed 0 is cleared without a collision.
+    assert rnd["placed"] >= 4 and rnd["removed"] == rnd["placed"], rnd
+    assert rnd["attempts"] >= rnd["placed"] and rnd["successes"] == rnd["removed"]
+    assert rnd["collisions"] == 0
+    assert all(rnd["stages"][s] > 0 for s in ("scanning", "gus", "segmentation", "fitting", "planning", "motion"))
+    text = (out / "report.md").read_text()
+    assert "| full | isolated | 1 |" in text and "100.0 %" in text
+    for png in ("rates.png", "stages.png", "time_vs_objects.png"):
+        assert (out / png).stat().st_size > 5000
