@@ -89,6 +89,49 @@ pub fn footprint(f: &ObjectFrame, plane_z: f64) -> Box2 {
     }
 }
 
+/// Whether the box `b` reaches into the horizontal cross-section of an
+/// upright superquadric (frame `f`, squareness `e2` around its vertical
+/// axis): the superellipse `|u/a|^(2/e2) + |v/b|^(2/e2) <= 1` of its
+/// horizontal semi-axes grown by `margin`. Beyond the paper's rectangles:
+/// the corners of a round neighbour's bounding box are empty, and a finger
+/// may pass there. Tested both ways on samples: the box's points inside the
+/// superellipse, the superellipse's outline inside the box.
+#[allow(clippy::cast_precision_loss)]
+pub fn box_reaches_superellipse(b: &Box2, f: &ObjectFrame, e2: f64, margin: f64) -> bool {
+    let (minor, major, dir) = f.horizontal;
+    let (am, an) = (major + margin, minor + margin);
+    let perp = Vec2::new(-dir.y, dir.x);
+    let c = Vec2::new(f.centre.x, f.centre.y);
+    let ex = 2.0 / e2.clamp(0.05, 2.0);
+    let inside_shape = |p: Vec2| {
+        let d = p - c;
+        (d.dot(&dir) / am).abs().powf(ex) + (d.dot(&perp) / an).abs().powf(ex) <= 1.0
+    };
+    let bu = b.axis;
+    let bv = Vec2::new(-bu.y, bu.x);
+    const N: usize = 8;
+    for i in 0..=N {
+        for j in 0..=N {
+            let s = 2.0 * i as f64 / N as f64 - 1.0;
+            let t = 2.0 * j as f64 / N as f64 - 1.0;
+            if inside_shape(b.centre + bu * (s * b.half.x) + bv * (t * b.half.y)) {
+                return true;
+            }
+        }
+    }
+    let inside_box = |p: Vec2| {
+        let d = p - b.centre;
+        d.dot(&bu).abs() <= b.half.x && d.dot(&bv).abs() <= b.half.y
+    };
+    const M: usize = 96;
+    (0..M).any(|k| {
+        let w = std::f64::consts::TAU * k as f64 / M as f64;
+        let (cw, sw) = (w.cos(), w.sin());
+        let sp = |x: f64| x.signum() * x.abs().powf(e2.clamp(0.05, 2.0));
+        inside_box(c + dir * (am * sp(cw)) + perp * (an * sp(sw)))
+    })
+}
+
 /// Half the object's width along the hand's closing axis (the tool y) for
 /// the hand orientation `rot`: the minor half-width when the hand closes
 /// across the narrow side, the major one when turned by pi/2.
@@ -179,6 +222,42 @@ mod tests {
     use super::*;
     use crate::grasp::top_orientations;
     use crate::object_frame::object_frame;
+
+    #[test]
+    fn a_box_in_the_empty_corner_of_a_cylinders_square_does_not_reach_it() {
+        // An upright cylinder of radius 3 cm at the origin (e2 = 1: a circle).
+        let f = object_frame(
+            &[0.0, 0.0, 0.04, 0.0, 0.0, 0.0, 0.03, 0.03, 0.04, 0.1, 1.0],
+            0.05,
+        )
+        .expect("upright");
+        let at = |x: f64, y: f64| Box2 {
+            centre: Vec2::new(x, y),
+            axis: Vec2::x(),
+            half: Vec2::new(0.004, 0.004),
+            z: (0.0, 0.1),
+        };
+        // In the corner of the bounding square, 0.0325 from the axes: outside the circle.
+        let corner = at(0.0265, 0.0265);
+        assert!(
+            corner.overlaps(&footprint(&f, 0.0)),
+            "the rectangle test says yes"
+        );
+        assert!(!box_reaches_superellipse(&corner, &f, 1.0, 0.0));
+        // The same place reaches a box-like superquadric (e2 = 0.1).
+        assert!(box_reaches_superellipse(&corner, &f, 0.1, 0.0));
+        // Touching the circle's side, and a thin box crossing it, reach it.
+        assert!(box_reaches_superellipse(&at(0.033, 0.0), &f, 1.0, 0.0));
+        let across = Box2 {
+            centre: Vec2::zeros(),
+            axis: Vec2::x(),
+            half: Vec2::new(0.1, 0.001),
+            z: (0.0, 0.1),
+        };
+        assert!(box_reaches_superellipse(&across, &f, 1.0, 0.0));
+        // The margin grows the shape.
+        assert!(box_reaches_superellipse(&corner, &f, 1.0, 0.01));
+    }
 
     #[test]
     fn boxes_overlap_in_plane_and_height() {

@@ -149,8 +149,39 @@ fn object_problem(o: &PlannerObject, plane_z: f64, eps: f64) -> Option<String> {
 
 /// Plans the next action for `objects` resting on the plane at `plane_z`,
 /// with the hand currently at `wrist`.
-#[allow(clippy::too_many_lines)]
+///
+/// Beyond the paper: when nothing is graspable and some tall object was only
+/// left for a later pass for want of a lateral approach cone, the pass is
+/// made again with top grasps for those (a tall thin object can be taken by
+/// its top); the first pass's rejections are kept in front.
 pub fn plan_next(
+    objects: &[PlannerObject],
+    plane_z: f64,
+    wrist: &Iso3,
+    p: &Params,
+) -> Result<PlanOutcome, PlanError> {
+    let first = plan_pass(objects, plane_z, wrist, p)?;
+    let waiting_lateral = first
+        .rejected
+        .iter()
+        .any(|r| r.approach == Approach::Lateral && r.reason.contains("later pass"));
+    if first.chosen.is_some() || !p.lateral_approaches || !waiting_lateral {
+        return Ok(first);
+    }
+    let top_only = Params {
+        lateral_approaches: false,
+        ..p.clone()
+    };
+    let mut second = plan_pass(objects, plane_z, wrist, &top_only)?;
+    let mut rejected = first.rejected;
+    rejected.append(&mut second.rejected);
+    second.rejected = rejected;
+    Ok(second)
+}
+
+/// One planning pass (the paper's order, or the ablations').
+#[allow(clippy::too_many_lines)]
+fn plan_pass(
     objects: &[PlannerObject],
     plane_z: f64,
     wrist: &Iso3,
@@ -495,9 +526,10 @@ pub fn plan_next(
                 for rot in &orientations {
                     let boxes = finger_boxes(&f, t, rot, &p.hand);
                     let blocking = if p.collision_screening {
-                        items.iter().enumerate().find(|(j, it)| {
-                            *j != i && boxes.iter().any(|b| b.overlaps(&it.footprint))
-                        })
+                        items
+                            .iter()
+                            .enumerate()
+                            .find(|(j, it)| *j != i && boxes.iter().any(|b| reaches(b, it)))
                     } else {
                         None
                     };
@@ -545,6 +577,24 @@ pub fn plan_next(
     outcome.rejected = rejected;
     Ok(outcome)
 }
+
+/// Whether a finger box reaches a neighbour: its bounding rectangle (the
+/// paper's test), and, for a fitted upright neighbour, its true cross-section.
+fn reaches(b: &Box2, it: &Item) -> bool {
+    if !b.overlaps(&it.footprint) {
+        return false;
+    }
+    match &it.frame {
+        Some(f) if it.obj.fitted && f.vertical_axis == 2 => {
+            crate::collision::box_reaches_superellipse(b, f, it.obj.params[10], SHAPE_MARGIN)
+        }
+        _ => true,
+    }
+}
+
+/// Margin around a neighbour's fitted cross-section in the screening, metres
+/// (the fit's error on scanned scenes is about 1 mm).
+const SHAPE_MARGIN: f64 = 0.003;
 
 fn heights_of(items: &[Item], i: usize) -> f64 {
     items[i].frame.as_ref().map_or(0.0, |f| f.height)

@@ -239,3 +239,40 @@ fn a_carried_object_clears_everything_left_on_the_table() {
     }
     assert!(left.is_empty());
 }
+
+#[test]
+fn a_tall_object_with_no_lateral_cone_is_taken_from_the_top_when_nothing_else_is_graspable() {
+    // The bottle of tall_thin ringed by four unidentified obstacles (nothing
+    // else to take) that leave no approach cone but clear the fingers.
+    let mut bottle: Vec<PlannerObject> = scene("tall_thin")
+        .into_iter()
+        .filter(|o| o.id == 1)
+        .collect();
+    for (k, (x, y)) in [(0.075, 0.0), (-0.075, 0.0), (0.0, 0.075), (0.0, -0.075)]
+        .into_iter()
+        .enumerate()
+    {
+        bottle.push(PlannerObject {
+            id: 10 + k as u32,
+            fitted: false,
+            params: [0.0; 11],
+            bbox: (
+                Vec3::new(x - 0.015, y - 0.015, 0.0),
+                Vec3::new(x + 0.015, y + 0.015, 0.04),
+            ),
+        });
+    }
+    let p = Params::default();
+    let out = plan_next(&bottle, 0.0, &wrist(), &p).expect("valid");
+    let c = out
+        .chosen
+        .expect("a top grasp after the lateral pass found no cone");
+    assert_eq!((c.object_id, c.approach), (1, Approach::Top));
+    assert!(
+        out.rejected
+            .iter()
+            .any(|r| r.approach == Approach::Lateral && r.reason.contains("later pass")),
+        "{:?}",
+        out.rejected
+    );
+}
