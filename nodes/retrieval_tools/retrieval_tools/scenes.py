@@ -95,6 +95,7 @@ def generate(family: str, seed: int) -> dict:
             else:
                 o["x"], o["y"] = rng.uniform(-HALF_SQUARE, HALF_SQUARE), rng.uniform(-HALF_SQUARE, HALF_SQUARE)
             gap = 0.085 if family == "isolated" else 0.0
+            o["x"], o["y"], o["yaw"] = round(o["x"], 4), round(o["y"], 4), round(o["yaw"], 4)
             if not _inside(o):
                 continue
             if family == "isolated":
@@ -102,10 +103,8 @@ def generate(family: str, seed: int) -> dict:
             else:
                 ok = not any(_overlap(o, b) for b in placed)
             if ok:
-                o["x"], o["y"], o["yaw"] = round(o["x"], 4), round(o["y"], 4), round(o["yaw"], 4)
-                if not any(_overlap(o, b) for b in placed):
-                    placed.append(o)
-                    break
+                placed.append(o)
+                break
         else:
             break  # the square is full: fewer objects
     return {

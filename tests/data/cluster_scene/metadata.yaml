@@ -3,20 +3,20 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 10979719809
+    nanoseconds: 9556973356
   files:
   - duration:
-      nanoseconds: 10979719809
+      nanoseconds: 9556973356
     message_count: 4
     path: cluster_scene.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797309266381189942
+      nanoseconds_since_epoch: 1797312911756983132
   message_count: 4
   relative_file_paths:
   - cluster_scene.mcap
   ros_distro: rosbags
   starting_time:
-    nanoseconds_since_epoch: 1797309266381189942
+    nanoseconds_since_epoch: 1797312911756983132
   storage_identifier: mcap
   topics_with_message_count:
   - message_count: 1
