@@ -10,6 +10,8 @@ import re
 import shutil
 import subprocess
 import sys
+import threading
+import time
 
 import pytest
 
@@ -115,6 +117,15 @@ def test_a_recording_made_from_rclpy_opens_in_rosbags_and_mcap_readers(procs, do
     rec = subprocess.Popen([sys.executable, "-m", "retrieval_tools.record", "-o", str(out),
                             "--exclude", "^/parameter_events$|^/stripe_frames$"], env=env,
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    # The goal goes out once the recorder has subscribed to the action's
+    # feedback (volatile: what is sent before is not recorded).
+    lines = []
+    reader = threading.Thread(target=lambda: lines.extend(rec.stdout), daemon=True)
+    reader.start()
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not any("recording /scan_region/_action/feedback" in ln for ln in lines):
+        time.sleep(0.2)
+    time.sleep(2.0)
     try:
         r = tool(domain_id, "inspector", "--timeout", "60", "send-goal", "/scan_region",
                  "{length_x: 0.1, length_y: 0.1, directions: 1, scan_velocity: 0.1, world_from_region: {orientation: {w: 1.0}}}",
@@ -123,7 +134,9 @@ def test_a_recording_made_from_rclpy_opens_in_rosbags_and_mcap_readers(procs, do
         assert "feedback:" in r.stdout
     finally:
         rec.send_signal(2)
-        log, _ = rec.communicate(timeout=30)
+        rec.wait(timeout=30)
+        reader.join(timeout=10)
+    log = "".join(lines)
     assert rec.returncode == 0, log
     from retrieval_tools.bag import Recording
 

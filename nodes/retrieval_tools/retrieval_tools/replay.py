@@ -53,6 +53,8 @@ def main(argv=None) -> int:
     ap.add_argument("--remap", nargs="*", default=[], help="FROM:=TO topic renames")
     ap.add_argument("--wait-subscribers", type=float, default=10.0,
                     help="wait up to this many seconds for a subscriber on each topic first")
+    ap.add_argument("--ack-timeout", type=float, default=15.0,
+                    help="wait up to this many seconds for the subscribers to acknowledge the last messages")
     ap.add_argument("--domain", type=int, default=None, help="ROS domain (default: ROS_DOMAIN_ID)")
     args = ap.parse_args(argv)
     remap = {}
@@ -98,8 +100,15 @@ def main(argv=None) -> int:
             pubs[topic].publish(data)
             sent += 1
             ros.spin_once(0)
-        # Give reliable writers a moment to deliver the last samples.
-        end = time.monotonic() + 1.0
+        # Reliable writers deliver the last samples (a large one may need
+        # repairs) before the process and its writers go away.
+        from rclpy.duration import Duration
+
+        for name, p in pubs.items():
+            if p.get_subscription_count() > 0 and not p.wait_for_all_acked(Duration(seconds=args.ack_timeout)):
+                print(f"retrieval-replay: not every subscriber of {remap.get(name, name)} acknowledged "
+                      f"within {args.ack_timeout} s", file=sys.stderr)
+        end = time.monotonic() + 0.2
         while time.monotonic() < end:
             ros.spin_once()
         print(f"retrieval-replay: {sent} messages on {len(chosen)} topics replayed", flush=True)
