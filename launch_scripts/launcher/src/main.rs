@@ -384,26 +384,6 @@ async fn main() -> ExitCode {
     }
 }
 
-/// Which of `ours` the action server lists in its status (within 5 s).
-async fn running_goal(
-    client: &retrieval_kit::node::ActionClientOf<retrieval_msgs::action::RetrieveObjects>,
-    ours: &[ros2_client::action::GoalId],
-) -> Option<ros2_client::action::GoalId> {
-    let deadline = Instant::now() + Duration::from_secs(5);
-    while Instant::now() < deadline {
-        if let Ok(Ok(status)) =
-            tokio::time::timeout(Duration::from_secs(1), client.async_receive_status()).await
-            && let Some(s) = status
-                .status_list
-                .iter()
-                .find(|s| ours.contains(&s.goal_info.goal_id))
-        {
-            return Some(s.goal_info.goal_id);
-        }
-    }
-    None
-}
-
 /// Runs the retrieval through the motion coordinator's action, printing its progress.
 async fn retrieve(node: &mut RosNode<Params>, o: &Options, out: &Path) -> bool {
     use retrieval_msgs::action::{RetrieveObjects, RetrieveObjectsGoal};
@@ -419,44 +399,18 @@ async fn retrieve(node: &mut RosNode<Params>, o: &Options, out: &Path) -> bool {
         o.scene, o.time_scale
     );
     let started = Instant::now();
-    // The goal id is known before the answer: an answer that comes late or
-    // never makes a second goal meet "busy", and the first is then adopted
-    // from the server's status list.
-    let mut goal_id = None;
-    let mut sent = Vec::new();
-    for _ in 0..4 {
-        let Ok((req, gid)) = client.send_goal(RetrieveObjectsGoal::default()) else {
-            tokio::time::sleep(Duration::from_secs(1)).await;
-            continue;
-        };
-        sent.push(gid);
-        let deadline = Instant::now() + Duration::from_secs(15);
-        let mut answer = None;
-        while answer.is_none() && Instant::now() < deadline {
-            match client.receive_goal_response(req) {
-                Ok(Some(r)) => answer = Some(r),
-                _ => tokio::time::sleep(Duration::from_millis(50)).await,
-            }
+    let id = match retrieval_kit::calls::send_goal::<RetrieveObjects>(
+        &client,
+        RetrieveObjectsGoal::default(),
+        "the motion coordinator",
+    )
+    .await
+    {
+        Ok(id) => id,
+        Err(e) => {
+            eprintln!("[retrieval_launch] {e}");
+            return false;
         }
-        match answer {
-            Some(r) if r.accepted => {
-                goal_id = Some(gid);
-                break;
-            }
-            Some(_) => {
-                goal_id = running_goal(&client, &sent[..sent.len() - 1]).await;
-                if goal_id.is_none() {
-                    eprintln!("[retrieval_launch] the motion coordinator refused the goal");
-                    return false;
-                }
-                break;
-            }
-            None => {}
-        }
-    }
-    let Some(id) = goal_id else {
-        eprintln!("[retrieval_launch] the retrieve_objects action does not answer");
-        return false;
     };
     let feedback = async {
         let mut s = Box::pin(client.feedback_stream(id));
