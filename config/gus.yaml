@@ -9,7 +9,7 @@ gus:
     # Grey level a column's brightest pixel needs to count as the stripe (1..255).
     min_peak: 40
     # Seconds to wait after STOP for frames still on their way.
-    late_frame_grace: 0.3
+    late_frame_grace: 1.0
     # Seconds after START without STOP before the subscan is reported as failed.
     subscan_timeout: 60.0
     # Geometry of the scanner head: its calibration, the same as the simulator's.

@@ -34,3 +34,8 @@ motion_coordinator:
     # Stop the retrieval after this many unsuccessful attempts in a row
     # (the clutter benchmark's rounds stop at 2, as VGN's do); 0 = never.
     stop_after_failures: 0
+    # Scan again after every successful retrieval (true), or only after
+    # an anomaly, a failure, or when the scene carried over (the last scan
+    # less the objects taken) has nothing graspable left (false: the
+    # paper's least commitment).
+    rescan_after_success: false

@@ -28,6 +28,9 @@ retrieval_planner:
     lateral_approaches: true
     # Collision screening of the finger boxes against the neighbours.
     collision_screening: true
+    # Opening of the fingers beyond the object's sides tried when the hand's
+    # nominal clearance collides, metres (0 = not tried).
+    tight_clearance: 0.004
     # The PENN hand's geometry.
     hand:
       # Finger length from the palm to the fingertip, metres.

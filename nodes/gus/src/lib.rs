@@ -39,7 +39,7 @@ impl Default for Params {
             camera_rate_hz: 60.0,
             projection_correction: true,
             min_peak: 40,
-            late_frame_grace: 0.3,
+            late_frame_grace: 1.0,
             subscan_timeout: 60.0,
             scanner: ScannerHead::default(),
         }

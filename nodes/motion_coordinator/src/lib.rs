@@ -48,6 +48,11 @@ pub struct Params {
     /// Stop the retrieval after this many unsuccessful attempts in a row
     /// (the clutter benchmark's rounds stop at 2, as VGN's do); 0 = never.
     pub stop_after_failures: i64,
+    /// Scan again after every successful retrieval (true), or only after
+    /// an anomaly, a failure, or when the scene carried over (the last scan
+    /// less the objects taken) has nothing graspable left (false: the
+    /// paper's least commitment).
+    pub rescan_after_success: bool,
 }
 
 impl Default for Params {
@@ -68,6 +73,7 @@ impl Default for Params {
             time_scale: 4.0,
             report_dir: String::new(),
             stop_after_failures: 0,
+            rescan_after_success: false,
         }
     }
 }

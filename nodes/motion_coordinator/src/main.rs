@@ -6,10 +6,12 @@
 //!   lost target it backs off up and to the safe position and reports it;
 //! - action `retrieve_objects` (`RetrieveObjects`): the loop: scan
 //!   (`scan_region`), wait for the scene (`scene_objects`), plan the next
-//!   action (`retrieval_planner/plan`), execute; after every action a fresh
-//!   scan, so an anomaly costs one rescan and one replan of the next action
-//!   only; ends when nothing graspable is left or the attempts run out, with
-//!   a run report.
+//!   action (`retrieval_planner/plan`), execute; after a success the scene
+//!   carries over less the object taken, after an anomaly or a failure a
+//!   fresh scan, so an anomaly costs one rescan and one replan of the next
+//!   action only; a carried-over scene with nothing graspable is scanned
+//!   again; ends when nothing graspable is left or the attempts run out,
+//!   with a run report.
 
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -554,30 +556,39 @@ async fn retrieve(
             message,
         }
     };
+    // The scene of the last scan less the objects taken since (after successes).
+    let mut carried: Option<SceneObjects> = None;
     let final_message;
     loop {
-        let _ = server
-            .publish_feedback(
-                executing.clone(),
-                fb("scanning", &result, 0, format!("scan {}", scans + 1)),
-            )
-            .await;
-        let scene = match scan_and_segment(shared, &scan_goal, &mut report.stage_seconds).await {
-            Ok(s) => s,
-            Err(e) => {
-                warn!(shared.logger, "{e}; retrying the scan");
-                failures_in_a_row += 1;
-                if failures_in_a_row >= 3 {
-                    final_message = format!("stopped: {e}");
-                    break;
+        let fresh = carried.is_none();
+        let scene = if let Some(s) = carried.take() {
+            s
+        } else {
+            let _ = server
+                .publish_feedback(
+                    executing.clone(),
+                    fb("scanning", &result, 0, format!("scan {}", scans + 1)),
+                )
+                .await;
+            match scan_and_segment(shared, &scan_goal, &mut report.stage_seconds).await {
+                Ok(s) => {
+                    if scans > 0 {
+                        result.rescans += 1;
+                    }
+                    scans += 1;
+                    s
                 }
-                continue;
+                Err(e) => {
+                    warn!(shared.logger, "{e}; retrying the scan");
+                    failures_in_a_row += 1;
+                    if failures_in_a_row >= 3 {
+                        final_message = format!("stopped: {e}");
+                        break;
+                    }
+                    continue;
+                }
             }
         };
-        if scans > 0 {
-            result.rescans += 1;
-        }
-        scans += 1;
         let _ = server
             .publish_feedback(
                 executing.clone(),
@@ -624,6 +635,14 @@ async fn retrieve(
             }
         };
         report.stage_seconds[2] += t1.elapsed().as_secs_f64();
+        if !plan.graspable && !fresh {
+            info!(
+                shared.logger,
+                "nothing graspable in the scene carried over ({} object(s)): scanning again",
+                scene.objects.len()
+            );
+            continue;
+        }
         if !plan.graspable {
             let mut left: Vec<(u32, String)> = Vec::new();
             for r in &plan.rejected {
@@ -699,6 +718,11 @@ async fn retrieve(
                 result.objects_removed += 1;
                 failures_in_a_row = 0;
                 misses_in_a_row = 0;
+                if !p.rescan_after_success {
+                    let mut rest = scene.clone();
+                    rest.objects.retain(|o| o.id != plan.object_id);
+                    carried = Some(rest);
+                }
             }
             ExecuteGraspResult::OUTCOME_UNEXPECTED_CONTACT
             | ExecuteGraspResult::OUTCOME_LOST_CONTACT => {

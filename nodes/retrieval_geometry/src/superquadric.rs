@@ -129,6 +129,19 @@ impl Superquadric {
         if g(t0) <= 0.0 {
             return Some(t0);
         }
+        if self.e1 <= 2.0
+            && self.e2 <= 2.0
+            && let Some(hit) = self.convex_first_root(&o, &d, t0, t1)
+        {
+            return hit;
+        }
+        self.march(&o, &d, t0, t1)
+    }
+
+    /// The first root of `F - 1` on `[t0, t1]` by stepping and bisection
+    /// (any squareness; `F > 1` at `t0`).
+    fn march(&self, o: &Vec3, d: &Vec3, t0: f64, t1: f64) -> Option<f64> {
+        let g = |t: f64| self.inside_outside_local(&(o + d * t)) - 1.0;
         let steps = 48;
         #[allow(clippy::cast_precision_loss)]
         let dt = (t1 - t0) / steps as f64;
@@ -149,6 +162,56 @@ impl Superquadric {
                 return Some(hi);
             }
             prev = t;
+        }
+        None
+    }
+
+    /// Newton's method on the gauge `h(t) = F(o + t d)^(e1/2) - 1` of a
+    /// convex superquadric (`e1, e2 <= 2`), from `t0` where `h > 0`: the
+    /// gauge is convex along the ray, so the iterates rise monotonically to
+    /// the first root, and a non-negative slope proves that the ray misses.
+    /// `Some(answer)` when settled, `None` when it did not converge (the
+    /// caller then marches).
+    fn convex_first_root(&self, o: &Vec3, d: &Vec3, t0: f64, t1: f64) -> Option<Option<f64>> {
+        let (q, r, s) = (2.0 / self.e2, 2.0 / self.e1, self.e2 / self.e1);
+        let half_e1 = self.e1 / 2.0;
+        let mut t = t0;
+        for _ in 0..60 {
+            let p = o + d * t;
+            let x = (p.x / self.a[0]).abs().powf(q);
+            let y = (p.y / self.a[1]).abs().powf(q);
+            let z = (p.z / self.a[2]).abs().powf(r);
+            let w = x + y;
+            let ws = if w > 0.0 { w.powf(s) } else { 0.0 };
+            let f = ws + z;
+            if !f.is_finite() {
+                return None;
+            }
+            let h = f.powf(half_e1) - 1.0;
+            if h <= 1e-12 {
+                return Some(Some(t));
+            }
+            let part = |v: f64, pv: f64, dv: f64, k: f64| {
+                if pv == 0.0 { 0.0 } else { k * v * dv / pv }
+            };
+            let dw = part(x, p.x, d.x, q) + part(y, p.y, d.y, q);
+            let dws = if w > 0.0 { s * ws / w * dw } else { 0.0 };
+            let df = dws + part(z, p.z, d.z, r);
+            let dh = half_e1 * (h + 1.0) * df / f;
+            if !dh.is_finite() {
+                return None;
+            }
+            if dh >= 0.0 {
+                return Some(None); // at its lowest here, still outside
+            }
+            let step = -h / dh;
+            t += step;
+            if t > t1 {
+                return Some(None);
+            }
+            if step < 1e-10 {
+                return Some(Some(t));
+            }
         }
         None
     }
@@ -281,6 +344,63 @@ mod tests {
             )
             .is_none()
         );
+    }
+
+    #[test]
+    fn newton_on_the_gauge_agrees_with_marching() {
+        let mut rng = crate::SplitMix64::new(5);
+        let mut hits = 0;
+        for k in 0..400 {
+            let e1 = [0.1, 0.4, 1.0, 1.9][k % 4];
+            let e2 = [0.1, 1.0, 0.4, 2.0][(k / 4) % 4];
+            let s = Superquadric::from_params(&[
+                0.0,
+                0.0,
+                0.03,
+                rng.range(-3.0, 3.0),
+                rng.range(0.0, 1.5),
+                rng.range(-3.0, 3.0),
+                0.02,
+                0.035,
+                0.03,
+                e1,
+                e2,
+            ]);
+            let origin = Vec3::new(
+                rng.range(-0.1, 0.1),
+                rng.range(-0.1, 0.1),
+                rng.range(0.15, 0.3),
+            );
+            let aim = Vec3::new(
+                rng.range(-0.04, 0.04),
+                rng.range(-0.04, 0.04),
+                rng.range(0.0, 0.06),
+            );
+            let dir = (aim - origin).normalize();
+            let o = s
+                .world_from_object
+                .inverse_transform_point(&Point3::from(origin))
+                .coords;
+            let d = s.world_from_object.inverse_transform_vector(&dir);
+            let fast = s.ray_intersect(&origin, &dir, 0.0, 1.0);
+            let slow = s.march(&o, &d, 0.0, 1.0);
+            match (fast, slow) {
+                (Some(a), Some(b)) => {
+                    hits += 1;
+                    assert!((a - b).abs() < 1e-7, "e {e1} {e2}: {a} vs {b}");
+                    assert!((s.inside_outside(&(origin + dir * a)) - 1.0).abs() < 1e-6);
+                }
+                (None, None) => {}
+                // Marching may step over a grazing hit; Newton must not
+                // invent one.
+                (Some(a), None) => assert!(
+                    (s.inside_outside(&(origin + dir * a)) - 1.0).abs() < 1e-6,
+                    "e {e1} {e2}: a hit at {a} that marching misses is off the surface"
+                ),
+                (None, Some(b)) => panic!("e {e1} {e2}: Newton misses the hit at {b}"),
+            }
+        }
+        assert!(hits > 100, "{hits} hits");
     }
 
     #[test]

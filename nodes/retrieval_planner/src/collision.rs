@@ -148,38 +148,38 @@ fn half_width_along(f: &ObjectFrame, d: Vec2) -> f64 {
 }
 
 /// Conservative boxes swept by the fingers (and the palm) of a top grasp
-/// with hand rotation axes `(x, y)` in the plane, from fully open to contact.
-/// Fingers close along the tool y (across the object's narrow side, or its wide one when the hand is turned) (the thumb on
-/// one side, the coupled fingers on the other); for a spherical grasp the
-/// coupled fingers spread to 120 degrees about the thumb.
+/// with hand rotation `rot`, from open to contact. Fingers close along the
+/// tool y (across the object's narrow side, or its wide one when the hand is
+/// turned): the thumb on one side, the coupled fingers `finger_spacing`
+/// apart on the other; for a spherical grasp the three at 120 degrees. Each
+/// finger's inner face travels from `opening` off the object's side (the
+/// preshape: aperture / 2 from the axis) in to the side, so the finger
+/// sweeps the band from the side to `opening + finger_thickness` out.
 pub fn finger_boxes(
     f: &ObjectFrame,
     t: GraspType,
     rot: &retrieval_geometry::Rot3,
     hand: &HandModel,
+    opening: f64,
 ) -> Vec<Box2> {
     let (tx, ty) = plane_axes(rot);
     let c = Vec2::new(f.centre.x, f.centre.y);
     let major = f.horizontal.1;
     // The widths across and along the closing direction (minor and major
     // when the hand closes across the narrow side).
-    let (minor, along) = (half_width_along(f, ty), half_width_along(f, tx));
+    let minor = half_width_along(f, ty);
     // The fingertips stop `clearance` above the table (see `top_poses`).
     let palm =
         (f.top_z + hand.clearance).max(f.top_z - f.height + hand.clearance + hand.finger_length);
     let z = (palm - hand.finger_length, palm);
-    let open_half = (minor + hand.clearance + hand.finger_thickness)
-        .min(hand.max_aperture / 2.0 + hand.finger_thickness);
-    // A finger sweeping radially along `dir` from `open_half` in to the surface at `contact`.
+    // A finger sweeping radially along `dir`: inner face from `contact +
+    // opening` (at most the hand's full opening) in to `contact`.
     let sweep = |dir: Vec2, contact: f64| {
-        let mid = (open_half + contact) / 2.0;
+        let outer = (contact + opening).min(hand.max_aperture / 2.0) + hand.finger_thickness;
         Box2 {
-            centre: c + dir * mid,
+            centre: c + dir * ((outer + contact) / 2.0),
             axis: dir,
-            half: Vec2::new(
-                (open_half - contact) / 2.0 + hand.finger_thickness / 2.0,
-                hand.finger_width / 2.0,
-            ),
+            half: Vec2::new((outer - contact) / 2.0, hand.finger_width / 2.0),
             z: (z.0, z.1),
         }
     };
@@ -195,10 +195,12 @@ pub fn finger_boxes(
         }
         GraspType::Cylindrical => {
             out.push(sweep(-ty, minor));
+            // The coupled fingers stand `finger_spacing` apart whatever the
+            // object's length (as the hand is built).
             let s = hand.finger_spacing / 2.0;
             for side in [-1.0, 1.0] {
                 let mut b = sweep(ty, minor);
-                b.centre += tx * side * s.min(along);
+                b.centre += tx * side * s;
                 out.push(b);
             }
         }
@@ -309,7 +311,7 @@ mod tests {
         )
         .expect("upright");
         let rot = top_orientations(&f)[0];
-        let boxes = finger_boxes(&f, GraspType::Cylindrical, &rot, &hand);
+        let boxes = finger_boxes(&f, GraspType::Cylindrical, &rot, &hand, hand.clearance);
         // The narrow side faces world x: a neighbour 4 cm away along x is in the fingers' way...
         let beside = Box2::aabb(Vec3::new(0.035, -0.02, 0.0), Vec3::new(0.06, 0.02, 0.15));
         assert!(boxes.iter().any(|b| b.overlaps(&beside)));

@@ -57,6 +57,9 @@ pub struct Params {
     pub lateral_approaches: bool,
     /// Collision screening of the finger boxes against the neighbours.
     pub collision_screening: bool,
+    /// Opening of the fingers beyond the object's sides tried when the
+    /// hand's nominal `clearance` collides, metres (0 = not tried).
+    pub tight_clearance: f64,
     /// The PENN hand's geometry.
     pub hand: HandModel,
 }
@@ -77,6 +80,7 @@ impl Default for Params {
             order_seed: 0,
             lateral_approaches: true,
             collision_screening: true,
+            tight_clearance: 0.004,
             hand: HandModel::default(),
         }
     }
@@ -94,11 +98,12 @@ impl NodeParams for Params {
             && self.vertical_epsilon > 0.0
             && self.vertical_epsilon < 1.0
             && (self.ordering == "paper" || self.ordering == "random")
+            && self.tight_clearance >= 0.0
         {
             self.hand.validate()
         } else {
             Err(
-                "all distances and ratios must be > 0, d_a > d_t, vertical_epsilon in (0, 1), ordering \"paper\" or \"random\""
+                "all distances and ratios must be > 0, d_a > d_t, vertical_epsilon in (0, 1), ordering \"paper\" or \"random\", tight_clearance >= 0"
                     .to_string(),
             )
         }

@@ -520,11 +520,21 @@ fn plan_pass(
                 .map(|&t| (stability(t, &f, &p.hand), t))
                 .collect();
             ranked.sort_by(|a, b| b.0.total_cmp(&a.0));
+            // Beyond the paper: when the fingers' nominal opening collides,
+            // the preshape opens only `tight_clearance` wider than the object.
+            let mut openings = vec![p.hand.clearance];
+            if p.tight_clearance > 0.0 && p.tight_clearance < p.hand.clearance {
+                openings.push(p.tight_clearance);
+            }
+            let tries: Vec<(f64, Rot3)> = openings
+                .iter()
+                .flat_map(|&c| orientations.iter().map(move |r| (c, *r)))
+                .collect();
             for (stab, t) in ranked {
                 let mut found = None;
                 let mut blocker = 0;
-                for rot in &orientations {
-                    let boxes = finger_boxes(&f, t, rot, &p.hand);
+                for (opening, rot) in &tries {
+                    let boxes = finger_boxes(&f, t, rot, &p.hand, *opening);
                     let blocking = if p.collision_screening {
                         items
                             .iter()
@@ -536,12 +546,12 @@ fn plan_pass(
                     match blocking {
                         Some((_, it)) => blocker = it.obj.id,
                         None => {
-                            found = Some((*rot, boxes));
+                            found = Some((*rot, boxes, *opening));
                             break;
                         }
                     }
                 }
-                let Some((rot, boxes)) = found else {
+                let Some((rot, boxes, opening)) = found else {
                     rejected.push(Rejection {
                         object_id: id,
                         grasp: Some(t),
@@ -556,8 +566,8 @@ fn plan_pass(
                 let aperture = match t {
                     GraspType::Spherical => 2.0 * f.horizontal.1,
                     _ => 2.0 * crate::collision::closing_half_width(&f, &rot),
-                } + 2.0 * p.hand.clearance;
-                let closing = aperture - 2.0 * p.hand.clearance;
+                } + 2.0 * opening;
+                let closing = aperture - 2.0 * opening;
                 outcome.chosen = Some(base(
                     t,
                     Approach::Top,

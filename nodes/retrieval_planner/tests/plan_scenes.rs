@@ -276,3 +276,76 @@ fn a_tall_object_with_no_lateral_cone_is_taken_from_the_top_when_nothing_else_is
         out.rejected
     );
 }
+
+/// A box boxed in: neighbours touching its narrow sides, and 21 mm gaps off
+/// its wide ones, too narrow for a 15 mm finger opened the nominal 10 mm off
+/// the side but not for one opened 4 mm off it.
+fn boxed_in() -> Vec<PlannerObject> {
+    let target = PlannerObject {
+        id: 1,
+        fitted: true,
+        params: [
+            0.0, 0.0, 0.025, 0.0, 0.0, 0.0, 0.016, 0.022, 0.025, 0.2, 0.2,
+        ],
+        bbox: (
+            Vec3::new(-0.016, -0.022, 0.0),
+            Vec3::new(0.016, 0.022, 0.05),
+        ),
+    };
+    let obstacle = |id: u32, lo: [f64; 2], hi: [f64; 2]| PlannerObject {
+        id,
+        fitted: false,
+        params: [0.0; 11],
+        bbox: (Vec3::new(lo[0], lo[1], 0.0), Vec3::new(hi[0], hi[1], 0.05)),
+    };
+    vec![
+        target,
+        obstacle(2, [0.0165, -0.03], [0.05, 0.03]),
+        obstacle(3, [-0.05, -0.03], [-0.0165, 0.03]),
+        obstacle(4, [-0.03, 0.043], [0.03, 0.07]),
+        obstacle(5, [-0.03, -0.07], [0.03, -0.043]),
+    ]
+}
+
+#[test]
+fn a_boxed_in_object_is_pinched_with_the_tight_opening_only() {
+    let p = Params::default();
+    let out = plan_next(&boxed_in(), 0.0, &wrist(), &p).expect("valid");
+    let c = out.chosen.expect("a tight grasp");
+    assert_eq!(c.object_id, 1);
+    assert_eq!(
+        c.grasp,
+        GraspType::Pinch,
+        "the coupled fingers meet the touching neighbours"
+    );
+    // Closing across the wide side (44 mm), opened 4 mm beyond each side.
+    assert!(
+        (c.closing_width - 0.044).abs() < 1e-9,
+        "{}",
+        c.closing_width
+    );
+    assert!(
+        (c.aperture - (0.044 + 2.0 * p.tight_clearance)).abs() < 1e-9,
+        "{}",
+        c.aperture
+    );
+    let closing = c.grasp_pose.rotation * Vec3::y();
+    assert!(
+        closing.y.abs() > 0.999,
+        "fingers close along world y: {closing}"
+    );
+    // Without the tight opening nothing is collision free.
+    let nominal = Params {
+        tight_clearance: 0.0,
+        ..Params::default()
+    };
+    let out = plan_next(&boxed_in(), 0.0, &wrist(), &nominal).expect("valid");
+    assert!(out.chosen.is_none());
+    assert!(
+        out.rejected
+            .iter()
+            .any(|r| r.object_id == 1 && r.reason.contains("finger boxes collide")),
+        "{:?}",
+        out.rejected
+    );
+}

@@ -262,10 +262,16 @@ def main(argv=None) -> int:
     ap.add_argument("--ablations", nargs="*", default=list(ABLATIONS), choices=list(ABLATIONS))
     ap.add_argument("--scenes", type=int, default=None, help="scenes per family (overrides the mode)")
     ap.add_argument("--first-seed", type=int, default=0)
-    ap.add_argument("--time-scale", type=float, default=16.0)
+    ap.add_argument("--time-scale", type=float, default=10.0,
+                    help="simulated seconds per second (default 10: about what 2 cores carry of the camera's "
+                         "stream without GUS losing frames)")
     ap.add_argument("--round-timeout", type=float, default=1200.0)
     ap.add_argument("--bin-dir", type=Path, default=REPO / "target" / "release")
     ap.add_argument("--domain-base", type=int, default=150)
+    ap.add_argument("--resume", action="store_true",
+                    help="keep the rounds already in the report folder (their round.json) and run the rest")
+    ap.add_argument("--report-every", type=int, default=10,
+                    help="rewrite the report every this many rounds (0 = at the end only)")
     args = ap.parse_args(argv)
     from tqdm import tqdm
 
@@ -283,8 +289,16 @@ def main(argv=None) -> int:
     bar = tqdm(plan, unit="round", dynamic_ncols=True)
     for i, (ab, fam, seed) in enumerate(bar):
         bar.set_description(f"{ab} {fam} {seed}")
-        r = run_round(ab, fam, seed, out, args.time_scale, args.domain_base + i % 60, args.round_timeout, args.bin_dir)
+        kept = out / "rounds" / ab / f"{fam}-{seed:03d}" / "round.json"
+        if args.resume and kept.is_file():
+            r = Round(**json.loads(kept.read_text()))
+        else:
+            r = run_round(ab, fam, seed, out, args.time_scale, args.domain_base + i % 60, args.round_timeout,
+                          args.bin_dir)
+            kept.write_text(json.dumps(asdict(r), indent=1))
         rounds.append(r)
+        if args.report_every and len(rounds) % args.report_every == 0 and len(rounds) < len(plan):
+            report(rounds, out, settings + f" (interim: {len(rounds)} of {len(plan)} rounds)")
         done = [x for x in rounds if not x.error]
         att = sum(x.attempts for x in done)
         bar.set_postfix(GSR=f"{100 * sum(x.successes for x in done) / att:.0f}%" if att else "-",

@@ -71,6 +71,18 @@ pub fn first_hit(
     dir: &Vec3,
     t_max: f64,
 ) -> Option<(f64, u32)> {
+    let refs: Vec<&WorldObject> = objects.iter().collect();
+    first_hit_among(&refs, plane_z, origin, dir, t_max)
+}
+
+/// [`first_hit`] among some of the objects.
+fn first_hit_among(
+    objects: &[&WorldObject],
+    plane_z: f64,
+    origin: &Vec3,
+    dir: &Vec3,
+    t_max: f64,
+) -> Option<(f64, u32)> {
     let mut best: Option<(f64, u32)> = None;
     if dir.z < -1e-12 {
         let t = (plane_z - origin.z) / dir.z;
@@ -95,13 +107,39 @@ pub struct StripeRenderer {
     head: ScannerHead,
     cam: Camera,
     noise: SensorNoise,
+    /// The noisy value of an unlit pixel for each pair of noise bytes.
+    dark: Box<[u8; 1 << 16]>,
+}
+
+/// A pixel of brightness `s` with the noise of the byte pair `pair`.
+#[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+fn noisy_pixel(s: f32, pair: usize, scale: f32) -> u8 {
+    #[allow(clippy::cast_precision_loss)]
+    let (b1, b2) = ((pair & 0xff) as f32, (pair >> 8) as f32);
+    let v = s + (b1 + b2 - 255.0) * scale;
+    v.clamp(0.0, 255.0) as u8
 }
 
 impl StripeRenderer {
     /// A renderer for a head and its noise.
     pub fn new(head: ScannerHead, noise: SensorNoise) -> Self {
         let cam = head.camera();
-        Self { head, cam, noise }
+        let mut r = Self {
+            head,
+            cam,
+            noise,
+            dark: Box::new([0; 1 << 16]),
+        };
+        let scale = r.noise_scale();
+        for (pair, v) in r.dark.iter_mut().enumerate() {
+            *v = noisy_pixel(0.0, pair, scale);
+        }
+        r
+    }
+
+    #[allow(clippy::cast_possible_truncation)]
+    fn noise_scale(&self) -> f32 {
+        (self.noise.pixel_noise / 104.5) as f32
     }
 
     /// The camera model.
@@ -129,6 +167,24 @@ impl StripeRenderer {
         let cam_world = world_from_head
             .transform_point(&self.cam.centre.into())
             .coords;
+        // Only objects whose bounding sphere reaches the laser plane
+        // (head y = 0) can be lit, and only those reaching the slab between
+        // it and the camera can hide a lit point from the camera.
+        let cam_y = self.cam.centre.y;
+        let (lo, hi) = (cam_y.min(0.0), cam_y.max(0.0));
+        let mut lit = Vec::new();
+        let mut blocking = Vec::new();
+        for o in objects {
+            let c = world_from_head
+                .inverse_transform_point(&o.sq.world_from_object.translation.vector.into());
+            let radius = Vec3::from(o.sq.a).norm() * 1.001;
+            if c.y.abs() <= radius {
+                lit.push(o);
+            }
+            if c.y >= lo - radius && c.y <= hi + radius {
+                blocking.push(o);
+            }
+        }
         let samples = 2 * w;
         let sigma = self.noise.stripe_sigma;
         let reach = (4.0 * sigma).ceil() as i64;
@@ -136,7 +192,7 @@ impl StripeRenderer {
             let xp = ((s as f64 + 0.5) / samples as f64 - 0.5) * self.head.width;
             let dir_head = Vec3::new(xp, 0.0, -self.head.standoff).normalize();
             let dir = world_from_head.rotation * dir_head;
-            let Some((t, _id)) = first_hit(objects, plane_z, &source, &dir, 10.0) else {
+            let Some((t, _id)) = first_hit_among(&lit, plane_z, &source, &dir, 10.0) else {
                 continue;
             };
             let p = source + dir * t;
@@ -144,7 +200,7 @@ impl StripeRenderer {
             let dist = to_cam.norm();
             let dc = to_cam / dist;
             let start = p + dc * 2e-4;
-            if objects
+            if blocking
                 .iter()
                 .any(|o| o.sq.ray_intersect(&start, &dc, 0.0, dist).is_some())
             {
@@ -182,19 +238,21 @@ impl StripeRenderer {
                 }
             }
         }
-        // Pixel noise: triangular from two uniform bytes, scaled to the std.
-        let scale = (self.noise.pixel_noise / 104.5) as f32;
+        // Pixel noise: triangular from two uniform bytes, scaled to the std;
+        // dark pixels (nearly all) read their value from the table.
+        let scale = self.noise_scale();
         let mut out = vec![0u8; w * h];
-        let mut bits = 0u64;
-        for (i, (o, s)) in out.iter_mut().zip(&stripe).enumerate() {
-            if i % 4 == 0 {
-                bits = rng.next_u64();
+        for (o4, s4) in out.chunks_mut(4).zip(stripe.chunks(4)) {
+            let mut bits = rng.next_u64();
+            for (o, s) in o4.iter_mut().zip(s4) {
+                let pair = bits as u16;
+                bits >>= 16;
+                *o = if *s == 0.0 {
+                    self.dark[usize::from(pair)]
+                } else {
+                    noisy_pixel(*s, usize::from(pair), scale)
+                };
             }
-            let b1 = (bits & 0xff) as f32;
-            let b2 = ((bits >> 8) & 0xff) as f32;
-            bits >>= 16;
-            let v = s + (b1 + b2 - 255.0) * scale;
-            *o = v.clamp(0.0, 255.0) as u8;
         }
         out
     }
