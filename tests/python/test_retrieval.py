@@ -56,6 +56,9 @@ def test_scenes_are_cleared_without_true_collisions(procs, ros, tmp_path, scene,
     assert r.success, r.message
     assert r.objects_removed == count, r
     assert list(r.left_object_ids) == []
+    # Least commitment: after each success the scene carries over; the only
+    # rescan is the one that finds the carried-over (empty) scene clear.
+    assert r.anomalies == 0 and r.rescans == 1, r
     ros.spin_until(lambda: logs and len(logs[-1]["removed"]) == count, 10)
     assert sorted(logs[-1]["removed"]) == list(range(1, count + 1))
     assert logs[-1]["collisions"] == [], logs[-1]
@@ -63,6 +66,14 @@ def test_scenes_are_cleared_without_true_collisions(procs, ros, tmp_path, scene,
     assert {"scanning", "planning", "executing"} <= set(stages)
     report = (tmp_path / "report.md").read_text()
     assert f"| {count} |" in report and "succeeded" in report
+
+
+def test_with_rescan_after_success_every_retrieval_is_followed_by_a_scan(procs, ros):
+    start_all(procs, "three_separated", extra_mc=("-p", "rescan_after_success:=true"))
+    r = retrieve(ros)
+    assert r.success, r.message
+    assert r.objects_removed == 3 and r.attempts == 3, r
+    assert r.rescans == 3 and r.anomalies == 0, r
 
 
 def test_an_object_too_large_for_the_hand_is_left_with_the_reason(procs, ros):
