@@ -14,6 +14,26 @@ from conftest import REPO
 pytestmark = pytest.mark.timeout(600)
 
 
+def test_boxed_in_means_no_pair_of_opposite_sides_a_finger_reaches():
+    from retrieval_tools.clutter import boxed_in
+
+    def box(x, y, a=0.02, b=0.02):
+        return {"shape": "box", "x": x, "y": y, "yaw": 0.0, "size": [a, b, 0.03]}
+
+    target = box(0.0, 0.0)
+    # Touching on +x and on +y: each axis is blocked on one side.
+    assert boxed_in(target, [box(0.0405, 0.0), box(0.0, 0.0405)])
+    # Touching on both x sides only: the fingers close along y.
+    assert not boxed_in(target, [box(0.0405, 0.0), box(-0.0405, 0.0)])
+    # A 25 mm gap on +y takes a 15 mm finger opened 4 mm off the side.
+    assert not boxed_in(target, [box(0.0405, 0.0), box(0.0, 0.065)])
+    # A 15 mm gap does not.
+    assert boxed_in(target, [box(0.0405, 0.0), box(0.0, 0.055)])
+    # A round neighbour's empty corner is no obstacle.
+    round_one = {"shape": "cylinder", "x": 0.048, "y": 0.048, "yaw": 0.0, "size": [0.03, 0.03, 0.03]}
+    assert not boxed_in(target, [round_one])
+
+
 def test_generated_scenes_are_seeded_and_follow_their_family():
     from retrieval_tools.scenes import FAMILIES, HALF_SQUARE, _corners, _overlap, generate
 

@@ -429,12 +429,20 @@ async fn retrieve(node: &mut RosNode<Params>, o: &Options, out: &Path) -> bool {
         }
     };
     let result = tokio::time::timeout(Duration::from_secs(3600), client.async_request_result(id));
+    // SIGINT / SIGTERM while the retrieval runs: give up on it, and the
+    // caller stops every node (none is left running on the domain).
+    let interrupted = shutdown_signal();
     tokio::pin!(feedback);
     tokio::pin!(result);
+    tokio::pin!(interrupted);
     let outcome = loop {
         tokio::select! {
             () = &mut feedback => {}
             r = &mut result => break r,
+            () = &mut interrupted => {
+                eprintln!("[retrieval_launch] interrupted: stopping the nodes");
+                return false;
+            }
         }
     };
     match outcome {

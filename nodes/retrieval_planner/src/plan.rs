@@ -245,9 +245,9 @@ fn plan_pass(
                 reason: format!("{why}: avoided by its bounding box"),
             });
         }
-        let margin = frame
-            .as_ref()
-            .map_or(0.0, |f| SHAPE_MARGIN + silhouette_excess(f, o.params[10], &o.bbox));
+        let margin = frame.as_ref().map_or(0.0, |f| {
+            SHAPE_MARGIN + silhouette_excess(f, o.params[10], &o.bbox)
+        });
         items.push(Item {
             obj: o.clone(),
             frame,

@@ -349,3 +349,67 @@ fn a_boxed_in_object_is_pinched_with_the_tight_opening_only() {
         out.rejected
     );
 }
+
+/// A tall box with a low square neighbour 2.5 mm beyond the band its
+/// fingers sweep at the nominal opening; `measured_radius` is the half
+/// width of the neighbour's measured silhouette (its points' bounding box).
+fn beside_a_low_neighbour(measured_radius: f64) -> Vec<PlannerObject> {
+    let target = PlannerObject {
+        id: 1,
+        fitted: true,
+        params: [0.0, 0.0, 0.035, 0.0, 0.0, 0.0, 0.016, 0.03, 0.035, 0.1, 0.1],
+        bbox: (Vec3::new(-0.016, -0.03, 0.0), Vec3::new(0.016, 0.03, 0.07)),
+    };
+    // Fitted half width 20 mm, its side at x = 0.016 + 0.010 + 0.015 + 0.0025.
+    let (cx, r) = (0.0435 + 0.02, 0.02);
+    let m = measured_radius;
+    let neighbour = PlannerObject {
+        id: 2,
+        fitted: true,
+        params: [cx, 0.0, 0.015, 0.0, 0.0, 0.0, r, r, 0.015, 0.1, 0.1],
+        bbox: (Vec3::new(cx - m, -m, 0.0), Vec3::new(cx + m, m, 0.03)),
+    };
+    vec![target, neighbour]
+}
+
+#[test]
+fn a_neighbour_whose_silhouette_is_wider_than_its_fit_is_kept_further_off() {
+    let p = Params::default();
+    // The fit and the silhouette agree: the 2 mm margin leaves the nominal opening free.
+    let out = plan_next(&beside_a_low_neighbour(0.02), 0.0, &wrist(), &p).expect("valid");
+    let c = out.chosen.expect("a grasp");
+    assert_eq!(c.object_id, 1);
+    assert!(
+        (c.aperture - (0.032 + 2.0 * p.hand.clearance)).abs() < 1e-9,
+        "{}",
+        c.aperture
+    );
+    // The silhouette reaches 2 mm further than the fit (as a round
+    // object's unseen equator can): the band beside it would come within
+    // 0.5 mm, so the hand turns a quarter and closes across the long side.
+    let out = plan_next(&beside_a_low_neighbour(0.022), 0.0, &wrist(), &p).expect("valid");
+    let c = out.chosen.expect("a grasp");
+    assert_eq!(c.object_id, 1);
+    assert!(
+        (c.aperture - (0.06 + 2.0 * p.hand.clearance)).abs() < 1e-9,
+        "{}",
+        c.aperture
+    );
+    let closing = c.grasp_pose.rotation * Vec3::y();
+    assert!(closing.y.abs() > 0.999, "{closing}");
+    // With the quarter turn ruled out (the hand opens only 7 cm), the tight opening is taken.
+    let narrow = Params {
+        hand: retrieval_planner::HandModel {
+            max_aperture: 0.07,
+            ..p.hand.clone()
+        },
+        ..p.clone()
+    };
+    let out = plan_next(&beside_a_low_neighbour(0.022), 0.0, &wrist(), &narrow).expect("valid");
+    let c = out.chosen.expect("a tight grasp");
+    assert!(
+        (c.aperture - (0.032 + 2.0 * p.tight_clearance)).abs() < 1e-9,
+        "{}",
+        c.aperture
+    );
+}

@@ -23,14 +23,18 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import re
+import signal
 import statistics
 import subprocess
 import sys
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+
+import yaml
 
 from .scenes import FAMILIES, generate, write
 
@@ -70,6 +74,18 @@ def _ms(log: str, pattern: str) -> float:
     return sum(float(m) for m in re.findall(pattern, log)) / 1e3
 
 
+def _stop_group(proc: subprocess.Popen) -> None:
+    """SIGTERM to the launcher's process group (it stops its nodes), SIGKILL after 15 s."""
+    try:
+        os.killpg(proc.pid, signal.SIGTERM)
+        proc.wait(timeout=15)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    except ProcessLookupError:
+        pass
+
+
 def run_round(ablation, family, seed, out: Path, time_scale: float, domain: int, timeout: float, bin_dir: Path) -> Round:
     scene = generate(family, seed)
     d = out / "rounds" / ablation / f"{family}-{seed:03d}"
@@ -88,10 +104,18 @@ def run_round(ablation, family, seed, out: Path, time_scale: float, domain: int,
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain), RETRIEVAL_CONFIG_DIR=str(REPO / "config"))
     started = time.monotonic()
     with open(d / "launch.log", "w") as log:
+        # The launcher and its nodes in a process group of their own: a round
+        # that times out, or a benchmark interrupted, stops all of them (no
+        # node is left running on a domain a later round uses).
+        proc = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
         try:
-            subprocess.run(cmd, env=env, stdout=log, stderr=subprocess.STDOUT, timeout=timeout, check=False)
+            proc.wait(timeout=timeout)
         except subprocess.TimeoutExpired:
             r.error = f"round timed out after {timeout:.0f} s"
+            _stop_group(proc)
+        except BaseException:
+            _stop_group(proc)
+            raise
     r.wall = time.monotonic() - started
     text = (d / "launch.log").read_text(errors="replace")
     try:
@@ -117,6 +141,66 @@ def run_round(ablation, family, seed, out: Path, time_scale: float, domain: int,
     r.stages = {"scanning": scan, "gus": gus, "segmentation": merge, "fitting": fitting,
                 "planning": plan, "motion": motion}
     return r
+
+
+def hand_geometry(config: Path = REPO / "config" / "retrieval_planner.yaml"):
+    """(finger thickness, finger width, tight opening) of the planner's configuration, metres."""
+    p = yaml.safe_load(config.read_text())["retrieval_planner"]["ros__parameters"]
+    return p["hand"]["finger_thickness"], p["hand"]["finger_width"], p["tight_clearance"]
+
+
+SQUARENESS = {"box": 0.1, "cylinder": 1.0, "ellipsoid": 1.0, "sphere": 1.0, "rounded_block": 0.4}
+
+
+def _inside_true(o, x, y) -> bool:
+    e = o.get("e2", SQUARENESS.get(o["shape"], 1.0))
+    c, s = math.cos(o["yaw"]), math.sin(o["yaw"])
+    dx, dy = x - o["x"], y - o["y"]
+    u, v = c * dx + s * dy, -s * dx + c * dy
+    return abs(u / o["size"][0]) ** (2 / e) + abs(v / o["size"][1]) ** (2 / e) <= 1.0
+
+
+def boxed_in(o, others) -> bool:
+    """Whether the true geometry leaves ``o`` no pair of opposite sides a
+    finger can reach: along each horizontal axis, the band a finger sweeps
+    on one side or the other (the finger's thickness plus the planner's
+    tight opening out from the side, the finger's width across) reaches
+    into a neighbour."""
+    thickness, width, opening = hand_geometry()
+    c, s = math.cos(o["yaw"]), math.sin(o["yaw"])
+    axes = ((c, s), (-s, c))
+    for k, (ux, uy) in enumerate(axes):
+        px, py = -uy, ux
+        blocked = False
+        for side in (1, -1):
+            h = o["size"][k]
+            for i in range(9):
+                t = h + (thickness + opening) * i / 8
+                for j in range(5):
+                    l = width * (j / 4 - 0.5)
+                    x = o["x"] + side * t * ux + l * px
+                    y = o["y"] + side * t * uy + l * py
+                    if any(_inside_true(q, x, y) for q in others):
+                        blocked = True
+                        break
+                if blocked:
+                    break
+            if blocked:
+                break
+        if not blocked:
+            return False
+    return True
+
+
+def boxed_in_left(d: Path):
+    """(objects left, of which boxed in among the objects left) of a round's folder."""
+    try:
+        scene = yaml.safe_load((d / "scene.yaml").read_text())
+        names = {o["name"] for o in json.loads((d / "truth.json").read_text()).get("objects", [])}
+    except (OSError, ValueError, yaml.YAMLError):
+        return 0, 0
+    left = [o for o in scene["objects"] if o["name"] in names]
+    return len(left), sum(boxed_in(o, [q for q in left if q is not o]) for o in left)
 
 
 def pct(v, q):
@@ -189,6 +273,21 @@ def report(rounds, out: Path, settings: str) -> Path:
     fmt = lambda d: "; ".join(f"{k}: {v}" for k, v in sorted(d.items(), key=lambda kv: -kv[1])) or "–"
     for (ab, fam), g in sorted(groups.items(), key=lambda kv: (list(ABLATIONS).index(kv[0][0]), kv[0][1])):
         lines.append(f"| {ab} | {fam} | {fmt(g['out'])} | {fmt(g['left'])} | {fmt(g['end'])} |")
+    boxed = {}
+    for r in ok:
+        n, b = boxed_in_left(out / "rounds" / r.ablation / f"{r.family}-{r.seed:03d}")
+        t = boxed.setdefault((r.ablation, r.family), [0, 0, 0])
+        t[0] += n
+        t[1] += b
+        t[2] += bool(n)
+    if any(t[0] for t in boxed.values()):
+        lines += ["", "Objects left that the true geometry boxes in (each horizontal axis has a neighbour left on one "
+                  "side or the other within a finger's thickness plus the tight opening, "
+                  f"{1e3 * (hand_geometry()[0] + hand_geometry()[2]):.0f} mm: no collision-free top grasp exists for this hand):", "",
+                  "| ablation | family | rounds with objects left | objects left | of them boxed in |", "|---|---|---|---|---|"]
+        for (ab, fam), (n, b, rr) in sorted(boxed.items(), key=lambda kv: (list(ABLATIONS).index(kv[0][0]), kv[0][1])):
+            if n:
+                lines.append(f"| {ab} | {fam} | {rr} | {n} | {b} |")
     errors = [r for r in rounds if r.error]
     if errors:
         lines += ["", "## Rounds that did not finish", ""] + [f"- {r.ablation} {r.family} seed {r.seed}: {r.error}" for r in errors]
