@@ -123,13 +123,51 @@ pub fn box_reaches_superellipse(b: &Box2, f: &ObjectFrame, e2: f64, margin: f64)
         let d = p - b.centre;
         d.dot(&bu).abs() <= b.half.x && d.dot(&bv).abs() <= b.half.y
     };
-    const M: usize = 96;
-    (0..M).any(|k| {
-        let w = std::f64::consts::TAU * k as f64 / M as f64;
-        let (cw, sw) = (w.cos(), w.sin());
-        let sp = |x: f64| x.signum() * x.abs().powf(e2.clamp(0.05, 2.0));
-        inside_box(c + dir * (am * sp(cw)) + perp * (an * sp(sw)))
+    superellipse_outline(f, e2, margin, 96).any(inside_box)
+}
+
+/// `n` points evenly spread in angle on the outline of an upright
+/// superquadric's horizontal cross-section (frame `f`, squareness `e2`),
+/// its semi-axes grown by `margin`, in world x-y.
+#[allow(clippy::cast_precision_loss)]
+fn superellipse_outline(
+    f: &ObjectFrame,
+    e2: f64,
+    margin: f64,
+    n: usize,
+) -> impl Iterator<Item = Vec2> {
+    let (minor, major, dir) = f.horizontal;
+    let perp = Vec2::new(-dir.y, dir.x);
+    let c = Vec2::new(f.centre.x, f.centre.y);
+    let e = e2.clamp(0.05, 2.0);
+    let sp = move |x: f64| x.signum() * x.abs().powf(e);
+    (0..n).map(move |k| {
+        let w = std::f64::consts::TAU * k as f64 / n as f64;
+        c + dir * ((major + margin) * sp(w.cos())) + perp * ((minor + margin) * sp(w.sin()))
     })
+}
+
+/// How far a region's measured silhouette (its points' world bounding box
+/// `bbox`) reaches beyond the fitted cross-section, metres (0 when inside):
+/// a round object's widest part is its equator, below which the scanner
+/// cannot see, and the fit can come out a few millimetres narrow there.
+pub fn silhouette_excess(f: &ObjectFrame, e2: f64, bbox: &(Vec3, Vec3)) -> f64 {
+    if !(bbox.0.iter().chain(bbox.1.iter()).all(|v| v.is_finite())) {
+        return 0.0;
+    }
+    let (mut lo, mut hi) = (Vec2::repeat(f64::INFINITY), Vec2::repeat(f64::NEG_INFINITY));
+    for q in superellipse_outline(f, e2, 0.0, 128) {
+        lo = lo.inf(&q);
+        hi = hi.sup(&q);
+    }
+    [
+        bbox.1.x - hi.x,
+        bbox.1.y - hi.y,
+        lo.x - bbox.0.x,
+        lo.y - bbox.0.y,
+    ]
+    .into_iter()
+    .fold(0.0, f64::max)
 }
 
 /// Half the object's width along the hand's closing axis (the tool y) for

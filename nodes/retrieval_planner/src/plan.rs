@@ -246,7 +246,7 @@ fn plan_pass(
             });
         }
         let margin = frame.as_ref().map_or(0.0, |f| {
-            SHAPE_MARGIN + silhouette_excess(f, o.params[10], &o.bbox)
+            SHAPE_MARGIN + crate::collision::silhouette_excess(f, o.params[10], &o.bbox)
         });
         items.push(Item {
             obj: o.clone(),
@@ -616,39 +616,6 @@ fn reaches(b: &Box2, it: &Item) -> bool {
 /// Least margin around a neighbour's fitted cross-section in the screening,
 /// metres (the fit's centre and size errors on scanned scenes are about 1 mm).
 const SHAPE_MARGIN: f64 = 0.002;
-
-/// How far the region's measured silhouette (its points' world bounding
-/// box) reaches beyond the fitted cross-section, metres (0 when inside): a
-/// round object's widest part is its equator, below which the scanner
-/// cannot see, and the fit can come out a few millimetres narrow there.
-#[allow(clippy::cast_precision_loss)]
-fn silhouette_excess(f: &ObjectFrame, e2: f64, bbox: &(Vec3, Vec3)) -> f64 {
-    if !(bbox.0.iter().chain(bbox.1.iter()).all(|v| v.is_finite())) {
-        return 0.0;
-    }
-    let (minor, major, dir) = f.horizontal;
-    let perp = Vec2::new(-dir.y, dir.x);
-    let e = e2.clamp(0.05, 2.0);
-    let sp = |x: f64| x.signum() * x.abs().powf(e);
-    let (mut lo, mut hi) = (Vec2::repeat(f64::INFINITY), Vec2::repeat(f64::NEG_INFINITY));
-    const M: usize = 128;
-    for k in 0..M {
-        let w = std::f64::consts::TAU * k as f64 / M as f64;
-        let q = Vec2::new(f.centre.x, f.centre.y)
-            + dir * (major * sp(w.cos()))
-            + perp * (minor * sp(w.sin()));
-        lo = lo.inf(&q);
-        hi = hi.sup(&q);
-    }
-    [
-        bbox.1.x - hi.x,
-        bbox.1.y - hi.y,
-        lo.x - bbox.0.x,
-        lo.y - bbox.0.y,
-    ]
-    .into_iter()
-    .fold(0.0, f64::max)
-}
 
 fn heights_of(items: &[Item], i: usize) -> f64 {
     items[i].frame.as_ref().map_or(0.0, |f| f.height)

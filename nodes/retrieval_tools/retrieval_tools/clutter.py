@@ -22,6 +22,7 @@ collisions, anomalies and rescans per round, and the time per stage per round
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import math
 import os
@@ -86,9 +87,14 @@ def _stop_group(proc: subprocess.Popen) -> None:
         pass
 
 
+def round_dir(out: Path, ablation: str, family: str, seed: int) -> Path:
+    """The folder of one round's scene, logs, figures and numbers."""
+    return out / "rounds" / ablation / f"{family}-{seed:03d}"
+
+
 def run_round(ablation, family, seed, out: Path, time_scale: float, domain: int, timeout: float, bin_dir: Path) -> Round:
     scene = generate(family, seed)
-    d = out / "rounds" / ablation / f"{family}-{seed:03d}"
+    d = round_dir(out, ablation, family, seed)
     d.mkdir(parents=True, exist_ok=True)
     scene_file = d / "scene.yaml"
     write(scene, scene_file)
@@ -143,6 +149,7 @@ def run_round(ablation, family, seed, out: Path, time_scale: float, domain: int,
     return r
 
 
+@functools.lru_cache(maxsize=None)
 def hand_geometry(config: Path = REPO / "config" / "retrieval_planner.yaml"):
     """(finger thickness, finger width, tight opening) of the planner's configuration, metres."""
     p = yaml.safe_load(config.read_text())["retrieval_planner"]["ros__parameters"]
@@ -168,28 +175,15 @@ def boxed_in(o, others) -> bool:
     into a neighbour."""
     thickness, width, opening = hand_geometry()
     c, s = math.cos(o["yaw"]), math.sin(o["yaw"])
-    axes = ((c, s), (-s, c))
-    for k, (ux, uy) in enumerate(axes):
+
+    def blocked(k, ux, uy, side):
         px, py = -uy, ux
-        blocked = False
-        for side in (1, -1):
-            h = o["size"][k]
-            for i in range(9):
-                t = h + (thickness + opening) * i / 8
-                for j in range(5):
-                    l = width * (j / 4 - 0.5)
-                    x = o["x"] + side * t * ux + l * px
-                    y = o["y"] + side * t * uy + l * py
-                    if any(_inside_true(q, x, y) for q in others):
-                        blocked = True
-                        break
-                if blocked:
-                    break
-            if blocked:
-                break
-        if not blocked:
-            return False
-    return True
+        bands = ((o["size"][k] + (thickness + opening) * i / 8, width * (j / 4 - 0.5))
+                 for i in range(9) for j in range(5))
+        return any(_inside_true(q, o["x"] + side * t * ux + l * px, o["y"] + side * t * uy + l * py)
+                   for t, l in bands for q in others)
+
+    return all(blocked(k, ux, uy, 1) or blocked(k, ux, uy, -1) for k, (ux, uy) in enumerate(((c, s), (-s, c))))
 
 
 def boxed_in_left(d: Path):
@@ -275,15 +269,16 @@ def report(rounds, out: Path, settings: str) -> Path:
         lines.append(f"| {ab} | {fam} | {fmt(g['out'])} | {fmt(g['left'])} | {fmt(g['end'])} |")
     boxed = {}
     for r in ok:
-        n, b = boxed_in_left(out / "rounds" / r.ablation / f"{r.family}-{r.seed:03d}")
+        n, b = boxed_in_left(round_dir(out, r.ablation, r.family, r.seed))
         t = boxed.setdefault((r.ablation, r.family), [0, 0, 0])
         t[0] += n
         t[1] += b
         t[2] += bool(n)
     if any(t[0] for t in boxed.values()):
+        thickness, _, opening = hand_geometry()
         lines += ["", "Objects left that the true geometry boxes in (each horizontal axis has a neighbour left on one "
                   "side or the other within a finger's thickness plus the tight opening, "
-                  f"{1e3 * (hand_geometry()[0] + hand_geometry()[2]):.0f} mm: no collision-free top grasp exists for this hand):", "",
+                  f"{1e3 * (thickness + opening):.0f} mm: no collision-free top grasp exists for this hand):", "",
                   "| ablation | family | rounds with objects left | objects left | of them boxed in |", "|---|---|---|---|---|"]
         for (ab, fam), (n, b, rr) in sorted(boxed.items(), key=lambda kv: (list(ABLATIONS).index(kv[0][0]), kv[0][1])):
             if n:
@@ -388,7 +383,7 @@ def main(argv=None) -> int:
     bar = tqdm(plan, unit="round", dynamic_ncols=True)
     for i, (ab, fam, seed) in enumerate(bar):
         bar.set_description(f"{ab} {fam} {seed}")
-        kept = out / "rounds" / ab / f"{fam}-{seed:03d}" / "round.json"
+        kept = round_dir(out, ab, fam, seed) / "round.json"
         if args.resume and kept.is_file():
             r = Round(**json.loads(kept.read_text()))
         else:

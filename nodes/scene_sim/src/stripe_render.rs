@@ -71,13 +71,12 @@ pub fn first_hit(
     dir: &Vec3,
     t_max: f64,
 ) -> Option<(f64, u32)> {
-    let refs: Vec<&WorldObject> = objects.iter().collect();
-    first_hit_among(&refs, plane_z, origin, dir, t_max)
+    first_hit_among(objects, plane_z, origin, dir, t_max)
 }
 
 /// [`first_hit`] among some of the objects.
-fn first_hit_among(
-    objects: &[&WorldObject],
+fn first_hit_among<'a>(
+    objects: impl IntoIterator<Item = &'a WorldObject>,
     plane_z: f64,
     origin: &Vec3,
     dir: &Vec3,
@@ -192,7 +191,8 @@ impl StripeRenderer {
             let xp = ((s as f64 + 0.5) / samples as f64 - 0.5) * self.head.width;
             let dir_head = Vec3::new(xp, 0.0, -self.head.standoff).normalize();
             let dir = world_from_head.rotation * dir_head;
-            let Some((t, _id)) = first_hit_among(&lit, plane_z, &source, &dir, 10.0) else {
+            let Some((t, _id)) = first_hit_among(lit.iter().copied(), plane_z, &source, &dir, 10.0)
+            else {
                 continue;
             };
             let p = source + dir * t;
