@@ -24,6 +24,7 @@ image_coordinator:
     # Seconds to wait for GUS's range image after STOP.
     subscan_timeout: 10.0
     # Simulated-to-wall time ratio of the arm (bounds the waits; 1 on hardware).
+    # Ignored under use_sim_time: the waits then follow /clock.
     time_scale: 4.0
     # Scanner arm base [x, y, z, yaw] (the same as the arm's), for the reach check.
     scanner_arm_base: [0.0, 0.55, 0.35, 0.0]

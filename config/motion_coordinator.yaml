@@ -28,6 +28,7 @@ motion_coordinator:
     # Scan velocity of the retrieval's scans, m/s.
     scan_velocity: 0.04
     # Simulated-to-wall time ratio of the arms (bounds the waits; 1 on hardware).
+    # Ignored under use_sim_time: the waits then follow /clock.
     time_scale: 4.0
     # Folder for the run reports; empty = none.
     report_dir: ""

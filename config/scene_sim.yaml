@@ -23,6 +23,9 @@ scene_sim:
     wrist_margin: 0.05
     # Rate of /tf while the arm is idle, Hz.
     tf_rate_hz: 10.0
+    # Rate of /clock (rosgraph_msgs/Clock: the simulated time, time_scale times
+    # faster than the wall clock), wall-clock Hz; 0 = no /clock.
+    clock_rate_hz: 100.0
     # Hand arm base pose in the world: [x, y, z, yaw], metres and radians.
     hand_arm_base: [0.0, -0.65, 0.35, 0.0]
     # Safe position of the hand arm's wrist, world metres [x, y, z].

@@ -17,11 +17,60 @@
 mod macros;
 mod sample;
 pub mod std_types;
+mod type_hashes;
+
+pub use type_hashes::TYPE_HASHES;
+
+type ClockFn = dyn Fn() -> i64 + Send + Sync;
+
+fn clock_slot() -> &'static std::sync::RwLock<Option<std::sync::Arc<ClockFn>>> {
+    static CLOCK: std::sync::OnceLock<std::sync::RwLock<Option<std::sync::Arc<ClockFn>>>> =
+        std::sync::OnceLock::new();
+    CLOCK.get_or_init(|| std::sync::RwLock::new(None))
+}
+
+/// Sets the clock that stamps messages ([`builtin_interfaces::Time::now`],
+/// `Header::now`): nanoseconds since the epoch of the node's time, which is
+/// the simulated time of `/clock` when the node has `use_sim_time` set.
+pub fn set_clock(clock: impl Fn() -> i64 + Send + Sync + 'static) {
+    let mut slot = clock_slot()
+        .write()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    *slot = Some(std::sync::Arc::new(clock));
+}
+
+/// Nanoseconds since the epoch on the process's clock ([`set_clock`]), else
+/// the system time.
+pub fn clock_nanos() -> i64 {
+    let clock = clock_slot()
+        .read()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+        .clone();
+    match clock {
+        Some(f) => f(),
+        None => ros2_client::builtin_interfaces::Time::now().to_nanos(),
+    }
+}
+
+/// Registers with ros2-client the RIHS01 hash of every type in
+/// [`TYPE_HASHES`], so that every endpoint the process creates afterwards
+/// announces its type hash in discovery, as a Jazzy rmw does (`ros2 topic
+/// info -v` shows it). Idempotent.
+pub fn register_type_hashes() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        for (name, hash) in TYPE_HASHES {
+            // The table is generated from rosidl's output: every entry is well formed
+            // (a unit test checks it), so an error here cannot happen.
+            let _ = ros2_client::register_type_hash(name, hash);
+        }
+    });
+}
 
 pub use sample::{Sample, child_seed};
 pub use std_types::{
-    builtin_interfaces, diagnostic_msgs, geometry_msgs, sensor_msgs, std_msgs, tf2_msgs,
-    visualization_msgs,
+    builtin_interfaces, diagnostic_msgs, geometry_msgs, rosgraph_msgs, sensor_msgs, std_msgs,
+    tf2_msgs, visualization_msgs,
 };
 
 /// One field of a mirrored ROS type, as the interface file declares it.
@@ -227,5 +276,27 @@ mod tests {
         let v: serde_json::Value = serde_json::from_str(&schemas_json()).expect("json");
         let image = &v["sensor_msgs/msg/Image"];
         assert_eq!(image[6], serde_json::json!(["data", "sequence<uint8>"]));
+    }
+
+    #[test]
+    fn every_mirrored_type_has_a_well_formed_hash() {
+        for (name, hash) in TYPE_HASHES {
+            assert_eq!(name.split('/').count(), 3, "{name}");
+            assert!(
+                hash.len() == 71
+                    && hash.starts_with("RIHS01_")
+                    && hash[7..].bytes().all(|b| b.is_ascii_hexdigit()),
+                "{name}: {hash}"
+            );
+        }
+        let names = std::collections::BTreeSet::from_iter(TYPE_HASHES.iter().map(|(n, _)| *n));
+        for needed in [
+            msg::SubscanSet::ROS_NAME,
+            sensor_msgs::Image::ROS_NAME,
+            "retrieval_msgs/action/ScanRegion_FeedbackMessage",
+            "retrieval_msgs/srv/PlanGrasp_Response",
+        ] {
+            assert!(names.contains(needed), "{needed} has no type hash");
+        }
     }
 }

@@ -23,9 +23,11 @@ pub mod builtin_interfaces {
     }
 
     impl Time {
-        /// The current system time.
+        /// The current time of the process's clock ([`crate::set_clock`]):
+        /// the node's clock (simulated under `use_sim_time`), else the system
+        /// time.
         pub fn now() -> Self {
-            Self::from_nanos(ros2_client::builtin_interfaces::Time::now().to_nanos())
+            Self::from_nanos(crate::clock_nanos())
         }
         /// From nanoseconds since the epoch.
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
@@ -302,6 +304,17 @@ pub mod tf2_msgs {
         /// The message of `/tf` and `/tf_static`.
         "tf2_msgs/msg/TFMessage" => pub struct TFMessage {
             transforms: Vec<TransformStamped> = "sequence<geometry_msgs/TransformStamped>",
+        }
+    }
+}
+
+/// `rosgraph_msgs`
+pub mod rosgraph_msgs {
+    use super::builtin_interfaces::Time;
+    crate::ros_message! {
+        /// The message of `/clock`: the simulated time.
+        "rosgraph_msgs/msg/Clock" => pub struct Clock {
+            clock: Time = "builtin_interfaces/Time",
         }
     }
 }

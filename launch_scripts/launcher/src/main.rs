@@ -125,18 +125,23 @@ fn options() -> Result<Options, String> {
     Ok(o)
 }
 
-/// Per-node parameters of a retrieval run.
+/// Per-node parameters of a retrieval run: the simulator runs at the time
+/// scale and publishes `/clock`; every other node follows it (`use_sim_time`),
+/// as a Jazzy cell runs with a simulator.
 fn run_params(o: &Options, node: &str, out: &Path) -> Vec<String> {
-    let ts = format!("time_scale:={}", o.time_scale);
     let p = |v: String| ["-p".to_string(), v];
+    let sim = p("use_sim_time:=true".to_string());
     match node {
-        "scene_sim" => [p(format!("scene_file:={}", o.scene)), p(ts)].concat(),
-        "image_coordinator" => p(ts).to_vec(),
+        "scene_sim" => [
+            p(format!("scene_file:={}", o.scene)),
+            p(format!("time_scale:={}", o.time_scale)),
+        ]
+        .concat(),
         "segmentation" | "retrieval_planner" => {
-            p(format!("figure_dir:={}", out.display())).to_vec()
+            [sim, p(format!("figure_dir:={}", out.display()))].concat()
         }
-        "motion_coordinator" => [p(ts), p(format!("report_dir:={}", out.display()))].concat(),
-        _ => Vec::new(),
+        "motion_coordinator" => [sim, p(format!("report_dir:={}", out.display()))].concat(),
+        _ => sim.to_vec(),
     }
 }
 

@@ -48,14 +48,17 @@ impl Default for Params {
 
 impl NodeParams for Params {
     fn validate(&self) -> Result<(), String> {
-        if !(self.camera_rate_hz > 0.0
-            && (1..=255).contains(&self.min_peak)
-            && self.late_frame_grace >= 0.0
-            && self.subscan_timeout > 0.0)
-        {
-            return Err("camera_rate_hz > 0, min_peak in 1..=255, late_frame_grace >= 0, subscan_timeout > 0".into());
-        }
         self.scanner.validate()
+    }
+
+    fn bounds() -> Vec<(&'static str, retrieval_kit::describe::Bound)> {
+        use retrieval_kit::describe::Bound::*;
+        vec![
+            ("camera_rate_hz", Positive),
+            ("min_peak", IntRange(1, 255)),
+            ("late_frame_grace", AtLeast(0.0)),
+            ("subscan_timeout", Positive),
+        ]
     }
 }
 

@@ -40,6 +40,7 @@ pub struct Params {
     /// Seconds to wait for GUS's range image after STOP.
     pub subscan_timeout: f64,
     /// Simulated-to-wall time ratio of the arm (to bound waits; 1 on hardware).
+    /// Ignored under `use_sim_time`: the waits then follow `/clock`.
     pub time_scale: f64,
     /// Scanner arm base [x, y, z, yaw] (the same as the arm's), for the reach check.
     pub scanner_arm_base: Vec<f64>,
@@ -74,32 +75,25 @@ impl Default for Params {
 }
 
 impl NodeParams for Params {
+    fn bounds() -> Vec<(&'static str, retrieval_kit::describe::Bound)> {
+        use retrieval_kit::describe::Bound::*;
+        vec![
+            ("imaging_length", Positive),
+            ("camera_rate_hz", Positive),
+            ("default_velocity", Positive),
+            ("max_velocity", Positive),
+            ("max_length", Positive),
+            ("subscan_timeout", Positive),
+            ("time_scale", Positive),
+            ("default_directions", IntOneOf(&[1, 2, 4])),
+            ("coverage_height", AtLeast(0.0)),
+            ("max_subscans", IntAtLeast(1)),
+            ("max_retries", IntAtLeast(0)),
+            ("wrist_margin", AtLeast(0.0)),
+        ]
+    }
+
     fn validate(&self) -> Result<(), String> {
-        let positive = [
-            ("imaging_length", self.imaging_length),
-            ("camera_rate_hz", self.camera_rate_hz),
-            ("default_velocity", self.default_velocity),
-            ("max_velocity", self.max_velocity),
-            ("max_length", self.max_length),
-            ("subscan_timeout", self.subscan_timeout),
-            ("time_scale", self.time_scale),
-        ];
-        for (name, v) in positive {
-            retrieval_geometry::require_positive(name, v)?;
-        }
-        if !matches!(self.default_directions, 1 | 2 | 4) {
-            return Err("default_directions must be 1, 2 or 4".into());
-        }
-        if !(self.coverage_height >= 0.0
-            && self.max_subscans >= 1
-            && self.max_retries >= 0
-            && self.wrist_margin >= 0.0)
-        {
-            return Err(
-                "coverage_height >= 0, max_subscans >= 1, max_retries >= 0, wrist_margin >= 0"
-                    .into(),
-            );
-        }
         if self.scanner_arm_base.len() != 4 || !self.scanner_arm_base.iter().all(|v| v.is_finite())
         {
             return Err("scanner_arm_base must be four finite numbers".into());

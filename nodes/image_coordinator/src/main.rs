@@ -39,6 +39,7 @@ struct Shared {
     busy: AtomicBool,
     next_set: AtomicU32,
     logger: Logger,
+    clock: retrieval_kit::clock::Clock,
 }
 
 #[tokio::main(flavor = "multi_thread", worker_threads = 2)]
@@ -100,6 +101,7 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
         busy: AtomicBool::new(false),
         next_set: AtomicU32::new(first_set.max(1)),
         logger: logger.clone(),
+        clock: node.clock.clone(),
     });
     let shutdown = shutdown_signal();
     tokio::pin!(shutdown);
@@ -346,7 +348,7 @@ async fn one_subscan(
         set_id,
         subscan_index: plan.index,
     };
-    let line_time = plan.length / velocity / p.time_scale;
+    let line_time = shared.clock.scaled(plan.length / velocity, p.time_scale);
     let moved = move_arm(shared, goal, line_time * 3.0 + 30.0).await;
     let _ = shared
         .triggers
@@ -380,6 +382,7 @@ async fn move_arm(shared: &Shared, goal: MoveLinearGoal, timeout: f64) -> Result
     let r = retrieval_kit::calls::call_action::<MoveLinear>(
         &shared.arm,
         goal,
+        &shared.clock,
         timeout,
         "the scanner arm",
     )

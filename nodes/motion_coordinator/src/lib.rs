@@ -42,6 +42,7 @@ pub struct Params {
     /// Scan velocity of the retrieval's scans, m/s.
     pub scan_velocity: f64,
     /// Simulated-to-wall time ratio of the arms (bounds the waits; 1 on hardware).
+    /// Ignored under `use_sim_time`: the waits then follow `/clock`.
     pub time_scale: f64,
     /// Folder for the run reports; empty = none.
     pub report_dir: String,
@@ -79,21 +80,24 @@ impl Default for Params {
 }
 
 impl NodeParams for Params {
+    fn bounds() -> Vec<(&'static str, retrieval_kit::describe::Bound)> {
+        use retrieval_kit::describe::Bound::*;
+        vec![
+            ("approach_speed", Positive),
+            ("transport_speed", Positive),
+            ("contact_threshold", Positive),
+            ("inner_contact_threshold", Positive),
+            ("back_off", Positive),
+            ("scan_velocity", Positive),
+            ("time_scale", Positive),
+            ("stop_after_failures", IntAtLeast(0)),
+            ("scan_directions", IntOneOf(&[1, 2, 4])),
+            ("default_max_attempts", IntAtLeast(1)),
+            ("wrist_margin", AtLeast(0.0)),
+        ]
+    }
+
     fn validate(&self) -> Result<(), String> {
-        for (n, v) in [
-            ("approach_speed", self.approach_speed),
-            ("transport_speed", self.transport_speed),
-            ("contact_threshold", self.contact_threshold),
-            ("inner_contact_threshold", self.inner_contact_threshold),
-            ("back_off", self.back_off),
-            ("scan_velocity", self.scan_velocity),
-            ("time_scale", self.time_scale),
-        ] {
-            retrieval_geometry::require_positive(n, v)?;
-        }
-        if self.stop_after_failures < 0 {
-            return Err("stop_after_failures must be >= 0".into());
-        }
         if self.drop_off.len() != 3
             || self.hand_arm_base.len() != 4
             || self.default_region.len() != 5
@@ -108,14 +112,6 @@ impl NodeParams for Params {
             .all(|v| v.is_finite())
         {
             return Err("drop_off, hand_arm_base and default_region must be finite".into());
-        }
-        if !(matches!(self.scan_directions, 1 | 2 | 4)
-            && self.default_max_attempts >= 1
-            && self.wrist_margin >= 0.0)
-        {
-            return Err(
-                "scan_directions 1, 2 or 4, default_max_attempts >= 1, wrist_margin >= 0".into(),
-            );
         }
         Ok(())
     }

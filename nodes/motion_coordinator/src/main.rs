@@ -51,6 +51,7 @@ struct Shared {
     tactile: std::sync::Mutex<Option<TactileState>>,
     busy: AtomicBool,
     logger: Logger,
+    clock: retrieval_kit::clock::Clock,
 }
 
 #[tokio::main(flavor = "multi_thread", worker_threads = 2)]
@@ -76,7 +77,7 @@ async fn main() -> ExitCode {
 async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError> {
     let execute_server = Arc::new(node.action_server::<ExecuteGrasp>("execute_grasp")?);
     let retrieve_server = Arc::new(node.action_server::<RetrieveObjects>("retrieve_objects")?);
-    let scenes_sub = node.subscription::<SceneObjects>("scene_objects", qos::results())?;
+    let scenes_sub = node.subscription::<SceneObjects>("scene_objects", qos::inputs())?;
     let tactile_sub = node.subscription::<TactileState>("tactile", qos::sensor_stream())?;
     let (tx, rx) = mpsc::unbounded_channel();
     let shared = Arc::new(Shared {
@@ -89,6 +90,7 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
         tactile: std::sync::Mutex::new(None),
         busy: AtomicBool::new(false),
         logger: node.logger.clone(),
+        clock: node.clock.clone(),
     });
     tokio::spawn(async move {
         let mut s = Box::pin(scenes_sub.async_stream());
@@ -201,7 +203,8 @@ async fn line(
     call_action::<MoveLinear>(
         &shared.arm,
         goal,
-        length / speed / p.time_scale * 3.0 + 60.0,
+        &shared.clock,
+        shared.clock.scaled(length / speed, p.time_scale) * 3.0 + 60.0,
         "the hand arm",
     )
     .await
@@ -214,6 +217,7 @@ async fn to_safe(shared: &Shared) -> Result<(), String> {
             to_safe_position: true,
             ..Default::default()
         },
+        &shared.clock,
         120.0,
         "the hand arm",
     )
@@ -466,8 +470,14 @@ async fn scan_and_segment(
     times: &mut [f64; 4],
 ) -> Result<SceneObjects, String> {
     let t0 = Instant::now();
-    let r =
-        call_action::<ScanRegion>(&shared.scan, goal.clone(), 600.0, "the image coordinator").await;
+    let r = call_action::<ScanRegion>(
+        &shared.scan,
+        goal.clone(),
+        &shared.clock,
+        600.0,
+        "the image coordinator",
+    )
+    .await;
     times[0] += t0.elapsed().as_secs_f64();
     let r = r?;
     if !r.success {

@@ -70,20 +70,20 @@ async fn running_goal<A: RosAction>(client: &ActionClientOf<A>, ours: &[GoalId])
     None
 }
 
-/// Sends `goal` ([`send_goal`]) and waits up to `timeout` seconds for its
-/// result. `what` names the server in the errors.
+/// Sends `goal` ([`send_goal`]) and waits up to `timeout` seconds of node
+/// time (`clock`: simulated under `use_sim_time`) for its result. `what`
+/// names the server in the errors.
 pub async fn call_action<A: RosAction>(
     client: &ActionClientOf<A>,
     goal: A::Goal,
+    clock: &crate::clock::Clock,
     timeout: f64,
     what: &str,
 ) -> Result<A::Result, String> {
     let id = send_goal::<A>(client, goal, what).await?;
-    match tokio::time::timeout(
-        Duration::from_secs_f64(timeout),
-        client.async_request_result(id),
-    )
-    .await
+    match clock
+        .timeout(timeout, client.async_request_result(id))
+        .await
     {
         Ok(Ok((_, r))) => Ok(r),
         Ok(Err(e)) => Err(format!("no result from {what}: {e:?}")),

@@ -18,6 +18,8 @@
 
 pub mod args;
 pub mod calls;
+pub mod clock;
+pub mod describe;
 pub mod diagnostics;
 pub mod image;
 pub mod log;

@@ -104,6 +104,8 @@ pub struct RosNode<P: NodeParams> {
     pub params: ParamStore<P>,
     /// The node's logger.
     pub logger: Logger,
+    /// The node's clock (simulated under `use_sim_time`).
+    pub clock: crate::clock::Clock,
     args: RosArgs,
     namespace: String,
     base_name: String,
@@ -145,8 +147,13 @@ impl<P: NodeParams> RosNode<P> {
             _ => a == b,
         };
         let mut files: Vec<PathBuf> = Vec::new();
+        // Parameter descriptions: the comments of the shipped config file.
+        let mut descriptions = std::collections::BTreeMap::new();
         if let Some(dir) = default_config_dir() {
             let f = dir.join(format!("{default_name}.yaml"));
+            if let Ok(text) = std::fs::read_to_string(&f) {
+                descriptions = crate::describe::descriptions_from_yaml(&text);
+            }
             // A file also given with --params-file is read once, at its place there.
             if f.is_file() && !explicit.iter().any(|e| same_file(e, &f)) {
                 files.push(f);
@@ -157,6 +164,7 @@ impl<P: NodeParams> RosNode<P> {
         let params = ParamStore::<P>::load(&base_name, &fq, &file_refs, &args.params)?;
 
         let domain = domain_from_env()?;
+        retrieval_msgs::register_type_hashes();
         let context =
             Context::with_options(ContextOptions::new().domain_id(domain)).map_err(create_err)?;
         let mut options = NodeOptions::new()
@@ -164,6 +172,15 @@ impl<P: NodeParams> RosNode<P> {
             .start_parameter_services(true);
         for (name, value) in params.declarations()? {
             options = options.declare_parameter(&name, value);
+        }
+        if let Some(sim) = params.use_sim_time() {
+            options = options.declare_parameter(
+                crate::params::USE_SIM_TIME,
+                ros2_client::ParameterValue::Boolean(sim),
+            );
+        }
+        for descriptor in params.descriptors(&descriptions)? {
+            options = options.describe_parameter(descriptor);
         }
         let check = params.clone();
         let apply = params.clone();
@@ -181,10 +198,17 @@ impl<P: NodeParams> RosNode<P> {
             .and_then(Level::parse)
             .unwrap_or(Level::Info);
         let logger = Logger::with_rosout(&base_name, node.logging_handle(), level);
+        let clock = crate::clock::Clock::new(node.clock());
+        {
+            // Message stamps follow the node's clock.
+            let c = clock.clone();
+            retrieval_msgs::set_clock(move || c.now_nanos());
+        }
         let mut this = Self {
             node,
             params,
             logger,
+            clock,
             args,
             namespace,
             base_name,

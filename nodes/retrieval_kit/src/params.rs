@@ -30,6 +30,25 @@ pub trait NodeParams:
     fn validate(&self) -> Result<(), String> {
         Ok(())
     }
+
+    /// Bounds of single parameters, by dotted name: checked before
+    /// [`Self::validate`] on every load and set (a refusal names the
+    /// parameter and the bound it broke) and announced as the parameter's
+    /// range in its descriptor.
+    fn bounds() -> Vec<(&'static str, crate::describe::Bound)> {
+        Vec::new()
+    }
+}
+
+/// A parameter value as a user would write it (`0.5`, `3`, `"paper"`).
+pub(crate) fn show(value: &ParameterValue) -> String {
+    match value {
+        ParameterValue::Double(d) => format!("{d}"),
+        ParameterValue::Integer(i) => format!("{i}"),
+        ParameterValue::String(s) => format!("{s:?}"),
+        ParameterValue::Boolean(b) => format!("{b}"),
+        other => format!("{other:?}"),
+    }
 }
 
 /// Why parameters could not be loaded.
@@ -195,10 +214,36 @@ fn kind_name(v: &ParameterValue) -> &'static str {
     }
 }
 
-fn typed<P: NodeParams>(flat: &BTreeMap<String, Value>) -> Result<P, String> {
+fn typed<P: NodeParams>(
+    flat: &BTreeMap<String, Value>,
+    defaults: &BTreeMap<String, Value>,
+) -> Result<P, String> {
+    for (name, bound) in P::bounds() {
+        if let Some(v) = flat.get(name) {
+            bound.check(name, &to_parameter(v, defaults.get(name))?)?;
+        }
+    }
     let p: P = serde_yaml::from_value(unflatten(flat)).map_err(|e| e.to_string())?;
     p.validate()?;
     Ok(p)
+}
+
+/// Every check a node's parameters get: the declared bounds
+/// ([`NodeParams::bounds`]), then [`NodeParams::validate`].
+pub fn check_all<P: NodeParams>(p: &P) -> Result<(), String> {
+    let mut flat = BTreeMap::new();
+    flatten(
+        "",
+        &serde_yaml::to_value(p).map_err(|e| e.to_string())?,
+        &mut flat,
+    );
+    let mut defaults = BTreeMap::new();
+    flatten(
+        "",
+        &serde_yaml::to_value(P::default()).map_err(|e| e.to_string())?,
+        &mut defaults,
+    );
+    typed::<P>(&flat, &defaults).map(|_| ())
 }
 
 /// Picks the `ros__parameters` of `node` from a parsed parameter file.
@@ -230,6 +275,20 @@ pub struct ParamStore<P> {
     typed: Arc<RwLock<P>>,
     flat: Arc<Mutex<BTreeMap<String, Value>>>,
     defaults: BTreeMap<String, Value>,
+    use_sim_time: Option<bool>,
+}
+
+/// The parameter every ROS node has besides its own: follow `/clock`.
+pub const USE_SIM_TIME: &str = "use_sim_time";
+
+fn parse_use_sim_time(v: &Value, source: &str) -> Result<bool, ParamError> {
+    v.as_bool()
+        .or_else(|| v.as_str().and_then(|s| s.parse().ok()))
+        .ok_or_else(|| {
+            ParamError::Invalid(format!(
+                "use_sim_time (from {source}) must be true or false"
+            ))
+        })
 }
 
 impl<P> Clone for ParamStore<P> {
@@ -238,6 +297,7 @@ impl<P> Clone for ParamStore<P> {
             typed: Arc::clone(&self.typed),
             flat: Arc::clone(&self.flat),
             defaults: self.defaults.clone(),
+            use_sim_time: self.use_sim_time,
         }
     }
 }
@@ -256,6 +316,7 @@ impl<P: NodeParams> ParamStore<P> {
         flatten("", &default_value, &mut defaults);
         let known = || defaults.keys().cloned().collect::<Vec<_>>().join(", ");
         let mut flat = defaults.clone();
+        let mut use_sim_time = None;
         for path in files {
             let text = std::fs::read_to_string(path).map_err(|e| ParamError::File {
                 path: path.display().to_string(),
@@ -272,6 +333,10 @@ impl<P: NodeParams> ParamStore<P> {
                     if k.is_empty() {
                         continue;
                     }
+                    if k == USE_SIM_TIME {
+                        use_sim_time = Some(parse_use_sim_time(&v, &path.display().to_string())?);
+                        continue;
+                    }
                     if !defaults.contains_key(&k) {
                         return Err(ParamError::Unknown {
                             name: k,
@@ -284,6 +349,12 @@ impl<P: NodeParams> ParamStore<P> {
             }
         }
         for (k, raw) in overrides {
+            if k == USE_SIM_TIME {
+                let v: Value =
+                    serde_yaml::from_str(raw).unwrap_or_else(|_| Value::String(raw.clone()));
+                use_sim_time = Some(parse_use_sim_time(&v, "-p")?);
+                continue;
+            }
             if !defaults.contains_key(k) {
                 return Err(ParamError::Unknown {
                     name: k.clone(),
@@ -294,12 +365,18 @@ impl<P: NodeParams> ParamStore<P> {
             let v: Value = serde_yaml::from_str(raw).unwrap_or_else(|_| Value::String(raw.clone()));
             flat.insert(k.clone(), v);
         }
-        let p = typed::<P>(&flat).map_err(ParamError::Invalid)?;
+        let p = typed::<P>(&flat, &defaults).map_err(ParamError::Invalid)?;
         Ok(Self {
             typed: Arc::new(RwLock::new(p)),
             flat: Arc::new(Mutex::new(flat)),
             defaults,
+            use_sim_time,
         })
+    }
+
+    /// `use_sim_time` as a parameter file or `-p` gave it (None: not given).
+    pub fn use_sim_time(&self) -> Option<bool> {
+        self.use_sim_time
     }
 
     /// The current typed parameters.
@@ -325,6 +402,38 @@ impl<P: NodeParams> ParamStore<P> {
             .collect()
     }
 
+    /// The ROS descriptor of every parameter: its description (from
+    /// `descriptions`, the comments of the shipped config file), its type, and
+    /// the range or constraint of its declared bound.
+    pub fn descriptors(
+        &self,
+        descriptions: &BTreeMap<String, String>,
+    ) -> Result<Vec<ros2_client::parameters::ParameterDescriptor>, ParamError> {
+        let bounds: BTreeMap<&str, crate::describe::Bound> = P::bounds().into_iter().collect();
+        Ok(self
+            .declarations()?
+            .into_iter()
+            .map(|(name, value)| {
+                let (range, additional_constraints) = bounds
+                    .get(name.as_str())
+                    .map(crate::describe::Bound::range)
+                    .unwrap_or((
+                        ros2_client::parameters::NumericRange::NotSpecified,
+                        String::new(),
+                    ));
+                ros2_client::parameters::ParameterDescriptor {
+                    description: descriptions.get(&name).cloned().unwrap_or_default(),
+                    param_type: value.to_parameter_type(),
+                    additional_constraints,
+                    read_only: false,
+                    dynamic_typing: false,
+                    range,
+                    name,
+                }
+            })
+            .collect())
+    }
+
     /// Checks a runtime set (from the parameter services) without applying it.
     pub fn check(&self, name: &str, value: &ParameterValue) -> Result<(), String> {
         let Some(default) = self.defaults.get(name) else {
@@ -344,9 +453,7 @@ impl<P: NodeParams> ParamStore<P> {
             .map_err(|_| "parameter lock poisoned".to_string())?
             .clone();
         flat.insert(name.to_string(), from_parameter(value));
-        typed::<P>(&flat)
-            .map(|_| ())
-            .map_err(|e| format!("{name}: {e}"))
+        typed::<P>(&flat, &self.defaults).map(|_| ())
     }
 
     /// Applies a runtime set that [`Self::check`] accepted.
@@ -357,7 +464,7 @@ impl<P: NodeParams> ParamStore<P> {
             .map_err(|_| "parameter lock poisoned".to_string())?;
         let mut candidate = flat.clone();
         candidate.insert(name.to_string(), from_parameter(value));
-        let p = typed::<P>(&candidate)?;
+        let p = typed::<P>(&candidate, &self.defaults)?;
         *flat = candidate;
         match self.typed.write() {
             Ok(mut t) => *t = p,

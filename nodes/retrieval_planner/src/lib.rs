@@ -88,25 +88,35 @@ impl Default for Params {
 
 impl NodeParams for Params {
     fn validate(&self) -> Result<(), String> {
-        if self.d_t > 0.0
-            && self.d_a > self.d_t
-            && self.rho_min > 0.0
-            && self.lateral_height > 0.0
-            && self.alpha_min > 0.0
-            && self.l_min > 0.0
-            && self.strata_gap > 0.0
-            && self.vertical_epsilon > 0.0
-            && self.vertical_epsilon < 1.0
-            && (self.ordering == "paper" || self.ordering == "random")
-            && self.tight_clearance >= 0.0
-        {
-            self.hand.validate()
-        } else {
-            Err(
-                "all distances and ratios must be > 0, d_a > d_t, vertical_epsilon in (0, 1), ordering \"paper\" or \"random\", tight_clearance >= 0"
-                    .to_string(),
-            )
+        if self.d_a <= self.d_t {
+            return Err(format!(
+                "parameter d_a = {} must be > d_t ({})",
+                self.d_a, self.d_t
+            ));
         }
+        if self.vertical_epsilon >= 1.0 {
+            return Err(format!(
+                "parameter vertical_epsilon = {} must be < 1",
+                self.vertical_epsilon
+            ));
+        }
+        self.hand.validate()
+    }
+
+    fn bounds() -> Vec<(&'static str, retrieval_kit::describe::Bound)> {
+        use retrieval_kit::describe::Bound::*;
+        vec![
+            ("d_t", Positive),
+            ("d_a", Positive),
+            ("rho_min", Positive),
+            ("lateral_height", Positive),
+            ("alpha_min", Positive),
+            ("l_min", Positive),
+            ("strata_gap", Positive),
+            ("vertical_epsilon", Positive),
+            ("ordering", OneOf(&["paper", "random"])),
+            ("tight_clearance", AtLeast(0.0)),
+        ]
     }
 }
 

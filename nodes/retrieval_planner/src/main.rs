@@ -19,46 +19,17 @@ use retrieval_msgs::visualization_msgs::MarkerArray;
 use retrieval_planner::convert::{markers, plan_message, planner_objects, wrist_from};
 use retrieval_planner::{Params, plan_next};
 
-/// Largest service response sent, bytes of CDR (estimated): longer replies
-/// between two RustDDS participants were seen to be lost (the request path
-/// carries large scenes fine); the full plan is on `grasp_plan`.
-const RESPONSE_BUDGET: usize = 900;
-
-/// The `~/plan` answer: the plan with one rejection per object (the first,
-/// the planner's best candidate for it), cut to the budget; the message says
-/// how many were left out.
-fn lean_response(mut plan: GraspPlan) -> PlanGraspResponse {
+/// The `~/plan` answer: the whole plan, every candidate turned down included.
+fn plan_response(plan: GraspPlan) -> PlanGraspResponse {
     let total = plan.rejected.len();
-    let mut seen = std::collections::HashSet::new();
-    plan.rejected.retain(|r| seen.insert(r.object_id));
-    // Fixed part of a GraspPlan (header, ids, three poses, preshape, numbers).
-    let mut size = 400 + plan.header.frame_id.len();
-    let mut keep = 0;
-    for r in &plan.rejected {
-        let entry = 12 + r.reason.len().div_ceil(4) * 4 + 4;
-        if size + entry > RESPONSE_BUDGET {
-            break;
-        }
-        size += entry;
-        keep += 1;
-    }
-    plan.rejected.truncate(keep);
     let message = if plan.graspable {
         format!("object {} ({total} candidates turned down)", plan.object_id)
     } else {
         format!("nothing graspable ({total} candidates turned down)")
     };
-    let shown = if plan.rejected.len() < total {
-        format!(
-            "{message}; {} of them here, all on grasp_plan",
-            plan.rejected.len()
-        )
-    } else {
-        message
-    };
     PlanGraspResponse {
         success: true,
-        message: shown,
+        message,
         plan,
     }
 }
@@ -132,7 +103,7 @@ async fn main() -> ExitCode {
         }
     };
     let endpoints = (
-        node.subscription::<SceneObjects>("scene_objects", qos::results()),
+        node.subscription::<SceneObjects>("scene_objects", qos::inputs()),
         node.publisher::<GraspPlan>("grasp_plan", qos::results()),
         node.publisher::<MarkerArray>("~/markers", qos::results()),
         node.publisher::<DiagnosticArray>("/diagnostics", qos::diagnostics()),
@@ -193,7 +164,7 @@ async fn main() -> ExitCode {
                 let resp = match plan(&req.scene, &req.current_wrist, &node.params.get(), &node.logger) {
                     Ok((msg, _, summary)) => {
                         info!(node.logger, "~/plan: {summary}");
-                        lean_response(msg)
+                        plan_response(msg)
                     }
                     Err(e) => {
                         warn!(node.logger, "~/plan refused: {e}");

@@ -216,7 +216,7 @@ fn the_ablations_switch_off_the_lateral_approach_the_screening_and_the_order() {
         ordering: "alphabetical".into(),
         ..Params::default()
     };
-    assert!(retrieval_kit::NodeParams::validate(&bad).is_err());
+    assert!(retrieval_kit::params::check_all(&bad).is_err());
 }
 
 #[test]

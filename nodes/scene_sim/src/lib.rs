@@ -41,6 +41,8 @@ pub struct Params {
     pub wrist_margin: f64,
     /// Rate of /tf while the arm is idle, Hz.
     pub tf_rate_hz: f64,
+    /// Rate of `/clock` (rosgraph_msgs/Clock, the simulated time), wall-clock Hz; 0 = none.
+    pub clock_rate_hz: f64,
     /// Hand arm base pose in the world: [x, y, z, yaw], metres and radians.
     pub hand_arm_base: Vec<f64>,
     /// Safe position of the hand arm's wrist, world metres [x, y, z].
@@ -77,6 +79,7 @@ impl Default for Params {
             scanner_safe_position: vec![0.0, 0.25, 0.6],
             wrist_margin: 0.05,
             tf_rate_hz: 10.0,
+            clock_rate_hz: 100.0,
             hand_arm_base: vec![0.0, -0.65, 0.35, 0.0],
             hand_safe_position: vec![0.0, -0.25, 0.6],
             hand_rate_hz: 50.0,
@@ -92,10 +95,22 @@ impl Default for Params {
 }
 
 impl NodeParams for Params {
+    fn bounds() -> Vec<(&'static str, retrieval_kit::describe::Bound)> {
+        use retrieval_kit::describe::Bound::*;
+        vec![
+            ("time_scale", Positive),
+            ("camera_rate_hz", Positive),
+            ("tf_rate_hz", Positive),
+            ("clock_rate_hz", AtLeast(0.0)),
+            ("hand_rate_hz", Positive),
+            ("contact_stop_force", Positive),
+            ("grip_force", Positive),
+            ("scanner_tool_length", AtLeast(0.0)),
+            ("wrist_margin", AtLeast(0.0)),
+        ]
+    }
+
     fn validate(&self) -> Result<(), String> {
-        if !(self.time_scale > 0.0 && self.camera_rate_hz > 0.0 && self.tf_rate_hz > 0.0) {
-            return Err("time_scale, camera_rate_hz and tf_rate_hz must be > 0".to_string());
-        }
         if self.scanner_arm_base.len() != 4 || !self.scanner_arm_base.iter().all(|v| v.is_finite())
         {
             return Err("scanner_arm_base must be four finite numbers [x, y, z, yaw]".into());
@@ -122,13 +137,7 @@ impl NodeParams for Params {
         {
             return Err("hand_arm_base, hand_safe_position and table_extent must be finite".into());
         }
-        if !(self.hand_rate_hz > 0.0 && self.contact_stop_force > 0.0 && self.grip_force > 0.0) {
-            return Err("hand_rate_hz, contact_stop_force and grip_force must be > 0".into());
-        }
         self.hand.validate()?;
-        if !(self.scanner_tool_length >= 0.0 && self.wrist_margin >= 0.0) {
-            return Err("scanner_tool_length and wrist_margin must be >= 0".into());
-        }
         self.scanner.validate()?;
         self.noise.validate()
     }

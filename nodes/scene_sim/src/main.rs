@@ -37,6 +37,7 @@ use retrieval_kit::{RosNode, error, info, qos, warn};
 use retrieval_msgs::action::{MoveLinear, MoveLinearFeedback, MoveLinearGoal, MoveLinearResult};
 use retrieval_msgs::geometry_msgs::{Transform, TransformStamped, Vector3};
 use retrieval_msgs::msg::{SceneObject, SceneObjects, StripeFrame, TactileState};
+use retrieval_msgs::rosgraph_msgs::Clock;
 use retrieval_msgs::sensor_msgs::Image;
 use retrieval_msgs::srv::{
     HandCommand, HandCommandRequest, HandCommandResponse, InjectFault, InjectFaultRequest,
@@ -186,8 +187,47 @@ fn load_world(p: &Params) -> Result<World, String> {
     })
 }
 
+/// The simulated time: it starts at the wall-clock time of the simulator's
+/// start and runs `time_scale` times faster (following changes of the
+/// parameter). Every stamp of the simulator and `/clock` read it.
+#[derive(Debug)]
+struct SimClock {
+    /// Wall instant and simulated nanoseconds at the last reading.
+    state: std::sync::Mutex<(std::time::Instant, i64)>,
+    params: retrieval_kit::ParamStore<Params>,
+}
+
+impl SimClock {
+    fn new(params: retrieval_kit::ParamStore<Params>) -> Self {
+        let start = ros2_client::builtin_interfaces::Time::now().to_nanos();
+        Self {
+            state: std::sync::Mutex::new((std::time::Instant::now(), start)),
+            params,
+        }
+    }
+
+    fn now_nanos(&self) -> i64 {
+        let scale = self.params.get().time_scale;
+        let mut s = self
+            .state
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        let wall = std::time::Instant::now();
+        #[allow(clippy::cast_possible_truncation)]
+        let advance = (wall.duration_since(s.0).as_secs_f64() * scale * 1e9) as i64;
+        *s = (wall, s.1.saturating_add(advance));
+        s.1
+    }
+}
+
 async fn run(node: &mut RosNode<Params>) -> Result<(), String> {
     let params = node.params.get();
+    // The simulator keeps the cell's clock: its stamps and /clock.
+    let sim_clock = Arc::new(SimClock::new(node.params.clone()));
+    {
+        let c = Arc::clone(&sim_clock);
+        retrieval_msgs::set_clock(move || c.now_nanos());
+    }
     let world = load_world(&params)?;
     info!(
         node.logger,
@@ -246,6 +286,20 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), String> {
     let mut fault_requests = Box::pin(fault_srv.receive_request_stream());
     let shutdown = shutdown_signal();
     tokio::pin!(shutdown);
+    if params.clock_rate_hz > 0.0 {
+        let clock_pub = node.publisher::<Clock>("/clock", qos::clock()).map_err(e)?;
+        let period = Duration::from_secs_f64(1.0 / params.clock_rate_hz);
+        tokio::spawn(async move {
+            let mut tick = tokio::time::interval(period);
+            tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+            loop {
+                tick.tick().await;
+                let clock =
+                    retrieval_msgs::builtin_interfaces::Time::from_nanos(sim_clock.now_nanos());
+                let _ = clock_pub.publish(Clock { clock });
+            }
+        });
+    }
     let mut tick = tokio::time::interval(Duration::from_secs_f64(1.0 / params.tf_rate_hz));
     loop {
         tokio::select! {

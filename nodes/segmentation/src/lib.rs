@@ -69,29 +69,32 @@ impl Default for Params {
 
 impl NodeParams for Params {
     fn validate(&self) -> Result<(), String> {
-        if !(self.height_threshold >= 0.0
-            && self.min_region_area >= 1
-            && self.erosion_radius >= 0
-            && self.max_pixels > 0
-            && (0..=8).contains(&self.speckle_support)
-            && (0.0..=1.0).contains(&self.min_fit_quality)
-            && (self.min_fit_quality..=1.0).contains(&self.split_below_quality)
-            && self.max_fit_points >= 20)
-        {
-            return Err("height_threshold >= 0, min_region_area >= 1, erosion_radius >= 0, max_pixels > 0, speckle_support in 0..=8, min_fit_quality in [0, 1], split_below_quality in [min_fit_quality, 1], max_fit_points >= 20".to_string());
-        }
-        for (n, v) in [
-            ("merge_resolution", self.merge_resolution),
-            ("speckle_tolerance", self.speckle_tolerance),
-            ("inlier_distance", self.inlier_distance),
-            ("split_edge_height", self.split_edge_height),
-        ] {
-            retrieval_geometry::require_positive(n, v)?;
-        }
-        if self.map_margin < 0.0 {
-            return Err("map_margin must be >= 0".into());
+        if self.split_below_quality < self.min_fit_quality {
+            return Err(format!(
+                "parameter split_below_quality = {} must be >= min_fit_quality ({})",
+                self.split_below_quality, self.min_fit_quality
+            ));
         }
         Ok(())
+    }
+
+    fn bounds() -> Vec<(&'static str, retrieval_kit::describe::Bound)> {
+        use retrieval_kit::describe::Bound::*;
+        vec![
+            ("height_threshold", AtLeast(0.0)),
+            ("min_region_area", IntAtLeast(1)),
+            ("erosion_radius", IntAtLeast(0)),
+            ("max_pixels", IntAtLeast(1)),
+            ("speckle_support", IntRange(0, 8)),
+            ("min_fit_quality", Range(0.0, 1.0)),
+            ("split_below_quality", Range(0.0, 1.0)),
+            ("max_fit_points", IntAtLeast(20)),
+            ("merge_resolution", Positive),
+            ("speckle_tolerance", Positive),
+            ("inlier_distance", Positive),
+            ("split_edge_height", Positive),
+            ("map_margin", AtLeast(0.0)),
+        ]
     }
 }
 

@@ -143,7 +143,7 @@ async fn main() -> ExitCode {
         }
     };
     let endpoints = (
-        node.subscription::<SubscanSet>("subscan_sets", qos::results()),
+        node.subscription::<SubscanSet>("subscan_sets", qos::inputs()),
         node.publisher::<DiagnosticArray>("/diagnostics", qos::diagnostics()),
         node.publisher::<SceneObjects>("scene_objects", qos::results()),
         node.publisher::<Image>("height_map", qos::results()),

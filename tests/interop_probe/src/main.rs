@@ -134,6 +134,32 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
         });
     }
 
+    // A service whose reply is as large as asked: `current_wrist.position.x`
+    // bytes of message text (large replies, both ways, in the wire tests).
+    let big_server = node.server::<PlanGrasp>("probe/big_reply")?;
+    {
+        let logger = logger.clone();
+        tokio::spawn(async move {
+            let mut requests = Box::pin(big_server.receive_request_stream());
+            while let Some(r) = requests.next().await {
+                match r {
+                    Ok((id, req)) => {
+                        let resp = PlanGraspResponse {
+                            success: true,
+                            message: big_text(req.current_wrist.position.x),
+                            plan: GraspPlan::default(),
+                        };
+                        if let Err(e) = big_server.async_send_response(id, resp).await {
+                            warn!(logger, "cannot answer big_reply: {e:?}");
+                        }
+                    }
+                    Err(e) => warn!(logger, "bad big_reply request: {e:?}"),
+                }
+            }
+        });
+    }
+    let big_client = node.client::<PlanGrasp>("py/big_reply")?;
+
     // Action served by Rust.
     let action = Arc::new(node.action_server::<ScanRegion>("probe/scan_region")?);
     {
@@ -169,6 +195,13 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
         let mut s = Box::pin(commands.async_stream());
         let mut done = false;
         while let Some(item) = s.next().await {
+            if let Ok((m, _)) = &item
+                && let Some(n) = m.data.strip_prefix("big_client ")
+            {
+                let v = call_big_reply(&big_client, n.trim().parse().unwrap_or(0)).await;
+                let _ = tx.send(v);
+                continue;
+            }
             if done || !matches!(&item, Ok((m, _)) if m.data == "client") {
                 continue;
             }
@@ -268,6 +301,44 @@ async fn run_goal(
     if !matches!(sent, Ok(Ok(()))) {
         warn!(logger, "result of a scan_region goal was not collected");
     }
+}
+
+/// `n` bytes of text (`n` from a request's float field; clamped to 16 MB).
+fn big_text(n: f64) -> String {
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let n = n.clamp(0.0, 16.0e6) as usize;
+    "0123456789abcdef".chars().cycle().take(n).collect()
+}
+
+/// Calls `py/big_reply` for a reply of `n` bytes and checks it.
+async fn call_big_reply(
+    client: &ros2_client::dds::Client<PlanGraspRequest, PlanGraspResponse>,
+    n: usize,
+) -> String {
+    let mut request = PlanGraspRequest::default();
+    #[allow(clippy::cast_precision_loss)]
+    {
+        request.current_wrist.position.x = n as f64;
+    }
+    request.current_wrist.orientation.w = 1.0;
+    for _attempt in 0..5 {
+        match tokio::time::timeout(
+            Duration::from_secs(10),
+            client.async_call_service(request.clone()),
+        )
+        .await
+        {
+            Ok(Ok(resp)) if resp.message == big_text(n as f64) => {
+                return format!("big reply {n} ok");
+            }
+            Ok(Ok(resp)) => {
+                return format!("big reply {n} MISMATCH: {} bytes", resp.message.len());
+            }
+            Ok(Err(e)) => return format!("big reply {n} MISMATCH: call failed: {e:?}"),
+            Err(_) => continue,
+        }
+    }
+    format!("big reply {n} MISMATCH: no answer in 50 s")
 }
 
 async fn call_py_service(
