@@ -202,6 +202,7 @@ def main():
     ap.add_argument("--no-repair", action="store_true")
     ap.add_argument("--domain-base", type=int, default=150)
     ap.add_argument("--json", help="write every run's numbers here")
+    ap.add_argument("--only", help="run only the configurations whose name contains this")
     args = ap.parse_args()
     if not BIN.exists():
         sys.exit(f"{BIN} is not built: cargo build --release -p transport_bench")
@@ -218,6 +219,8 @@ def main():
     try:
         if repair:
             make_netns(10)
+        if args.only:
+            configs = [c for c in configs if args.only in c[0]]
         for size in sizes:
             lat_count, lat_period = (20, 300) if size > 4_000_000 else (30, 200)
             thr_count = max(10, min(200, int(64e6 // size)))

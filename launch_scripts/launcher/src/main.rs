@@ -286,9 +286,6 @@ async fn main() -> ExitCode {
                 return ExitCode::FAILURE;
             }
         }
-        // RustDDS participants created in the same instant can miss each
-        // other in discovery; start them a little apart.
-        tokio::time::sleep(Duration::from_millis(300)).await;
     }
 
     // One list_parameters client per node, all asked at once.

@@ -1,7 +1,7 @@
 //! Calls to other nodes' services and actions with bounded waits: a request
 //! is re-sent while the server is not yet matched (ros2-client has no
-//! timeout of its own, and the first call after discovery can stall for
-//! seconds), and a result that never comes is an error, not a hang. A goal
+//! timeout of its own), and a result that never comes is an error, not a
+//! hang. A goal
 //! re-sent because its answer was late is not started twice: the first one
 //! is found and kept.
 
