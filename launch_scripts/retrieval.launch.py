@@ -11,7 +11,7 @@ drivers."""
 import os
 
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, ExecuteProcess
+from launch.actions import DeclareLaunchArgument, ExecuteProcess, TimerAction
 from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -27,7 +27,7 @@ def generate_launch_description():
         DeclareLaunchArgument("use_sim_time", default_value="true"),
     ]
     use_sim_time = LaunchConfiguration("use_sim_time")
-    for node in NODES:
+    for i, node in enumerate(NODES):
         sim = [] if node == "scene_sim" else ["-p", ["use_sim_time:=", use_sim_time]]
         proc = ExecuteProcess(
             cmd=[PathJoinSubstitution([bin_dir, node]), "--ros-args", "--params-file",
@@ -36,5 +36,7 @@ def generate_launch_description():
             output="screen",
             additional_env={"RETRIEVAL_CONFIG_DIR": config_dir},
         )
-        actions.append(proc)
+        # RustDDS participants created in the same instant can miss each other
+        # in discovery (cause not found yet); start them a little apart.
+        actions.append(TimerAction(period=0.3 * i, actions=[proc]))
     return LaunchDescription(actions)

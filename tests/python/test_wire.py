@@ -91,6 +91,12 @@ def test_every_parameter_of_every_node_is_read_and_described_in_one_call(procs, 
     good = Parameter(name="min_fit_quality", value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=0.7))
     (r,) = call(ros, SetParameters, "/segmentation/set_parameters", SetParameters.Request(parameters=[good])).results
     assert r.successful, r.reason
+    # The simulator reads its parameters once, at its start: they are read-only.
+    (d,) = call(ros, DescribeParameters, "/scene_sim/describe_parameters", DescribeParameters.Request(names=["time_scale"])).descriptors
+    assert d.read_only
+    ts = Parameter(name="time_scale", value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=8.0))
+    (r,) = call(ros, SetParameters, "/scene_sim/set_parameters", SetParameters.Request(parameters=[ts])).results
+    assert not r.successful and "time_scale" in r.reason and "read-only" in r.reason, r.reason
 
 
 def small_subscan():
@@ -136,7 +142,7 @@ def test_default_qos_publisher_feeds_segmentation_and_late_joiners_get_the_newes
 
 def test_type_hashes_equal_rosidls_and_the_table_is_current(procs, ros):
     # The committed table is rosidl's output for msgs/ as it is.
-    table = dict(re.findall(r'\("([^"]+)", "(RIHS01_[0-9a-f]{64})"\)', (REPO / "msgs/src/type_hashes.rs").read_text()))
+    table = dict(re.findall(r'\(\s*"([^"]+)",\s*"(RIHS01_[0-9a-f]{64})",?\s*\)', (REPO / "msgs/src/type_hashes.rs").read_text()))
     assert len(table) > 100
     stale = {t: h for t, h in table.items() if rosidl_hash(t) != h}
     assert not stale, f"msgs/src/type_hashes.rs is stale (run msgs/scripts/gen_type_hashes.py): {stale}"
@@ -156,12 +162,16 @@ def test_type_hashes_equal_rosidls_and_the_table_is_current(procs, ros):
     def seen():
         out = {}
         for (topic, kind, node), _ in wanted.items():
-            infos = (ros.node.get_publishers_info_by_topic if kind == "pub" else ros.node.get_subscriptions_info_by_topic)(topic)
+            get = ros.node.get_publishers_info_by_topic if kind == "pub" else ros.node.get_subscriptions_info_by_topic
+            infos = get(topic, no_mangle=not topic.startswith("/"))
             for i in infos:
                 if i.node_name == node:
                     out[(topic, kind, node)] = hash_str(i.topic_type_hash)
         return out
 
+    # The two halves of a service are types of their own (DDS names, as rmw mangles them).
+    wanted[("rr/segmentation/fitReply", "pub", "segmentation")] = "retrieval_msgs/srv/FitRangeImage_Response"
+    wanted[("rq/segmentation/fitRequest", "sub", "segmentation")] = "retrieval_msgs/srv/FitRangeImage_Request"
     assert ros.spin_until(lambda: len(seen()) == len(wanted), 30), seen()
     got = seen()
     for key, ros_type in wanted.items():
@@ -252,3 +262,36 @@ def test_service_requests_and_replies_of_megabytes_both_ways(procs, ros):
     resp = call(ros, FitRangeImage, "/segmentation/fit", req, timeout=90)
     assert resp.success, resp.message
     assert len(resp.scene.objects) == 1, resp.message
+
+
+def test_goal_response_comes_before_the_first_feedback_and_best_effort_gets_large_images(procs, ros):
+    from rclpy.action import ActionClient
+    from rclpy.qos import qos_profile_sensor_data
+    from retrieval_msgs.action import ScanRegion
+    from sensor_msgs.msg import Image
+
+    procs.start("interop_probe")
+    # A best-effort subscriber (qos_profile_sensor_data) of the probe's 2 MB image.
+    images = []
+    ros.node.create_subscription(Image, "/probe/large_image", images.append, qos_profile_sensor_data)
+    # A client made as the server appears, the goal sent as soon as it is ready:
+    # the probe sends its first feedback right after accepting.
+    client = ActionClient(ros.node, ScanRegion, "/probe/scan_region")
+    assert ros.spin_until(lambda: client.server_is_ready(), 30)
+    for rows in (3, 2):
+        order = []
+        future = {}
+
+        def on_feedback(fb):
+            order.append(("feedback", future["f"].done()))
+
+        future["f"] = client.send_goal_async(ScanRegion.Goal(length_x=0.1, length_y=0.1, rows=rows, cols=1), feedback_callback=on_feedback)
+        handle = ros.wait_future(future["f"], 20)
+        assert handle.accepted
+        ros.wait_future(handle.get_result_async(), 20)
+        ros.spin_for(0.3)
+        assert len(order) == rows, order
+        assert all(done for _, done in order), f"a feedback came before the goal response: {order}"
+    assert ros.spin_until(lambda: len(images) >= 3, 30), f"best-effort subscriber got {len(images)} large images"
+    assert len(images[0].data) == 2_000_000
+

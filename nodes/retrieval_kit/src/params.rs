@@ -38,6 +38,12 @@ pub trait NodeParams:
     fn bounds() -> Vec<(&'static str, crate::describe::Bound)> {
         Vec::new()
     }
+
+    /// Whether the node reads parameter `name` only once, at its start: such
+    /// a parameter is announced read-only and a set of it is refused.
+    fn read_only(_name: &str) -> bool {
+        false
+    }
 }
 
 /// A parameter value as a user would write it (`0.5`, `3`, `"paper"`).
@@ -425,7 +431,7 @@ impl<P: NodeParams> ParamStore<P> {
                     description: descriptions.get(&name).cloned().unwrap_or_default(),
                     param_type: value.to_parameter_type(),
                     additional_constraints,
-                    read_only: false,
+                    read_only: P::read_only(&name),
                     dynamic_typing: false,
                     range,
                     name,

@@ -95,6 +95,12 @@ impl Default for Params {
 }
 
 impl NodeParams for Params {
+    /// The simulator builds its world, its arms and its clock from its
+    /// parameters once, at its start: all are read-only.
+    fn read_only(_name: &str) -> bool {
+        true
+    }
+
     fn bounds() -> Vec<(&'static str, retrieval_kit::describe::Bound)> {
         use retrieval_kit::describe::Bound::*;
         vec![

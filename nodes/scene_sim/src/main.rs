@@ -188,42 +188,35 @@ fn load_world(p: &Params) -> Result<World, String> {
 }
 
 /// The simulated time: it starts at the wall-clock time of the simulator's
-/// start and runs `time_scale` times faster (following changes of the
-/// parameter). Every stamp of the simulator and `/clock` read it.
+/// start and runs `time_scale` times faster, the pace of the simulated arms.
+/// Every stamp of the simulator and `/clock` read it.
 #[derive(Debug)]
 struct SimClock {
-    /// Wall instant and simulated nanoseconds at the last reading.
-    state: std::sync::Mutex<(std::time::Instant, i64)>,
-    params: retrieval_kit::ParamStore<Params>,
+    start_wall: std::time::Instant,
+    start_nanos: i64,
+    scale: f64,
 }
 
 impl SimClock {
-    fn new(params: retrieval_kit::ParamStore<Params>) -> Self {
-        let start = ros2_client::builtin_interfaces::Time::now().to_nanos();
+    fn new(scale: f64) -> Self {
         Self {
-            state: std::sync::Mutex::new((std::time::Instant::now(), start)),
-            params,
+            start_wall: std::time::Instant::now(),
+            start_nanos: ros2_client::builtin_interfaces::Time::now().to_nanos(),
+            scale,
         }
     }
 
     fn now_nanos(&self) -> i64 {
-        let scale = self.params.get().time_scale;
-        let mut s = self
-            .state
-            .lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner);
-        let wall = std::time::Instant::now();
         #[allow(clippy::cast_possible_truncation)]
-        let advance = (wall.duration_since(s.0).as_secs_f64() * scale * 1e9) as i64;
-        *s = (wall, s.1.saturating_add(advance));
-        s.1
+        let elapsed = (self.start_wall.elapsed().as_secs_f64() * self.scale * 1e9) as i64;
+        self.start_nanos.saturating_add(elapsed)
     }
 }
 
 async fn run(node: &mut RosNode<Params>) -> Result<(), String> {
     let params = node.params.get();
     // The simulator keeps the cell's clock: its stamps and /clock.
-    let sim_clock = Arc::new(SimClock::new(node.params.clone()));
+    let sim_clock = Arc::new(SimClock::new(params.time_scale));
     {
         let c = Arc::clone(&sim_clock);
         retrieval_msgs::set_clock(move || c.now_nanos());

@@ -10,7 +10,8 @@
 //!   `plan = GraspPlan::sample(10 + number of objects)` and
 //!   `message = "objects: <ids>"`;
 //! - action `probe/scan_region` (`ScanRegion`): rejects a non-finite pose or a
-//!   non-positive size; otherwise sends `rows` feedbacks 0.2 s apart, then
+//!   non-positive size; otherwise sends `rows` feedbacks, the first at once
+//!   after accepting, then 0.2 s apart, then
 //!   succeeds with `subscans_completed = rows`, `set_id = cols`; honours cancel;
 //! - `probe/large_image`: a 1000 x 500 32FC1 image (2 MB) whose pixel (u, v)
 //!   is `v * 1000 + u` metres (results QoS), republished every 0.5 s;
@@ -259,9 +260,13 @@ async fn run_goal(
     let total = goal.rows;
     let mut done = 0;
     let mut status = GoalEndStatus::Succeeded;
+    // The first feedback goes out right after the acceptance (the goal
+    // response must still reach the client first), then one every 0.2 s.
+    let mut pause = Duration::ZERO;
     while done < total {
         tokio::select! {
-            _ = tokio::time::sleep(Duration::from_millis(200)) => {
+            () = tokio::time::sleep(pause) => {
+                pause = Duration::from_millis(200);
                 done += 1;
                 let fb = ScanRegionFeedback {
                     subscans_done: done,
