@@ -23,17 +23,14 @@ pub use type_hashes::TYPE_HASHES;
 
 type ClockFn = dyn Fn() -> i64 + Send + Sync;
 
-fn clock_slot() -> &'static std::sync::RwLock<Option<std::sync::Arc<ClockFn>>> {
-    static CLOCK: std::sync::OnceLock<std::sync::RwLock<Option<std::sync::Arc<ClockFn>>>> =
-        std::sync::OnceLock::new();
-    CLOCK.get_or_init(|| std::sync::RwLock::new(None))
-}
+/// The clock [`set_clock`] set, if any.
+static CLOCK: std::sync::RwLock<Option<std::sync::Arc<ClockFn>>> = std::sync::RwLock::new(None);
 
 /// Sets the clock that stamps messages ([`builtin_interfaces::Time::now`],
 /// `Header::now`): nanoseconds since the epoch of the node's time, which is
 /// the simulated time of `/clock` when the node has `use_sim_time` set.
 pub fn set_clock(clock: impl Fn() -> i64 + Send + Sync + 'static) {
-    let mut slot = clock_slot()
+    let mut slot = CLOCK
         .write()
         .unwrap_or_else(std::sync::PoisonError::into_inner);
     *slot = Some(std::sync::Arc::new(clock));
@@ -42,7 +39,7 @@ pub fn set_clock(clock: impl Fn() -> i64 + Send + Sync + 'static) {
 /// Nanoseconds since the epoch on the process's clock ([`set_clock`]), else
 /// the system time.
 pub fn clock_nanos() -> i64 {
-    let clock = clock_slot()
+    let clock = CLOCK
         .read()
         .unwrap_or_else(std::sync::PoisonError::into_inner)
         .clone();

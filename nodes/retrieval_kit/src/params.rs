@@ -234,22 +234,21 @@ fn typed<P: NodeParams>(
     Ok(p)
 }
 
-/// Every check a node's parameters get: the declared bounds
-/// ([`NodeParams::bounds`]), then [`NodeParams::validate`].
-pub fn check_all<P: NodeParams>(p: &P) -> Result<(), String> {
+/// `value` (a parameter struct) as dotted keys.
+fn flat_of<T: Serialize>(value: &T) -> Result<BTreeMap<String, Value>, String> {
     let mut flat = BTreeMap::new();
     flatten(
         "",
-        &serde_yaml::to_value(p).map_err(|e| e.to_string())?,
+        &serde_yaml::to_value(value).map_err(|e| e.to_string())?,
         &mut flat,
     );
-    let mut defaults = BTreeMap::new();
-    flatten(
-        "",
-        &serde_yaml::to_value(P::default()).map_err(|e| e.to_string())?,
-        &mut defaults,
-    );
-    typed::<P>(&flat, &defaults).map(|_| ())
+    Ok(flat)
+}
+
+/// Every check a node's parameters get: the declared bounds
+/// ([`NodeParams::bounds`]), then [`NodeParams::validate`].
+pub fn check_all<P: NodeParams>(p: &P) -> Result<(), String> {
+    typed::<P>(&flat_of(p)?, &flat_of(&P::default())?).map(|_| ())
 }
 
 /// Picks the `ros__parameters` of `node` from a parsed parameter file.
@@ -316,10 +315,7 @@ impl<P: NodeParams> ParamStore<P> {
         files: &[&Path],
         overrides: &[(String, String)],
     ) -> Result<Self, ParamError> {
-        let default_value =
-            serde_yaml::to_value(P::default()).map_err(|e| ParamError::Invalid(e.to_string()))?;
-        let mut defaults = BTreeMap::new();
-        flatten("", &default_value, &mut defaults);
+        let defaults = flat_of(&P::default()).map_err(ParamError::Invalid)?;
         let known = || defaults.keys().cloned().collect::<Vec<_>>().join(", ");
         let mut flat = defaults.clone();
         let mut use_sim_time = None;
@@ -355,9 +351,8 @@ impl<P: NodeParams> ParamStore<P> {
             }
         }
         for (k, raw) in overrides {
+            let v: Value = serde_yaml::from_str(raw).unwrap_or_else(|_| Value::String(raw.clone()));
             if k == USE_SIM_TIME {
-                let v: Value =
-                    serde_yaml::from_str(raw).unwrap_or_else(|_| Value::String(raw.clone()));
                 use_sim_time = Some(parse_use_sim_time(&v, "-p")?);
                 continue;
             }
@@ -368,7 +363,6 @@ impl<P: NodeParams> ParamStore<P> {
                     known: known(),
                 });
             }
-            let v: Value = serde_yaml::from_str(raw).unwrap_or_else(|_| Value::String(raw.clone()));
             flat.insert(k.clone(), v);
         }
         let p = typed::<P>(&flat, &defaults).map_err(ParamError::Invalid)?;

@@ -45,13 +45,10 @@ pub fn sensor_stream() -> QosProfile {
         .history(History::KeepLast { depth: 64 })
 }
 
-/// `/clock`: reliable, volatile, keep last 1 (a best-effort subscriber, as
-/// rclcpp's `ClockQoS`, matches it too).
+/// `/clock`: reliable, volatile, keep last 1, as [`inputs`] (a best-effort
+/// subscriber, as rclcpp's `ClockQoS`, matches it too).
 pub fn clock() -> QosProfile {
-    QosProfile::publisher_default()
-        .reliability_reliable(WhenFull::DEFAULT)
-        .durability(Durability::Volatile)
-        .history(History::KeepLast { depth: 1 })
+    inputs()
 }
 
 /// `/diagnostics`: reliable, volatile, keep last 10.
