@@ -23,6 +23,13 @@ motion_coordinator:
     default_max_attempts: 30
     # Region scanned when a retrieval goal gives a zero size: [x, y, z, length_x, length_y].
     default_region: [0.0, 0.0, 0.0, 0.3, 0.3]
+    # The largest area a retrieval's region may grow to when a scan cuts an
+    # object off, and the area of a whole-table goal: [x, y, z, length_x, length_y] (the table).
+    max_region: [0.0, 0.0, 0.0, 0.6, 0.6]
+    # Margin added around an object cut off by the region's edge when the region grows to see it, metres.
+    look_around_margin: 0.06
+    # Times the region may grow in one retrieval (0 = never look again).
+    max_look_arounds: 3
     # Scan directions of the retrieval's scans (1, 2 or 4).
     scan_directions: 2
     # Scan velocity of the retrieval's scans, m/s.

@@ -7,6 +7,12 @@ segmentation:
     height_threshold: 0.005
     # Regions with fewer map cells are dropped (the paper's 500 pixels).
     min_region_area: 500
+    # Regions dropped by the area cut are reported (culled) from this area on, cells;
+    # smaller ones are noise.
+    min_reported_area: 40
+    # A region within this distance of the scanned area's edge touches it (the
+    # object may extend beyond the scan), metres.
+    border_tolerance: 0.004
     # Radius of the erosion of the thresholded mask, cells (0 = none).
     erosion_radius: 1
     # Largest range image accepted, pixels.

@@ -30,3 +30,4 @@ geometry_msgs/Point bbox_max
 uint32 area_pixels               # region area in the merged range image
 uint32 num_points                # 3D points the fit used
 uint32 split_from                # id of the region this came from when a poor region was split; 0 = none
+bool touches_border              # the region reaches the edge of the scanned area: the object may extend beyond it

@@ -4,3 +4,4 @@ std_msgs/Header header           # stamp: time of the subscan set; frame_id: the
 uint32 set_id                    # the subscan set the scene was computed from
 float64 support_plane_z          # height of the support plane in the world frame, metres
 SceneObject[] objects
+CulledRegion[] culled            # regions dropped before fitting as smaller than min_region_area

@@ -290,7 +290,7 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     ),
     (
         "retrieval_msgs/action/RetrieveObjects",
-        "RIHS01_38ca05d1054a4b570bca0f2f4584eb71ea0f66a6a6079c5faaacec264df87631",
+        "RIHS01_21c779e967fe97b86eb095e139b43a25f8acae60128eb909c62395ef4834c737",
     ),
     (
         "retrieval_msgs/action/RetrieveObjects_Feedback",
@@ -314,7 +314,7 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     ),
     (
         "retrieval_msgs/action/RetrieveObjects_Goal",
-        "RIHS01_776e899110dc3fbbd41a301dbfa430d2105039cb1306005ab327670eb4e0357b",
+        "RIHS01_e92d61947e5f2f036217c1e9c0fdc3274e66c4126208cf4da51f629a61010150",
     ),
     (
         "retrieval_msgs/action/RetrieveObjects_Result",
@@ -322,11 +322,11 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     ),
     (
         "retrieval_msgs/action/RetrieveObjects_SendGoal",
-        "RIHS01_35b055310bf2afa51b79355eaa2d51a89e19aa92ca286ca07424ac5153caa803",
+        "RIHS01_2f649eeb568083c9119fd6c170de01e6d6306b75e03b1bab997e90769aa94f32",
     ),
     (
         "retrieval_msgs/action/RetrieveObjects_SendGoal_Request",
-        "RIHS01_2992916b20259a9c58cab9fcf7fc2b3a4ffbd816d09d1286089a9ce8a4d6c73d",
+        "RIHS01_76682de1d08052331c0774209e364ea4b20d7d07450de89523e8185491374b5a",
     ),
     (
         "retrieval_msgs/action/RetrieveObjects_SendGoal_Response",
@@ -377,6 +377,10 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
         "RIHS01_6489d85d64babd786d8d73f834f418a2ad65b8d671cac780d49b2b96c2fbdac5",
     ),
     (
+        "retrieval_msgs/msg/CulledRegion",
+        "RIHS01_ce3c24b8c4a2662df099d84145826e9e22d356451ba0ec723e58b92e5d7779af",
+    ),
+    (
         "retrieval_msgs/msg/GraspPlan",
         "RIHS01_e979be1c7cccb748e53d702fbab8ae7d62339f6944949392cf58e174b9c9e682",
     ),
@@ -394,11 +398,11 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     ),
     (
         "retrieval_msgs/msg/SceneObject",
-        "RIHS01_ab678fcf64f6ed1ce99773edc4be00a5843063e2398adf8e06475fe8c37fdca0",
+        "RIHS01_d386498f3828054b7942abdd40d869c27bb3ceea217328f99be42037f9b36ce9",
     ),
     (
         "retrieval_msgs/msg/SceneObjects",
-        "RIHS01_678b17567b6a21500b619286707a9c3390b3df88bf5eafe95b21bd61107e6e06",
+        "RIHS01_fe64f2374b8586b81e01e51f67cabdc7c78d6eeb698501a6c366ec67d44edddc",
     ),
     (
         "retrieval_msgs/msg/StripeFrame",
@@ -418,7 +422,7 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     ),
     (
         "retrieval_msgs/srv/FitRangeImage",
-        "RIHS01_f169519bd1c464464b50c0de089e4ebadeaf6b83aee602b1617ddf3c388683c5",
+        "RIHS01_1bdb5b5c293ae2f2cb9b386f80f247317807bf908ddade636bf7515e7865881e",
     ),
     (
         "retrieval_msgs/srv/FitRangeImage_Request",
@@ -426,7 +430,7 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     ),
     (
         "retrieval_msgs/srv/FitRangeImage_Response",
-        "RIHS01_0142d5aaa9ec56f00c4d2df865f6215189643bcc1fcf7f33d71877d3316ec662",
+        "RIHS01_6d7332180ce52013d013e329b0a1f623047cb419927d0d5b21c3c15eb604d6df",
     ),
     (
         "retrieval_msgs/srv/HandCommand",
@@ -454,11 +458,11 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     ),
     (
         "retrieval_msgs/srv/PlanGrasp",
-        "RIHS01_3de53d185003454e95758e3e94c32cf57dd8415390784ddee2078afde9143ab0",
+        "RIHS01_ead6d53701754b117ce4d8ef4075344bf15fd986d4536733a34e53a47ca69f16",
     ),
     (
         "retrieval_msgs/srv/PlanGrasp_Request",
-        "RIHS01_0df7cc3aebeaea15933f3da8a3ab4b3a2a3e479e7ee0cf7ad9631d3e1b2a79b3",
+        "RIHS01_b47f211e0fc8e0b5ea2ac7684c148173bdd96ea220e5473d7815aff3c8b6b825",
     ),
     (
         "retrieval_msgs/srv/PlanGrasp_Response",

@@ -37,7 +37,8 @@ def test_plan_service_from_rclpy_plans_the_lateral_grasp_and_refuses_bad_scenes(
     assert p.approach == GraspPlan.APPROACH_LATERAL and p.grasp_type == GraspPlan.GRASP_CYLINDRICAL
     assert p.transport_height == pytest.approx(0.41)
     assert p.preshape.closing_width == pytest.approx(0.036)
-    assert (tmp_path / "plan_7.png").read_bytes()[:4] == b"\x89PNG", "the figure of the plan"
+    figures = sorted(tmp_path.glob("plan_7_*.png"))
+    assert figures and figures[0].read_bytes()[:4] == b"\x89PNG", "the figure of the plan"
     # Duplicate ids: the request is refused with the reason.
     dup = tall_thin()
     dup.objects[1].id = 1

@@ -88,6 +88,34 @@ def test_an_object_too_large_for_the_hand_is_left_with_the_reason(procs, ros):
     assert logs[-1]["removed"] == [2] and logs[-1]["collisions"] == []
 
 
+def test_objects_cut_off_by_the_region_are_looked_at_again_and_nothing_is_left_unsaid(procs, ros, tmp_path):
+    """Scene "edge": a can and a box across the default region's edge, a crate
+    too large for the hand half outside it, and a 10 mm cube below the area
+    cut. The region grows until the cut objects are seen whole; the can and
+    the box are taken, the crate is never touched, and the cube is reported."""
+    start_all(procs, "edge", tmp_path)
+    logs = truth_log(ros)
+    stages, notes = [], []
+
+    def feedback(f):
+        stages.append(f.feedback.stage)
+        notes.append(f.feedback.message)
+
+    r = retrieve(ros, feedback=feedback)
+    assert r.success, r.message
+    assert "looking again" in stages, stages
+    assert any("reach the edge" in n for n in notes), notes
+    ros.spin_until(lambda: logs and len(logs[-1]["removed"]) == 2, 10)
+    assert sorted(logs[-1]["removed"]) == [1, 2], logs[-1]
+    assert logs[-1]["collisions"] == [], logs[-1]
+    # Not "clear": the crate and the cube are still on the table, and said so.
+    assert r.message != "the region is clear", r.message
+    assert any("too small to grasp" in w for w in r.left_reasons), list(r.left_reasons)
+    assert len(r.left_reasons) == len(r.left_object_ids) and len(set(r.left_object_ids) - {0}) == len([i for i in r.left_object_ids if i]), r
+    report = (tmp_path / "report.md").read_text()
+    assert "## Looking again" in report and "too small to grasp" in report
+
+
 def test_a_disturbance_mid_task_is_detected_rescanned_and_recovered(procs, ros):
     """The target is moved away after the scan: the hand closes on nothing,
     backs off, and the loop rescans and still clears the table."""

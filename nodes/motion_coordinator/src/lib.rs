@@ -37,6 +37,13 @@ pub struct Params {
     pub default_max_attempts: i64,
     /// Region scanned when a retrieval goal gives a zero size: [x, y, z, length_x, length_y].
     pub default_region: Vec<f64>,
+    /// The largest area a retrieval's region may grow to when a scan cuts an
+    /// object off, and the area of a whole-table goal: [x, y, z, length_x, length_y] (the table).
+    pub max_region: Vec<f64>,
+    /// Margin added around an object cut off by the region's edge when the region grows to see it, metres.
+    pub look_around_margin: f64,
+    /// Times the region may grow in one retrieval (0 = never look again).
+    pub max_look_arounds: i64,
     /// Scan directions of the retrieval's scans (1, 2 or 4).
     pub scan_directions: i64,
     /// Scan velocity of the retrieval's scans, m/s.
@@ -69,6 +76,9 @@ impl Default for Params {
             back_off: 0.08,
             default_max_attempts: 30,
             default_region: vec![0.0, 0.0, 0.0, 0.3, 0.3],
+            max_region: vec![0.0, 0.0, 0.0, 0.6, 0.6],
+            look_around_margin: 0.06,
+            max_look_arounds: 3,
             scan_directions: 2,
             scan_velocity: 0.04,
             time_scale: 4.0,
@@ -94,6 +104,8 @@ impl NodeParams for Params {
             ("scan_directions", IntOneOf(&[1, 2, 4])),
             ("default_max_attempts", IntAtLeast(1)),
             ("wrist_margin", AtLeast(0.0)),
+            ("look_around_margin", AtLeast(0.0)),
+            ("max_look_arounds", IntAtLeast(0)),
         ]
     }
 
@@ -101,17 +113,23 @@ impl NodeParams for Params {
         if self.drop_off.len() != 3
             || self.hand_arm_base.len() != 4
             || self.default_region.len() != 5
+            || self.max_region.len() != 5
         {
-            return Err("drop_off needs 3 numbers, hand_arm_base 4, default_region 5".into());
+            return Err(
+                "drop_off needs 3 numbers, hand_arm_base 4, default_region and max_region 5".into(),
+            );
         }
         if !self
             .drop_off
             .iter()
             .chain(&self.hand_arm_base)
             .chain(&self.default_region)
+            .chain(&self.max_region)
             .all(|v| v.is_finite())
         {
-            return Err("drop_off, hand_arm_base and default_region must be finite".into());
+            return Err(
+                "drop_off, hand_arm_base, default_region and max_region must be finite".into(),
+            );
         }
         Ok(())
     }
@@ -134,5 +152,128 @@ mod tests {
             retrieval_kit::params::check_shipped_config::<Params>("motion_coordinator", &file),
             Ok(())
         );
+    }
+}
+
+/// An axis-aligned rectangle of the table, world frame: centre and lengths.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Area {
+    /// Centre x, metres.
+    pub x: f64,
+    /// Centre y, metres.
+    pub y: f64,
+    /// Height of the support plane, metres.
+    pub z: f64,
+    /// Length along x, metres.
+    pub lx: f64,
+    /// Length along y, metres.
+    pub ly: f64,
+}
+
+impl Area {
+    /// From `[x, y, z, length_x, length_y]`.
+    pub fn from_slice(v: &[f64]) -> Self {
+        Self {
+            x: v[0],
+            y: v[1],
+            z: v[2],
+            lx: v[3],
+            ly: v[4],
+        }
+    }
+
+    fn bounds(&self) -> [f64; 4] {
+        [
+            self.x - self.lx / 2.0,
+            self.x + self.lx / 2.0,
+            self.y - self.ly / 2.0,
+            self.y + self.ly / 2.0,
+        ]
+    }
+
+    fn from_bounds(b: [f64; 4], z: f64) -> Self {
+        Self {
+            x: (b[0] + b[1]) / 2.0,
+            y: (b[2] + b[3]) / 2.0,
+            z,
+            lx: b[1] - b[0],
+            ly: b[3] - b[2],
+        }
+    }
+
+    /// The area grown to hold the boxes (`[x_min, x_max, y_min, y_max]`, each
+    /// grown by `margin`), and no larger than `limit`; `None` when that adds
+    /// less than 5 mm on every side (nothing more to see within the limit).
+    pub fn grown_to(&self, boxes: &[[f64; 4]], margin: f64, limit: &Area) -> Option<Area> {
+        let mut b = self.bounds();
+        for o in boxes {
+            b[0] = b[0].min(o[0] - margin);
+            b[1] = b[1].max(o[1] + margin);
+            b[2] = b[2].min(o[2] - margin);
+            b[3] = b[3].max(o[3] + margin);
+        }
+        let l = limit.bounds();
+        let b = [
+            b[0].max(l[0]),
+            b[1].min(l[1]),
+            b[2].max(l[2]),
+            b[3].min(l[3]),
+        ];
+        let old = self.bounds();
+        let gain = (old[0] - b[0])
+            .max(b[1] - old[1])
+            .max(old[2] - b[2])
+            .max(b[3] - old[3]);
+        (gain >= 0.005).then(|| Area::from_bounds(b, self.z))
+    }
+
+    /// Whether a box (`[x_min, x_max, y_min, y_max]`) reaches within `tol` of this area's edge.
+    pub fn reaches_edge(&self, o: &[f64; 4], tol: f64) -> bool {
+        let b = self.bounds();
+        o[0] <= b[0] + tol || o[1] >= b[1] - tol || o[2] <= b[2] + tol || o[3] >= b[3] - tol
+    }
+}
+
+#[cfg(test)]
+mod area_tests {
+    use super::Area;
+
+    #[test]
+    fn grows_towards_the_cut_object_within_the_table() {
+        let region = Area {
+            x: 0.0,
+            y: 0.0,
+            z: 0.0,
+            lx: 0.3,
+            ly: 0.3,
+        };
+        let table = Area {
+            x: 0.0,
+            y: 0.0,
+            z: 0.0,
+            lx: 0.6,
+            ly: 0.6,
+        };
+        // An object across the +x edge.
+        let g = region
+            .grown_to(&[[0.12, 0.20, -0.02, 0.02]], 0.04, &table)
+            .expect("the region grows towards +x");
+        assert!((g.x + g.lx / 2.0 - 0.24).abs() < 1e-9, "{g:?}");
+        assert!(
+            (g.x - g.lx / 2.0 + 0.15).abs() < 1e-9,
+            "the other sides stay: {g:?}"
+        );
+        assert!((g.ly - 0.3).abs() < 1e-9);
+        // Beyond the table: clamped; and once there, nothing more to see.
+        let g = region
+            .grown_to(&[[0.25, 0.40, -0.02, 0.02]], 0.04, &table)
+            .expect("the region grows to the table's edge");
+        assert!((g.x + g.lx / 2.0 - 0.3).abs() < 1e-9, "{g:?}");
+        assert!(
+            g.grown_to(&[[0.25, 0.40, -0.02, 0.02]], 0.04, &table)
+                .is_none()
+        );
+        assert!(table.reaches_edge(&[0.25, 0.40, -0.02, 0.02], 0.004));
+        assert!(!table.reaches_edge(&[0.0, 0.1, -0.02, 0.02], 0.004));
     }
 }

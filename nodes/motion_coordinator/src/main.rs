@@ -19,9 +19,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use futures::StreamExt;
-use motion_coordinator::Params;
 use motion_coordinator::queue::{QueueError, Step, hand_arm, motion_queue};
 use motion_coordinator::report::{Attempt, RunReport};
+use motion_coordinator::{Area, Params};
 use retrieval_geometry::{Iso3, Vec3, iso_from_pose, pose_from_iso};
 use retrieval_kit::calls::{call_action, call_service};
 use retrieval_kit::log::Logger;
@@ -462,6 +462,16 @@ fn outcome_name(o: u8) -> &'static str {
     }
 }
 
+/// `[x_min, x_max, y_min, y_max]` of an object's bounding box.
+fn object_box(o: &SceneObject) -> [f64; 4] {
+    [o.bbox_min.x, o.bbox_max.x, o.bbox_min.y, o.bbox_max.y]
+}
+
+/// Whether an object lies at one of the positions (within 2 cm).
+fn near(at: &[(f64, f64)], o: &SceneObject) -> bool {
+    at.iter().any(|(x, y)| (o.x - x).hypot(o.y - y) < 0.02)
+}
+
 /// Scans the region and waits for its scene; adds the seconds spent to
 /// `times` (scanning, segmenting).
 async fn scan_and_segment(
@@ -512,9 +522,13 @@ async fn retrieve(
     shared: &Shared,
 ) -> RetrieveObjectsResult {
     let p = shared.params.get();
+    let limit = Area::from_slice(&p.max_region);
     let mut region = goal.world_from_region.clone();
     let (mut lx, mut ly) = (goal.length_x, goal.length_y);
-    if lx == 0.0 && ly == 0.0 {
+    if goal.whole_table {
+        region = pose_from_iso(&Iso3::translation(limit.x, limit.y, limit.z));
+        (lx, ly) = (limit.lx, limit.ly);
+    } else if lx == 0.0 && ly == 0.0 {
         let d = &p.default_region;
         region = pose_from_iso(&Iso3::translation(d[0], d[1], d[2]));
         (lx, ly) = (d[3], d[4]);
@@ -536,16 +550,30 @@ async fn retrieve(
     } else {
         goal.max_attempts
     };
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-    let scan_goal = ScanRegionGoal {
-        world_from_region: region,
-        length_x: lx,
-        length_y: ly,
-        rows: 0,
-        cols: 0,
-        scan_velocity: p.scan_velocity,
-        directions: p.scan_directions as u32,
+    // The region grows (when a scan cuts an object off) only when it is
+    // axis-aligned in the world, as the table is.
+    let q = &region.orientation;
+    let axis_aligned = (q.w.abs() - 1.0).abs() < 1e-9;
+    let mut area = Area {
+        x: region.position.x,
+        y: region.position.y,
+        z: region.position.z,
+        lx,
+        ly,
     };
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let scan_goal_of =
+        |region: retrieval_msgs::geometry_msgs::Pose, lx: f64, ly: f64| ScanRegionGoal {
+            world_from_region: region,
+            length_x: lx,
+            length_y: ly,
+            rows: 0,
+            cols: 0,
+            scan_velocity: p.scan_velocity,
+            directions: p.scan_directions as u32,
+        };
+    let mut scan_goal = scan_goal_of(region, lx, ly);
+    let mut looks = 0i64;
     let started = Instant::now();
     let mut report = RunReport {
         title: format!("region {:.2} x {:.2} m", lx, ly),
@@ -553,6 +581,8 @@ async fn retrieve(
     };
     let mut result = RetrieveObjectsResult::default();
     let mut unreachable_at: Vec<(f64, f64)> = Vec::new();
+    // Objects whose lateral approach was out of reach: top grasps only.
+    let mut top_only_at: Vec<(f64, f64)> = Vec::new();
     let mut scans = 0u32;
     let mut failures_in_a_row = 0;
     // Unsuccessful attempts in a row, whatever the outcome (stop_after_failures).
@@ -610,19 +640,81 @@ async fn retrieve(
                 ),
             )
             .await;
-        // Objects the arm could not reach stay on the table as obstacles.
-        let mut planned_scene = scene.clone();
-        for o in &mut planned_scene.objects {
-            if unreachable_at
-                .iter()
-                .any(|(x, y)| (o.x - x).hypot(o.y - y) < 0.02)
-            {
-                o.status = SceneObject::STATUS_UNIDENTIFIED;
+        // Look again where the scan cut an object off: the region grows to
+        // hold it (up to max_region, the table) and is scanned again.
+        let cut: Vec<&SceneObject> = scene.objects.iter().filter(|o| o.touches_border).collect();
+        if fresh && !cut.is_empty() && axis_aligned && looks < p.max_look_arounds {
+            let boxes: Vec<[f64; 4]> = cut.iter().map(|o| object_box(o)).collect();
+            if let Some(g) = area.grown_to(&boxes, p.look_around_margin, &limit) {
+                looks += 1;
+                let ids: Vec<String> = cut.iter().map(|o| o.id.to_string()).collect();
+                let note = format!(
+                    "scan {scans} (scene {}): object(s) {} reach the edge of the {:.2} x {:.2} m region at ({:.3}, {:.3}); looking again over {:.2} x {:.2} m at ({:.3}, {:.3})",
+                    scene.set_id,
+                    ids.join(", "),
+                    area.lx,
+                    area.ly,
+                    area.x,
+                    area.y,
+                    g.lx,
+                    g.ly,
+                    g.x,
+                    g.y
+                );
+                info!(shared.logger, "{note}");
+                let _ = server
+                    .publish_feedback(
+                        executing.clone(),
+                        fb("looking again", &result, 0, note.clone()),
+                    )
+                    .await;
+                report.looks.push(note);
+                area = g;
+                scan_goal =
+                    scan_goal_of(pose_from_iso(&Iso3::translation(g.x, g.y, g.z)), g.lx, g.ly);
+                report.title = format!("region {:.2} x {:.2} m", g.lx, g.ly);
+                continue;
             }
         }
+        // Never attack what cannot be grasped: objects seen only in part,
+        // and objects the arm could not reach, are obstacles, with the
+        // reason the planner, this node and the report all give.
+        let mut obstacle_ids = Vec::new();
+        let mut obstacle_reasons = Vec::new();
+        for o in &scene.objects {
+            let reason = if o.touches_border {
+                Some(
+                    if limit.reaches_edge(&object_box(o), p.look_around_margin / 4.0) {
+                        "extends beyond the table's edge: seen only in part".to_string()
+                    } else {
+                        format!(
+                            "cut off by the edge of the {:.2} x {:.2} m scanned area: seen only in part",
+                            area.lx, area.ly
+                        )
+                    },
+                )
+            } else if near(&unreachable_at, o) {
+                Some("out of the hand arm's reach".to_string())
+            } else {
+                None
+            };
+            if let Some(r) = reason {
+                obstacle_ids.push(o.id);
+                obstacle_reasons.push(r);
+            }
+        }
+        let top_only_ids: Vec<u32> = scene
+            .objects
+            .iter()
+            .filter(|o| near(&top_only_at, o))
+            .map(|o| o.id)
+            .collect();
         let t1 = Instant::now();
         let req = PlanGraspRequest {
-            scene: planned_scene,
+            scene: scene.clone(),
+            obstacle_ids,
+            obstacle_reasons,
+            top_only_ids,
             current_wrist: pose_from_iso(&retrieval_geometry::puma560::tool_down(
                 Vec3::new(0.0, -0.25, 0.6),
                 0.0,
@@ -654,27 +746,47 @@ async fn retrieve(
             continue;
         }
         if !plan.graspable {
+            // The final scan's word: each object left once, with the
+            // planner's first reason; regions culled as too small listed too.
+            // An object's own reason (too large, seen only in part, out of
+            // reach) before a collision with a neighbour.
             let mut left: Vec<(u32, String)> = Vec::new();
             for r in &plan.rejected {
-                if !left.iter().any(|(id, _)| *id == r.object_id) {
-                    let reason = if unreachable_at.iter().any(|(x, y)| {
-                        scene
-                            .objects
-                            .iter()
-                            .any(|o| o.id == r.object_id && (o.x - x).hypot(o.y - y) < 0.02)
-                    }) {
-                        "out of the hand arm's reach".to_string()
-                    } else {
-                        r.reason.clone()
-                    };
-                    left.push((r.object_id, reason));
+                let own = !r.reason.starts_with("finger boxes collide");
+                match left.iter_mut().find(|(id, _)| *id == r.object_id) {
+                    None => left.push((r.object_id, r.reason.clone())),
+                    Some(l) if own && l.1.starts_with("finger boxes collide") => {
+                        l.1.clone_from(&r.reason)
+                    }
+                    Some(_) => {}
                 }
             }
+            for o in &scene.objects {
+                if !left.iter().any(|(id, _)| *id == o.id) {
+                    left.push((o.id, "not planned (no candidate)".into()));
+                }
+            }
+            let objects_left = left.len();
+            for c in &scene.culled {
+                left.push((
+                    0,
+                    format!(
+                        "a region too small to grasp at ({:.3}, {:.3}) m: {} px, {:.0} mm², below the area cut",
+                        c.centroid.x,
+                        c.centroid.y,
+                        c.area_pixels,
+                        c.area_m2 * 1e6
+                    ),
+                ));
+            }
             result.success = true;
-            final_message = if left.is_empty() {
-                "the region is clear".to_string()
-            } else {
-                format!("nothing graspable left: {} object(s) remain", left.len())
+            final_message = match (objects_left, scene.culled.len()) {
+                (0, 0) => "the region is clear".to_string(),
+                (0, n) => format!("no object left; {n} region(s) too small to grasp remain"),
+                (k, 0) => format!("nothing graspable left: {k} object(s) remain"),
+                (k, n) => format!(
+                    "nothing graspable left: {k} object(s) and {n} region(s) too small to grasp remain"
+                ),
             };
             result.left_object_ids = left.iter().map(|l| l.0).collect();
             result.left_reasons = left.iter().map(|l| l.1.clone()).collect();
@@ -746,10 +858,18 @@ async fn retrieve(
             }
             ExecuteGraspResult::OUTCOME_UNREACHABLE => {
                 let g = iso_from_pose(&plan.grasp_pose);
-                if let Some(o) = scene.objects.iter().find(|o| o.id == plan.object_id) {
-                    unreachable_at.push((o.x, o.y));
+                let at = scene
+                    .objects
+                    .iter()
+                    .find(|o| o.id == plan.object_id)
+                    .map_or((g.translation.x, g.translation.y), |o| (o.x, o.y));
+                // A lateral approach out of reach falls back to the top
+                // grasps of the same object; out of reach from the top too,
+                // the object is left as out of reach.
+                if plan.approach == GraspPlan::APPROACH_LATERAL {
+                    top_only_at.push(at);
                 } else {
-                    unreachable_at.push((g.translation.x, g.translation.y));
+                    unreachable_at.push(at);
                 }
             }
             _ => {

@@ -33,8 +33,10 @@ pub struct RunReport {
     pub rescans: u32,
     /// Seconds per stage: scanning, segmenting, planning, executing.
     pub stage_seconds: [f64; 4],
-    /// Objects left and why.
+    /// Objects left and why (object 0: a region too small to be an object).
     pub left: Vec<(u32, String)>,
+    /// Where the scan cut an object off and the region grew to see it whole.
+    pub looks: Vec<String>,
     /// Figures written by the nodes, relative to the report.
     pub figures: Vec<String>,
     /// How it ended.
@@ -82,12 +84,23 @@ impl RunReport {
                 t.message.replace('|', "/")
             );
         }
+        if !self.looks.is_empty() {
+            let _ = writeln!(s, "\n## Looking again\n");
+            for l in &self.looks {
+                let _ = writeln!(s, "- {l}");
+            }
+        }
         if !self.left.is_empty() {
             let _ = writeln!(
                 s,
                 "\n## Left on the table\n\n| object | reason |\n|---|---|"
             );
             for (id, why) in &self.left {
+                let id = if *id == 0 {
+                    "-".to_string()
+                } else {
+                    id.to_string()
+                };
                 let _ = writeln!(s, "| {id} | {} |", why.replace('|', "/"));
             }
         }

@@ -21,6 +21,8 @@ fn scene(n: usize, seed: u64) -> Vec<PlannerObject> {
             let (x, y) = (rng.range(-side, side), rng.range(-side, side));
             #[allow(clippy::cast_possible_truncation)]
             PlannerObject {
+                obstacle: None,
+                top_only: false,
                 id: i as u32 + 1,
                 fitted: true,
                 params: [

@@ -11,16 +11,43 @@ use crate::plan::PlanOutcome;
 
 /// The planner's view of a scene message.
 pub fn planner_objects(scene: &SceneObjects) -> Vec<PlannerObject> {
-    scene
+    planner_objects_with(scene, &[], &[], &[])
+}
+
+/// The planner's view of a scene message, with the caller's obstacles (ids
+/// and reasons, paired in order; a missing reason reads "excluded by the
+/// caller") and the objects to be taken from the top only.
+pub fn planner_objects_with(
+    scene: &SceneObjects,
+    obstacle_ids: &[u32],
+    obstacle_reasons: &[String],
+    top_only_ids: &[u32],
+) -> Vec<PlannerObject> {
+    let mut objects: Vec<PlannerObject> = scene
         .objects
         .iter()
         .map(|o: &SceneObject| PlannerObject {
+            obstacle: None,
+            top_only: false,
             id: o.id,
             fitted: o.status == SceneObject::STATUS_FITTED,
             params: retrieval_geometry::scene_object_params(o),
             bbox: retrieval_geometry::scene_object_bbox(o),
         })
-        .collect()
+        .collect();
+    for o in &mut objects {
+        if let Some(k) = obstacle_ids.iter().position(|id| *id == o.id) {
+            o.obstacle = Some(
+                obstacle_reasons
+                    .get(k)
+                    .filter(|r| !r.is_empty())
+                    .cloned()
+                    .unwrap_or_else(|| "excluded by the caller".into()),
+            );
+        }
+        o.top_only = top_only_ids.contains(&o.id);
+    }
+    objects
 }
 
 /// The plan message of an outcome.

@@ -14,9 +14,11 @@ use retrieval_kit::diagnostics::{self, InputHealth};
 use retrieval_kit::{RosNode, info, node::shutdown_signal, qos, warn};
 use retrieval_msgs::diagnostic_msgs::DiagnosticArray;
 use retrieval_msgs::msg::{GraspPlan, SceneObjects};
-use retrieval_msgs::srv::{PlanGrasp, PlanGraspResponse};
+use retrieval_msgs::srv::{PlanGrasp, PlanGraspRequest, PlanGraspResponse};
 use retrieval_msgs::visualization_msgs::MarkerArray;
-use retrieval_planner::convert::{markers, plan_message, planner_objects, wrist_from};
+use retrieval_planner::convert::{
+    markers, plan_message, planner_objects, planner_objects_with, wrist_from,
+};
 use retrieval_planner::{Params, plan_next};
 
 /// The `~/plan` answer: the whole plan, every candidate turned down included.
@@ -34,18 +36,29 @@ fn plan_response(plan: GraspPlan) -> PlanGraspResponse {
     }
 }
 
+/// Plans written so far: numbers the plan figures, so that the plans of one
+/// scene (a scene carried over between attempts) each keep their figure.
+static PLANS: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
+
 fn plan(
     scene: &SceneObjects,
     wrist: &retrieval_msgs::geometry_msgs::Pose,
+    req: Option<&PlanGraspRequest>,
     p: &Params,
     logger: &retrieval_kit::log::Logger,
 ) -> Result<(GraspPlan, MarkerArray, String), String> {
-    let objects = planner_objects(scene);
+    let objects = match req {
+        Some(r) => {
+            planner_objects_with(scene, &r.obstacle_ids, &r.obstacle_reasons, &r.top_only_ids)
+        }
+        None => planner_objects(scene),
+    };
     let out = plan_next(&objects, scene.support_plane_z, &wrist_from(wrist), p)
         .map_err(|e| e.to_string())?;
     if !p.figure_dir.is_empty() {
         let dir = std::path::Path::new(&p.figure_dir);
-        let path = dir.join(format!("plan_{}.png", scene.set_id));
+        let n = PLANS.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        let path = dir.join(format!("plan_{}_{n:03}.png", scene.set_id));
         let written = std::fs::create_dir_all(dir)
             .map_err(|e| e.to_string())
             .and_then(|()| {
@@ -77,6 +90,9 @@ fn plan(
             c.transport_height,
             out.rejected.len()
         ),
+        None if out.rejected.is_empty() => {
+            "nothing graspable: the scene has no objects".to_string()
+        }
         None => format!(
             "nothing graspable: {}",
             out.rejected
@@ -137,7 +153,7 @@ async fn main() -> ExitCode {
             item = scene_stream.next() => {
                 let Some(item) = item else { break };
                 match item {
-                    Ok((scene, _)) => match plan(&scene, &rest_wrist, &node.params.get(), &node.logger) {
+                    Ok((scene, _)) => match plan(&scene, &rest_wrist, None, &node.params.get(), &node.logger) {
                         Ok((msg, m, summary)) => {
                             health.accept();
                             info!(node.logger, "scene {}: {summary}", scene.set_id);
@@ -161,7 +177,7 @@ async fn main() -> ExitCode {
                     warn!(node.logger, "undecodable plan request dropped");
                     continue;
                 };
-                let resp = match plan(&req.scene, &req.current_wrist, &node.params.get(), &node.logger) {
+                let resp = match plan(&req.scene, &req.current_wrist, Some(&req), &node.params.get(), &node.logger) {
                     Ok((msg, _, summary)) => {
                         info!(node.logger, "~/plan: {summary}");
                         plan_response(msg)

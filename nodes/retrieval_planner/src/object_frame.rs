@@ -16,6 +16,11 @@ pub struct PlannerObject {
     pub params: [f64; 11],
     /// World bounding box (min, max) of the region's points.
     pub bbox: (Vec3, Vec3),
+    /// Not to be targeted, and why (the caller's word, e.g. out of the arm's
+    /// reach): avoided by its bounding box like an unidentified obstacle.
+    pub obstacle: Option<String>,
+    /// Its lateral approaches are excluded (e.g. found out of reach): top grasps only.
+    pub top_only: bool,
 }
 
 /// The object frame and sizes the planner works with.

@@ -204,12 +204,13 @@ fn plan_pass(
             .iter()
             .chain(o.bbox.1.iter())
             .all(|v| v.is_finite());
-        let problem = if o.fitted {
+        let target = o.fitted && o.obstacle.is_none();
+        let problem = if target {
             object_problem(o, plane_z, p.vertical_epsilon)
         } else {
             None
         };
-        let frame = if o.fitted && problem.is_none() {
+        let frame = if target && problem.is_none() {
             object_frame(&o.params, p.vertical_epsilon)
         } else {
             None
@@ -230,7 +231,14 @@ fn plan_pass(
                 continue;
             }
         };
-        if !o.fitted {
+        if let Some(why) = &o.obstacle {
+            rejected.push(Rejection {
+                object_id: o.id,
+                grasp: None,
+                approach: Approach::Top,
+                reason: format!("{why}: avoided by its bounding box"),
+            });
+        } else if !o.fitted {
             rejected.push(Rejection {
                 object_id: o.id,
                 grasp: None,
@@ -363,6 +371,7 @@ fn plan_pass(
             let id = items[i].obj.id;
             let [ax, ay, az] = f.a_sorted;
             let lateral = p.lateral_approaches
+                && !items[i].obj.top_only
                 && f.vertical_axis_is_largest()
                 && az > p.lateral_height
                 && az / ax > p.rho_min

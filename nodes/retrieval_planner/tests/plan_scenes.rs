@@ -16,6 +16,8 @@ fn scene(name: &str) -> Vec<PlannerObject> {
     objects
         .iter()
         .map(|o| PlannerObject {
+            obstacle: None,
+            top_only: false,
             id: o.id,
             fitted: true,
             params: o.sq.params(),
@@ -253,6 +255,8 @@ fn a_tall_object_with_no_lateral_cone_is_taken_from_the_top_when_nothing_else_is
         .enumerate()
     {
         bottle.push(PlannerObject {
+            obstacle: None,
+            top_only: false,
             id: 10 + k as u32,
             fitted: false,
             params: [0.0; 11],
@@ -282,6 +286,8 @@ fn a_tall_object_with_no_lateral_cone_is_taken_from_the_top_when_nothing_else_is
 /// the side but not for one opened 4 mm off it.
 fn boxed_in() -> Vec<PlannerObject> {
     let target = PlannerObject {
+        obstacle: None,
+        top_only: false,
         id: 1,
         fitted: true,
         params: [
@@ -293,6 +299,8 @@ fn boxed_in() -> Vec<PlannerObject> {
         ),
     };
     let obstacle = |id: u32, lo: [f64; 2], hi: [f64; 2]| PlannerObject {
+        obstacle: None,
+        top_only: false,
         id,
         fitted: false,
         params: [0.0; 11],
@@ -355,6 +363,8 @@ fn a_boxed_in_object_is_pinched_with_the_tight_opening_only() {
 /// width of the neighbour's measured silhouette (its points' bounding box).
 fn beside_a_low_neighbour(measured_radius: f64) -> Vec<PlannerObject> {
     let target = PlannerObject {
+        obstacle: None,
+        top_only: false,
         id: 1,
         fitted: true,
         params: [0.0, 0.0, 0.035, 0.0, 0.0, 0.0, 0.016, 0.03, 0.035, 0.1, 0.1],
@@ -364,6 +374,8 @@ fn beside_a_low_neighbour(measured_radius: f64) -> Vec<PlannerObject> {
     let (cx, r) = (0.0435 + 0.02, 0.02);
     let m = measured_radius;
     let neighbour = PlannerObject {
+        obstacle: None,
+        top_only: false,
         id: 2,
         fitted: true,
         params: [cx, 0.0, 0.015, 0.0, 0.0, 0.0, r, r, 0.015, 0.1, 0.1],

@@ -387,6 +387,7 @@ fn publish_truth(shared: &Shared) {
         set_id: 0,
         support_plane_z: w.plane_z,
         objects: w.objects.iter().map(object_message).collect(),
+        culled: Vec::new(),
     };
     let names: Vec<String> = w
         .objects

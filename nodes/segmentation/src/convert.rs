@@ -2,7 +2,7 @@
 
 use retrieval_geometry::{Iso3, iso_from_pose};
 use retrieval_msgs::geometry_msgs::{Point, Pose, Quaternion, Vector3};
-use retrieval_msgs::msg::{SceneObject, SceneObjects, Subscan};
+use retrieval_msgs::msg::{CulledRegion, SceneObject, SceneObjects, Subscan};
 use retrieval_msgs::sensor_msgs::{PointCloud2, PointField};
 use retrieval_msgs::std_msgs::{ColorRGBA, Header};
 use retrieval_msgs::visualization_msgs::{Marker, MarkerArray};
@@ -42,6 +42,7 @@ pub fn scene_message(seg: &Segmentation, set_id: u32, plane_z: f64, frame: &str)
                 area_pixels: u32::try_from(o.area).unwrap_or(u32::MAX),
                 num_points: u32::try_from(o.num_points).unwrap_or(u32::MAX),
                 split_from: o.split_from,
+                touches_border: o.touches_border,
                 ..retrieval_geometry::scene_object(o.id, status, &o.sq.params(), o.bbox)
             }
         })
@@ -51,6 +52,19 @@ pub fn scene_message(seg: &Segmentation, set_id: u32, plane_z: f64, frame: &str)
         set_id,
         support_plane_z: plane_z,
         objects,
+        culled: seg
+            .culled
+            .iter()
+            .map(|c| CulledRegion {
+                centroid: Point {
+                    x: c.centroid.x,
+                    y: c.centroid.y,
+                    z: c.centroid.z,
+                },
+                area_pixels: u32::try_from(c.area).unwrap_or(u32::MAX),
+                area_m2: c.area_m2,
+            })
+            .collect(),
     }
 }
 

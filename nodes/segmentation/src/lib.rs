@@ -15,6 +15,12 @@ pub struct Params {
     pub height_threshold: f64,
     /// Regions with fewer map cells are dropped (the paper's 500 pixels).
     pub min_region_area: i64,
+    /// Regions dropped by the area cut are reported (culled) from this area on, cells;
+    /// smaller ones are noise.
+    pub min_reported_area: i64,
+    /// A region within this distance of the scanned area's edge touches it (the
+    /// object may extend beyond the scan), metres.
+    pub border_tolerance: f64,
     /// Radius of the erosion of the thresholded mask, cells (0 = none).
     pub erosion_radius: i64,
     /// Largest range image accepted, pixels.
@@ -50,6 +56,8 @@ impl Default for Params {
         Self {
             height_threshold: 0.005,
             min_region_area: 500,
+            min_reported_area: 40,
+            border_tolerance: 0.004,
             erosion_radius: 1,
             max_pixels: 16777216,
             merge_resolution: 0.0005,
@@ -83,6 +91,8 @@ impl NodeParams for Params {
         vec![
             ("height_threshold", AtLeast(0.0)),
             ("min_region_area", IntAtLeast(1)),
+            ("min_reported_area", IntAtLeast(1)),
+            ("border_tolerance", AtLeast(0.0)),
             ("erosion_radius", IntAtLeast(0)),
             ("max_pixels", IntAtLeast(1)),
             ("speckle_support", IntRange(0, 8)),

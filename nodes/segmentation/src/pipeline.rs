@@ -38,6 +38,19 @@ pub struct SegObject {
     pub num_points: usize,
     /// Id of the region it was split from (0 = none).
     pub split_from: u32,
+    /// Its points reach the edge of the scanned area: the object may extend beyond it.
+    pub touches_border: bool,
+}
+
+/// A region dropped by the area cut (too small to grasp), reported.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Culled {
+    /// Mean position of its cells in the world; z its highest point.
+    pub centroid: Vec3,
+    /// Area in map cells.
+    pub area: usize,
+    /// Area in square metres.
+    pub area_m2: f64,
 }
 
 impl SegObject {
@@ -61,6 +74,7 @@ impl SegObject {
             area,
             num_points: pts.len(),
             split_from,
+            touches_border: false,
         }
     }
 }
@@ -87,6 +101,8 @@ pub struct Segmentation {
     pub labels: Vec<u32>,
     /// Regions found before the area cut.
     pub regions_found: usize,
+    /// Regions the area cut dropped, from `min_reported_area` on.
+    pub culled: Vec<Culled>,
     /// Spurious returns rejected.
     pub speckles: usize,
     /// Timings.
@@ -341,6 +357,26 @@ fn fit_region(
     }
 }
 
+/// A culled region's report.
+#[allow(clippy::cast_precision_loss)]
+fn culled_region(map: &HeightMap, cells: &[usize]) -> Culled {
+    let mut sum = Vec3::zeros();
+    let mut top = f64::NEG_INFINITY;
+    for &c in cells {
+        let q = map.world_point(c % map.width, c / map.width);
+        sum += q;
+        top = top.max(q.z);
+    }
+    let n = cells.len().max(1) as f64;
+    let mut centroid = sum / n;
+    centroid.z = top;
+    Culled {
+        centroid,
+        area: cells.len(),
+        area_m2: cells.len() as f64 * map.res_x * map.res_y,
+    }
+}
+
 /// Segments the subscans of a region.
 #[allow(
     clippy::cast_possible_truncation,
@@ -419,6 +455,11 @@ pub fn segment(
             *l = 0;
         }
     }
+    let culled: Vec<Culled> = cells
+        .iter()
+        .filter(|c| c.len() < min_area && c.len() >= p.min_reported_area.max(1) as usize)
+        .map(|c| culled_region(&map, c))
+        .collect();
     let t2 = Instant::now();
     let options = FitOptions {
         inlier_distance: p.inlier_distance,
@@ -433,10 +474,15 @@ pub fn segment(
         .collect();
     let mut objects = Vec::new();
     let mut next_id = 1u32;
+    let region_from_world = world_from_region.inverse();
+    let (edge_x, edge_y) = (
+        length_x / 2.0 - p.border_tolerance,
+        length_y / 2.0 - p.border_tolerance,
+    );
     for parts in outcomes {
         let region_id = if parts.len() >= 2 { next_id } else { 0 };
         for part in parts {
-            objects.push(SegObject::from_fit(
+            let mut o = SegObject::from_fit(
                 next_id,
                 part.good,
                 &part.fit,
@@ -444,7 +490,12 @@ pub fn segment(
                 plane_z,
                 part.cells,
                 region_id,
-            ));
+            );
+            o.touches_border = part.points.iter().any(|q| {
+                let r = region_from_world * nalgebra::Point3::from(*q);
+                r.x.abs() >= edge_x || r.y.abs() >= edge_y
+            });
+            objects.push(o);
             next_id += 1;
         }
     }
@@ -454,6 +505,7 @@ pub fn segment(
         objects,
         labels,
         regions_found: regions.len(),
+        culled,
         speckles,
         timings: Timings {
             merge: (t1 - t0).as_secs_f64(),

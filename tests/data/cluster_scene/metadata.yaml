@@ -3,20 +3,20 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 9556973356
+    nanoseconds: 6655558392
   files:
   - duration:
-      nanoseconds: 9556973356
+      nanoseconds: 6655558392
     message_count: 4
     path: cluster_scene.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797312911756983132
+      nanoseconds_since_epoch: 1797546794123883826
   message_count: 4
   relative_file_paths:
   - cluster_scene.mcap
   ros_distro: rosbags
   starting_time:
-    nanoseconds_since_epoch: 1797312911756983132
+    nanoseconds_since_epoch: 1797546794123883826
   storage_identifier: mcap
   topics_with_message_count:
   - message_count: 1
@@ -40,7 +40,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: retrieval_msgs/msg/SceneObjects
       type_description_hash: 
-        RIHS01_678b17567b6a21500b619286707a9c3390b3df88bf5eafe95b21bd61107e6e06
+        RIHS01_fe64f2374b8586b81e01e51f67cabdc7c78d6eeb698501a6c366ec67d44edddc
   - message_count: 2
     topic_metadata:
       name: /scene_sim/ground_truth
@@ -51,5 +51,5 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: retrieval_msgs/msg/SceneObjects
       type_description_hash: 
-        RIHS01_678b17567b6a21500b619286707a9c3390b3df88bf5eafe95b21bd61107e6e06
+        RIHS01_fe64f2374b8586b81e01e51f67cabdc7c78d6eeb698501a6c366ec67d44edddc
   version: 8

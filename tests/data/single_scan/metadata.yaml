@@ -3,20 +3,20 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 3546919834
+    nanoseconds: 2988223785
   files:
   - duration:
-      nanoseconds: 3546919834
+      nanoseconds: 2988223785
     message_count: 5
     path: single_scan.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797309255280380391
+      nanoseconds_since_epoch: 1797546783603895527
   message_count: 5
   relative_file_paths:
   - single_scan.mcap
   ros_distro: rosbags
   starting_time:
-    nanoseconds_since_epoch: 1797309255280380391
+    nanoseconds_since_epoch: 1797546783603895527
   storage_identifier: mcap
   topics_with_message_count:
   - message_count: 2
@@ -40,7 +40,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: retrieval_msgs/msg/SceneObjects
       type_description_hash: 
-        RIHS01_678b17567b6a21500b619286707a9c3390b3df88bf5eafe95b21bd61107e6e06
+        RIHS01_fe64f2374b8586b81e01e51f67cabdc7c78d6eeb698501a6c366ec67d44edddc
   - message_count: 1
     topic_metadata:
       name: /subscan_sets
