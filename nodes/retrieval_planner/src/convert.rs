@@ -3,27 +3,20 @@
 use retrieval_geometry::{Iso3, Vec3, pose_from_iso};
 use retrieval_msgs::geometry_msgs::{Point, Pose, Vector3};
 use retrieval_msgs::msg::{GraspPlan, HandPreshape, RejectedCandidate, SceneObject, SceneObjects};
+use retrieval_msgs::srv::PlanGraspRequest;
 use retrieval_msgs::std_msgs::{ColorRGBA, Header};
 use retrieval_msgs::visualization_msgs::{Marker, MarkerArray};
 
 use crate::PlannerObject;
 use crate::plan::PlanOutcome;
 
-/// The planner's view of a scene message.
-pub fn planner_objects(scene: &SceneObjects) -> Vec<PlannerObject> {
-    planner_objects_with(scene, &[], &[], &[])
-}
-
-/// The planner's view of a scene message, with the caller's obstacles (ids
-/// and reasons, paired in order; a missing reason reads "excluded by the
-/// caller") and the objects to be taken from the top only.
-pub fn planner_objects_with(
-    scene: &SceneObjects,
-    obstacle_ids: &[u32],
-    obstacle_reasons: &[String],
-    top_only_ids: &[u32],
-) -> Vec<PlannerObject> {
-    let mut objects: Vec<PlannerObject> = scene
+/// The planner's view of a plan request: its scene, with the caller's
+/// obstacles (ids and reasons, paired in order; a missing reason reads
+/// "excluded by the caller") and the objects to be taken from the top only.
+pub fn planner_objects(req: &PlanGraspRequest) -> Vec<PlannerObject> {
+    let (obstacle_ids, obstacle_reasons) = (&req.obstacle_ids, &req.obstacle_reasons);
+    let mut objects: Vec<PlannerObject> = req
+        .scene
         .objects
         .iter()
         .map(|o: &SceneObject| PlannerObject {
@@ -45,7 +38,7 @@ pub fn planner_objects_with(
                     .unwrap_or_else(|| "excluded by the caller".into()),
             );
         }
-        o.top_only = top_only_ids.contains(&o.id);
+        o.top_only = req.top_only_ids.contains(&o.id);
     }
     objects
 }

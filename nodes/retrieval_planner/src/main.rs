@@ -16,9 +16,7 @@ use retrieval_msgs::diagnostic_msgs::DiagnosticArray;
 use retrieval_msgs::msg::{GraspPlan, SceneObjects};
 use retrieval_msgs::srv::{PlanGrasp, PlanGraspRequest, PlanGraspResponse};
 use retrieval_msgs::visualization_msgs::MarkerArray;
-use retrieval_planner::convert::{
-    markers, plan_message, planner_objects, planner_objects_with, wrist_from,
-};
+use retrieval_planner::convert::{markers, plan_message, planner_objects, wrist_from};
 use retrieval_planner::{Params, plan_next};
 
 /// The `~/plan` answer: the whole plan, every candidate turned down included.
@@ -41,20 +39,19 @@ fn plan_response(plan: GraspPlan) -> PlanGraspResponse {
 static PLANS: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
 
 fn plan(
-    scene: &SceneObjects,
-    wrist: &retrieval_msgs::geometry_msgs::Pose,
-    req: Option<&PlanGraspRequest>,
+    req: &PlanGraspRequest,
     p: &Params,
     logger: &retrieval_kit::log::Logger,
 ) -> Result<(GraspPlan, MarkerArray, String), String> {
-    let objects = match req {
-        Some(r) => {
-            planner_objects_with(scene, &r.obstacle_ids, &r.obstacle_reasons, &r.top_only_ids)
-        }
-        None => planner_objects(scene),
-    };
-    let out = plan_next(&objects, scene.support_plane_z, &wrist_from(wrist), p)
-        .map_err(|e| e.to_string())?;
+    let scene = &req.scene;
+    let objects = planner_objects(req);
+    let out = plan_next(
+        &objects,
+        scene.support_plane_z,
+        &wrist_from(&req.current_wrist),
+        p,
+    )
+    .map_err(|e| e.to_string())?;
     if !p.figure_dir.is_empty() {
         let dir = std::path::Path::new(&p.figure_dir);
         let n = PLANS.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
@@ -143,7 +140,6 @@ async fn main() -> ExitCode {
     let mut tick = tokio::time::interval(Duration::from_secs(1));
     let shutdown = shutdown_signal();
     tokio::pin!(shutdown);
-    let rest_wrist = retrieval_msgs::geometry_msgs::Pose::default();
     loop {
         tokio::select! {
             _ = &mut shutdown => break,
@@ -153,18 +149,23 @@ async fn main() -> ExitCode {
             item = scene_stream.next() => {
                 let Some(item) = item else { break };
                 match item {
-                    Ok((scene, _)) => match plan(&scene, &rest_wrist, None, &node.params.get(), &node.logger) {
-                        Ok((msg, m, summary)) => {
-                            health.accept();
-                            info!(node.logger, "scene {}: {summary}", scene.set_id);
-                            let _ = plans.publish(msg);
-                            let _ = marker_pub.publish(m);
+                    // A scene on the topic: planned from the rest pose, nothing excluded.
+                    Ok((scene, _)) => {
+                        let set_id = scene.set_id;
+                        let req = PlanGraspRequest { scene, ..Default::default() };
+                        match plan(&req, &node.params.get(), &node.logger) {
+                            Ok((msg, m, summary)) => {
+                                health.accept();
+                                info!(node.logger, "scene {set_id}: {summary}");
+                                let _ = plans.publish(msg);
+                                let _ = marker_pub.publish(m);
+                            }
+                            Err(e) => {
+                                health.reject(e.clone());
+                                warn!(node.logger, "scene {set_id} refused: {e}");
+                            }
                         }
-                        Err(e) => {
-                            health.reject(e.clone());
-                            warn!(node.logger, "scene {} refused: {e}", scene.set_id);
-                        }
-                    },
+                    }
                     Err(e) => {
                         health.reject(format!("undecodable scene: {e:?}"));
                         warn!(node.logger, "undecodable scene dropped: {e:?}");
@@ -177,7 +178,7 @@ async fn main() -> ExitCode {
                     warn!(node.logger, "undecodable plan request dropped");
                     continue;
                 };
-                let resp = match plan(&req.scene, &req.current_wrist, Some(&req), &node.params.get(), &node.logger) {
+                let resp = match plan(&req, &node.params.get(), &node.logger) {
                     Ok((msg, _, summary)) => {
                         info!(node.logger, "~/plan: {summary}");
                         plan_response(msg)
