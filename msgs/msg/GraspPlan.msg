@@ -11,7 +11,7 @@ uint8 GRASP_PINCH = 3
 uint8 APPROACH_TOP = 0           # normal to the plane of support
 uint8 APPROACH_LATERAL = 1       # parallel to the plane of support
 
-std_msgs/Header header           # frame_id: the world frame
+std_msgs/Header header           # stamp: that of the scene planned from (its subscan set); frame_id: the world frame
 uint32 set_id                    # the scene (subscan set) the plan was made from
 bool graspable                   # false: nothing graspable; see rejected
 uint32 object_id

@@ -35,7 +35,7 @@ def test_boxed_in_means_no_pair_of_opposite_sides_a_finger_reaches():
 
 
 def test_generated_scenes_are_seeded_and_follow_their_family():
-    from retrieval_tools.scenes import FAMILIES, HALF_SQUARE, _corners, _overlap, generate
+    from retrieval_tools.scenes import FAMILIES, HALF_REGION, HALF_SQUARE, HALF_TABLE, _corners, _overlap, cut_by_region, generate
 
     assert generate("packed", 7) == generate("packed", 7)
     assert generate("packed", 7) != generate("packed", 8)
@@ -45,13 +45,24 @@ def test_generated_scenes_are_seeded_and_follow_their_family():
     for fam in FAMILIES:
         for seed in range(30):
             objs = generate(fam, seed)["objects"]
-            lo, hi = {"isolated": (4, 5), "packed": (5, 12), "tall": (5, 8)}[fam]
+            lo, hi = {"isolated": (4, 5), "packed": (5, 12), "tall": (5, 8), "spread": (5, 8), "oversized": (4, 7),
+                      "tall_middle": (4, 8)}[fam]
             assert lo <= len(objs) <= hi, (fam, seed, len(objs))
             assert len({o["name"] for o in objs}) == len(objs)
+            region = {"x": 0.0, "y": 0.0, "yaw": 0.0, "size": [HALF_REGION, HALF_REGION]}
+            half = HALF_SQUARE if fam in ("isolated", "packed", "tall") else HALF_TABLE
             for i, a in enumerate(objs):
-                assert all(abs(x) <= HALF_SQUARE + 1e-9 and abs(y) <= HALF_SQUARE + 1e-9 for x, y in _corners(a))
-                # Every object fits the PENN hand (13 cm aperture) across its smaller width.
-                assert 2 * min(a["size"][0], a["size"][1]) < 0.11
+                assert all(abs(x) <= half + 1e-9 and abs(y) <= half + 1e-9 for x, y in _corners(a))
+                # Every object reaches into the first region.
+                assert _overlap(a, region), (fam, seed, a)
+                if a["name"].startswith("big"):
+                    # Too large for the PENN hand (13 cm aperture) across either width.
+                    assert 2 * min(a["size"][0], a["size"][1]) > 0.14, a
+                else:
+                    # Every other object fits the hand across its smaller width.
+                    assert 2 * min(a["size"][0], a["size"][1]) < 0.11
+                if a["name"].startswith("tall"):
+                    assert math.hypot(a["x"], a["y"]) <= 0.06 and 2 * a["size"][2] >= 0.15, a
                 for b in objs[i + 1:]:
                     assert not _overlap(a, b, -1e-4), (fam, seed, a, b)
                     if fam == "isolated":
@@ -61,6 +72,12 @@ def test_generated_scenes_are_seeded_and_follow_their_family():
             if fam == "tall":
                 tall = [o for o in objs if o["size"][2] > 0.06 and o["size"][2] / max(o["size"][:2]) > 2]
                 assert len(tall) >= 0.3 * len(objs), (seed, objs)
+            if fam == "spread":
+                assert sum(cut_by_region(o) for o in objs) >= 2, (seed, objs)
+            if fam == "oversized":
+                assert [o["name"] for o in objs].count("big01") == 1
+            if fam == "tall_middle":
+                assert 1 <= sum(o["name"].startswith("tall") for o in objs) <= 2
     assert contacts >= 30, "packed scenes hold objects in contact"
 
 

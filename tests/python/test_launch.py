@@ -20,3 +20,36 @@ def test_launcher_starts_all_nodes_and_stops_them_cleanly(domain_id):
         assert any(line.startswith(n) and line.endswith("alive") for line in out.stdout.splitlines()), out.stdout
         assert f"[retrieval_launch] {n}: exit status: 0" in out.stderr
     assert "ERROR" not in out.stderr
+
+
+@pytest.mark.timeout(400)
+def test_a_recorded_run_holds_every_scans_outputs_to_the_end(domain_id, tmp_path):
+    """`--retrieve --record`: the recording ends with the last scan's outputs
+    (the run ends as soon as the coordinator has the last scene, while the
+    height map, cloud and plan of that scan are still on their way)."""
+    import json
+    import sys
+
+    from retrieval_tools.bag import Recording
+
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id), RETRIEVAL_PYTHON=sys.executable)
+    out = tmp_path / "run"
+    r = subprocess.run([str(BIN_DIR / "retrieval_launch"), "--config-dir", str(REPO / "config"), "--retrieve",
+                        "--scene", "single", "--time-scale", "8", "--out", str(out), "--record"],
+                       env=env, capture_output=True, text=True, timeout=360)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    report = json.loads((out / "report.json").read_text())
+
+    def stamps(rec, topic):
+        return [(m.header.stamp.sec, m.header.stamp.nanosec) for _, m in rec.decoded(topic)]
+
+    with Recording(out / "recording") as rec:
+        sets = [(m.set_id, (m.header.stamp.sec, m.header.stamp.nanosec)) for _, m in rec.decoded("/subscan_sets")]
+        scenes = [m.set_id for _, m in rec.decoded("/scene_objects")]
+        outputs = {t: stamps(rec, t) for t in ("/scene_objects", "/height_map", "/cloud", "/grasp_plan")}
+    assert len(sets) >= 1 + report["rescans"], (sets, report["rescans"])
+    assert scenes and scenes[-1] == sets[-1][0], (scenes, sets)
+    for set_id, stamp in sets:
+        for topic, got in outputs.items():
+            assert stamp in got, f"{topic} of subscan set {set_id} (stamp {stamp}) is not in the recording: {got}"
+    assert "settled in" in r.stdout + r.stderr, r.stdout[-2000:]

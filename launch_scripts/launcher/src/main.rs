@@ -19,7 +19,9 @@
 //! With `--record` the run is also recorded to `OUT/recording` (rosbag2,
 //! MCAP) by `retrieval-record` (the Python tools; `RETRIEVAL_PYTHON` names the
 //! Python that has them, default `python3`): every topic but the raw camera
-//! frames (`/stripe_frames`, about 40 MB/s) and `/parameter_events`.
+//! frames (`/stripe_frames`, about 40 MB/s) and `/parameter_events`; at
+//! the end it waits until it holds the last subscan set's outputs
+//! (`/scene_objects`, `/height_map`, `/cloud`, `/grasp_plan`) before it closes.
 //! The nodes inherit the environment, so `ROS_DOMAIN_ID` selects the domain.
 
 use std::path::{Path, PathBuf};
@@ -161,6 +163,10 @@ fn spawn(o: &Options, node: &str, extra: &[String]) -> Result<Child, String> {
 /// Topics the demo's recording leaves out (regex).
 const RECORD_EXCLUDE: &str = "^/parameter_events$|^/stripe_frames$";
 
+/// The outputs of a subscan set (all stamped with the set's stamp): a stop
+/// of the recorder waits for those of the last set to be recorded.
+const RECORD_SETTLE: &str = "/subscan_sets:/scene_objects,/height_map,/cloud,/grasp_plan";
+
 /// Starts the recorder of the Python tools, writing to `out/recording`.
 fn spawn_recorder(o: &Options, out: &Path) -> Result<Child, String> {
     let python = std::env::var("RETRIEVAL_PYTHON").unwrap_or_else(|_| "python3".into());
@@ -168,7 +174,7 @@ fn spawn_recorder(o: &Options, out: &Path) -> Result<Child, String> {
     let mut cmd = Command::new(&python);
     cmd.args(["-m", "retrieval_tools.record", "-o"])
         .arg(out.join("recording"))
-        .args(["--exclude", RECORD_EXCLUDE])
+        .args(["--exclude", RECORD_EXCLUDE, "--settle", RECORD_SETTLE])
         .stdin(Stdio::null());
     if std::env::var_os("FASTRTPS_DEFAULT_PROFILES_FILE").is_none() {
         // Large messages from the Rust nodes need Fast DDS's bigger socket buffers.

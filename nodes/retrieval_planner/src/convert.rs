@@ -43,6 +43,15 @@ pub fn planner_objects(req: &PlanGraspRequest) -> Vec<PlannerObject> {
     objects
 }
 
+/// A header with the scene's stamp: a plan and its markers carry the time
+/// of the data they were made from (REP-118), so a reader pairs them with it.
+fn stamped(scene: &SceneObjects, frame: &str) -> Header {
+    Header {
+        stamp: scene.header.stamp.clone(),
+        frame_id: frame.to_string(),
+    }
+}
+
 /// The plan message of an outcome.
 pub fn plan_message(out: &PlanOutcome, scene: &SceneObjects, frame: &str) -> GraspPlan {
     let rejected = out
@@ -56,7 +65,7 @@ pub fn plan_message(out: &PlanOutcome, scene: &SceneObjects, frame: &str) -> Gra
         })
         .collect();
     let mut msg = GraspPlan {
-        header: Header::now(frame),
+        header: stamped(scene, frame),
         set_id: scene.set_id,
         rejected,
         ..Default::default()
@@ -106,14 +115,14 @@ pub fn markers(out: &PlanOutcome, scene: &SceneObjects, frame: &str) -> MarkerAr
         (0.7, 0.4, 1.0),
     ];
     let mut markers = vec![Marker {
-        header: Header::now(frame),
+        header: stamped(scene, frame),
         ns: "plan".into(),
         action: Marker::DELETEALL,
         ..Default::default()
     }];
     let mut id = 0;
     let base = |ns: &str, id: i32, t: i32, color: (f32, f32, f32)| Marker {
-        header: Header::now(frame),
+        header: stamped(scene, frame),
         ns: ns.into(),
         id,
         r#type: t,

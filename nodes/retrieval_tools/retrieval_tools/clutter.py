@@ -37,7 +37,7 @@ from pathlib import Path
 
 import yaml
 
-from .scenes import FAMILIES, generate, write
+from .scenes import FAMILIES, cut_by_region, generate, write
 
 REPO = Path(__file__).resolve().parents[3]
 
@@ -69,6 +69,19 @@ class Round:
     stages: dict = field(default_factory=dict)
     wall: float = 0.0
     error: str = ""
+    # Times the region grew to see an object whole.
+    looks: int = 0
+    # Objects the first region cuts off, and of them removed.
+    cut: int = 0
+    cut_removed: int = 0
+    # Objects too large for the hand (``bigNN``), of them touched by the
+    # robot (truth: collision or contact), and reasons "too large" given.
+    oversized: int = 0
+    oversized_touched: int = 0
+    too_large_reasons: int = 0
+    # Tall objects in the middle (``tallNN``), and of them removed.
+    tall_middle: int = 0
+    tall_middle_removed: int = 0
 
 
 def _ms(log: str, pattern: str) -> float:
@@ -132,13 +145,25 @@ def run_round(ablation, family, seed, out: Path, time_scale: float, domain: int,
         return r
     r.removed = len(tl.get("removed", []))
     r.collisions = len(tl.get("collisions", []))
+    # The simulator numbers the scene file's objects from 1.
+    objects = {i + 1: o for i, o in enumerate(scene["objects"])}
+    removed = set(tl.get("removed", []))
+    touched = {e["object"] for e in tl.get("collisions", []) + tl.get("target_contacts", [])}
+    cut = [i for i, o in objects.items() if cut_by_region(o)]
+    big = [i for i, o in objects.items() if o["name"].startswith("big")]
+    tall = [i for i, o in objects.items() if o["name"].startswith("tall")]
+    r.cut, r.cut_removed = len(cut), len(removed.intersection(cut))
+    r.oversized, r.oversized_touched = len(big), len(touched.intersection(big))
+    r.tall_middle, r.tall_middle_removed = len(tall), len(removed.intersection(tall))
     r.attempts = len(rep["attempts"])
     r.successes = sum(1 for a in rep["attempts"] if a["outcome"] == "succeeded")
     for a in rep["attempts"]:
         r.outcomes[a["outcome"]] = r.outcomes.get(a["outcome"], 0) + 1
     r.anomalies = rep["anomalies"]
     r.rescans = rep["rescans"]
+    r.looks = len(rep.get("looks", []))
     r.left = [why for _, why in rep.get("left", [])]
+    r.too_large_reasons = sum("too large" in why for why in r.left)
     r.verdict = rep.get("verdict", "")
     scan, seg, plan, motion = rep["stage_seconds"]
     gus = _ms(text, r"processing ([0-9.]+) ms")
@@ -283,6 +308,23 @@ def report(rounds, out: Path, settings: str) -> Path:
         for (ab, fam), (n, b, rr) in sorted(boxed.items(), key=lambda kv: (list(ABLATIONS).index(kv[0][0]), kv[0][1])):
             if n:
                 lines.append(f"| {ab} | {fam} | {rr} | {n} | {b} |")
+    edge = {}
+    for r in ok:
+        t = edge.setdefault((r.ablation, r.family), [0] * 8)
+        for k, v in enumerate((r.looks, r.cut, r.cut_removed, r.oversized, r.oversized_touched, r.too_large_reasons,
+                               r.tall_middle, r.tall_middle_removed)):
+            t[k] += v
+    if any(t[1] or t[3] or t[6] for t in edge.values()):
+        lines += ["", "## The region's edge, objects too large, tall objects in the middle", "",
+                  "Cut: objects the first (0.30 m) region holds only part of; the coordinator grows the region "
+                  "and scans again. Too large: `bigNN` objects wider than the hand across both widths, which must be "
+                  "left untouched with the reason \"too large\". Tall in the middle: `tallNN` cylinders the hand "
+                  "arm has no lateral approach to, taken from above.", "",
+                  "| ablation | family | looks again | cut | cut, removed | too large | too large, touched | \"too large\" reasons | "
+                  "tall in the middle | tall, removed |", "|---|---|---|---|---|---|---|---|---|---|"]
+        for (ab, fam), t in sorted(edge.items(), key=lambda kv: (list(ABLATIONS).index(kv[0][0]), kv[0][1])):
+            if t[1] or t[3] or t[6]:
+                lines.append(f"| {ab} | {fam} | " + " | ".join(str(v) for v in t) + " |")
     errors = [r for r in rounds if r.error]
     if errors:
         lines += ["", "## Rounds that did not finish", ""] + [f"- {r.ablation} {r.family} seed {r.seed}: {r.error}" for r in errors]

@@ -5,18 +5,27 @@ readers (rosbags, mcap-ros2-support) open it.
 
     retrieval-record -o OUT_DIR [--topics T ...] [--exclude REGEX]
                      [--duration S] [--domain N]
+                     [--settle REF:OUT[,OUT...] ...] [--settle-timeout S]
 
 Topics are discovered while recording (every half second), so nodes may
 start later; each is subscribed with the QoS its publishers offer (a
 transient-local topic's latched message is recorded too). The messages are
 stored as they arrived on the wire (serialized CDR, never decoded). Stops on
 Ctrl-C / SIGTERM / --duration, closing the recording cleanly.
+
+``--settle REF:OUT,...`` makes a stop wait for data still on its way: the
+recorder goes on until every OUT topic holds a message stamped (its
+``header.stamp``) at or after the newest one on REF, at most
+``--settle-timeout`` seconds, and says which topic it gave up on. The demo
+uses it so the recording ends with the outputs of the last subscan set,
+whose messages carry that set's stamp.
 """
 from __future__ import annotations
 
 import argparse
 import re
 import signal
+import struct
 import sys
 import time
 from pathlib import Path
@@ -45,6 +54,8 @@ class Recorder:
         self.subs = []
         self.skipped = set()
         self.counts = {}
+        # Newest header stamp (sec, nanosec) per topic whose type starts with a Header.
+        self.stamps = {}
 
     def wanted(self, topic: str) -> bool:
         if self.topics:
@@ -78,15 +89,52 @@ class Recorder:
             self.connections[topic] = conn
             self.counts[topic] = 0
 
-            def on_msg(data, conn=conn, topic=topic):
-                self.writer.write(conn, time.time_ns(), bytes(data))
+            stamped = next(iter(cls.get_fields_and_field_types().values()), None) == "std_msgs/Header"
+
+            def on_msg(data, conn=conn, topic=topic, stamped=stamped):
+                raw = bytes(data)
+                self.writer.write(conn, time.time_ns(), raw)
                 self.counts[topic] += 1
+                if stamped:
+                    stamp = header_stamp(raw)
+                    if stamp is not None and stamp > self.stamps.get(topic, (-1, 0)):
+                        self.stamps[topic] = stamp
 
             self.subs.append(self.node.create_subscription(cls, topic, on_msg, qos, raw=True))
             self.log(f"recording {topic} [{type_name}]" + (f" ({len(hashes)} type hashes seen)" if len(hashes) > 1 else ""))
 
+    def unsettled(self, settle):
+        """The OUT topics of ``settle`` ([(REF, [OUT, ...])]) with nothing
+        stamped at or after their REF's newest message (REFs with no stamped
+        message yet ask for nothing)."""
+        behind = []
+        for ref, outs in settle:
+            want = self.stamps.get(ref)
+            if want is not None:
+                behind += [(t, ref) for t in outs if self.stamps.get(t, (-1, 0)) < want]
+        return behind
+
     def close(self):
         self.writer.close()
+
+
+def header_stamp(raw: bytes):
+    """(sec, nanosec) of a serialized message that starts with a
+    std_msgs/Header: the two 32-bit fields right after the 4-byte
+    encapsulation header, in its byte order; None if too short."""
+    if len(raw) < 12:
+        return None
+    order = "<" if raw[1] & 1 else ">"
+    return struct.unpack(order + "iI", raw[4:12])
+
+
+def settle_spec(text: str):
+    """``REF:OUT,OUT`` as (REF, [OUT, ...])."""
+    ref, sep, outs = text.partition(":")
+    names = [t for t in outs.split(",") if t]
+    if not sep or not ref.startswith("/") or not names or not all(t.startswith("/") for t in names):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected /REF:/OUT[,/OUT...]")
+    return ref, names
 
 
 def main(argv=None) -> int:
@@ -96,6 +144,10 @@ def main(argv=None) -> int:
     ap.add_argument("--exclude", default=DEFAULT_EXCLUDE, help="regex of topics not to record")
     ap.add_argument("--duration", type=float, default=0.0, help="stop after this many seconds (0 = until Ctrl-C)")
     ap.add_argument("--domain", type=int, default=None, help="ROS domain (default: ROS_DOMAIN_ID)")
+    ap.add_argument("--settle", type=settle_spec, action="append", default=[], metavar="/REF:/OUT[,/OUT...]",
+                    help="on a stop, go on until each OUT topic has a message stamped at or after the newest on REF")
+    ap.add_argument("--settle-timeout", type=float, default=20.0,
+                    help="longest wait for --settle, seconds (default 20)")
     args = ap.parse_args(argv)
     if args.output.exists():
         print(f"retrieval-record: {args.output} exists already; not overwriting", file=sys.stderr)
@@ -116,6 +168,23 @@ def main(argv=None) -> int:
                 rec.discover()
                 next_discovery = time.monotonic() + 0.5
             ros.spin_once()
+        settle_until = time.monotonic() + args.settle_timeout
+        behind = rec.unsettled(args.settle)
+        if behind:
+            print("retrieval-record: stopping once " + ", ".join(sorted({t for t, _ in behind}))
+                  + " catch up", flush=True)
+        waited = time.monotonic()
+        while behind and time.monotonic() < settle_until:
+            if time.monotonic() >= next_discovery:
+                rec.discover()
+                next_discovery = time.monotonic() + 0.5
+            ros.spin_once()
+            behind = rec.unsettled(args.settle)
+        if behind:
+            print("retrieval-record: gave up after {:.0f} s: ".format(args.settle_timeout)
+                  + "; ".join(f"{t} has nothing stamped at or after the newest {ref}" for t, ref in behind), flush=True)
+        elif args.settle:
+            print(f"retrieval-record: settled in {time.monotonic() - waited:.1f} s", flush=True)
     finally:
         rec.close()
         total = sum(rec.counts.values())

@@ -8,9 +8,22 @@ protocol (Breyer et al. 2020) adapted to objects standing on the plane:
 - ``tall``: 5 to 8 objects of which 40 % are tall thin ones (radius 1.3-2 cm,
   13-18 cm tall) that need a lateral approach, the others as in ``packed``.
 
-Objects lie in the 0.24 m square the retrieval scans (the VGN workspace is a
-0.30 m cube, objects placed in its middle); every size is one the PENN hand
-can close on. ``retrieval-scene-gen FAMILY SEED -o FILE.yaml`` writes one as a
+Objects of these lie in the 0.24 m square inside the 0.30 m region the
+retrieval scans (the VGN workspace is a 0.30 m cube, objects placed in its
+middle); every size is one the PENN hand can close on. Three more families
+exercise the region's edge and what cannot be grasped:
+
+- ``spread``: 5 to 8 objects across the table, at least two and about half
+  of them straddling the edge of the 0.30 m region the retrieval starts with
+  (so its first scan cuts them off), the others inside it, 1 cm apart;
+- ``oversized``: one box or rounded block too large for the hand across both
+  widths (15-19 cm), named ``bigNN``, among 3 to 6 objects as in ``packed``
+  (no forced contacts);
+- ``tall_middle``: one or two tall cylinders (15-18 cm, radius 1.5-2.5 cm),
+  named ``tallNN``, within 4 cm of the region's centre, where the hand arm
+  reaches no lateral approach, among 3 to 6 objects as in ``packed``.
+
+Every object of these lies on the table and reaches into the first region. ``retrieval-scene-gen FAMILY SEED -o FILE.yaml`` writes one as a
 scene file the simulator and the demo accept.
 """
 from __future__ import annotations
@@ -23,9 +36,13 @@ from pathlib import Path
 
 import yaml
 
-FAMILIES = ("isolated", "packed", "tall")
+FAMILIES = ("isolated", "packed", "tall", "spread", "oversized", "tall_middle")
 SHAPES = ("box", "cylinder", "ellipsoid", "rounded_block")
 HALF_SQUARE = 0.12
+# Half the side of the region a retrieval scans first (the motion
+# coordinator's default_region), and of the table, less a margin.
+HALF_REGION = 0.15
+HALF_TABLE = 0.27
 ROUND = ("cylinder", "ellipsoid")
 
 
@@ -49,8 +66,36 @@ def _overlap(a, b, gap=0.0) -> bool:
     return True
 
 
-def _inside(o) -> bool:
-    return all(abs(x) <= HALF_SQUARE and abs(y) <= HALF_SQUARE for x, y in _corners(o))
+def _inside(o, half=HALF_SQUARE) -> bool:
+    return all(abs(x) <= half and abs(y) <= half for x, y in _corners(o))
+
+
+def cut_by_region(o, half=HALF_REGION) -> bool:
+    """Whether the square region of half side ``half`` (centred on the
+    origin) holds part of ``o``'s footprint but not all of it."""
+    region = {"x": 0.0, "y": 0.0, "yaw": 0.0, "size": [half, half]}
+    return _overlap(o, region) and not _inside(o, half)
+
+
+def _big(rng, name):
+    return {"name": name, "shape": rng.choice(("box", "rounded_block")), "x": 0.0, "y": 0.0,
+            "yaw": rng.uniform(-math.pi, math.pi),
+            "size": [round(rng.uniform(0.075, 0.095), 4), round(rng.uniform(0.075, 0.095), 4),
+                     round(rng.uniform(0.02, 0.04), 4)]}
+
+
+def _tall_middle(rng, name):
+    r = rng.uniform(0.015, 0.025)
+    return {"name": name, "shape": "cylinder", "x": 0.0, "y": 0.0, "yaw": 0.0,
+            "size": [round(r, 4), round(r, 4), round(rng.uniform(0.075, 0.09), 4)]}
+
+
+def _straddle(rng, o):
+    """Puts ``o`` across the first region's edge: its centre on a random side's
+    line, give or take 60 % of its extent, anywhere along that side."""
+    along = rng.uniform(-HALF_REGION, HALF_REGION)
+    across = rng.choice((-1, 1)) * (HALF_REGION + rng.uniform(-0.6, 0.6) * max(o["size"][:2]))
+    o["x"], o["y"] = (across, along) if rng.random() < 0.5 else (along, across)
 
 
 def _regular(rng, name):
@@ -73,12 +118,41 @@ def generate(family: str, seed: int) -> dict:
     if family not in FAMILIES:
         raise ValueError(f"unknown family {family!r} (one of {', '.join(FAMILIES)})")
     rng = random.Random(f"{family}-{seed}")
-    n = {"isolated": 5, "packed": rng.randint(5, 12), "tall": rng.randint(5, 8)}[family]
+    n = {"isolated": 5, "packed": rng.randint(5, 12), "tall": rng.randint(5, 8), "spread": rng.randint(5, 8),
+         "oversized": rng.randint(4, 7), "tall_middle": 0}[family]
     n_tall = round(0.4 * n) if family == "tall" else 0
+    if family == "tall_middle":
+        n_tall = rng.randint(1, 2)
+        n = n_tall + rng.randint(3, 6)
     placed: list[dict] = []
     for k in range(n):
         name = f"o{k + 1:02d}"
         for _ in range(2000):
+            if family == "spread":
+                o = _regular(rng, name)
+                if k < 2 or rng.random() < 0.4:
+                    _straddle(rng, o)
+                else:
+                    o["x"], o["y"] = rng.uniform(-HALF_SQUARE, HALF_SQUARE), rng.uniform(-HALF_SQUARE, HALF_SQUARE)
+                o["x"], o["y"], o["yaw"] = round(o["x"], 4), round(o["y"], 4), round(o["yaw"], 4)
+                if _inside(o, HALF_TABLE) and (k >= 2 or cut_by_region(o)) and not any(_overlap(o, b, 0.01) for b in placed):
+                    placed.append(o)
+                    break
+                continue
+            if family == "oversized" and k == 0:
+                o = _big(rng, f"big{k + 1:02d}")
+                o["x"], o["y"] = rng.uniform(-0.08, 0.08), rng.uniform(-0.08, 0.08)
+            elif family == "tall_middle" and k < n_tall:
+                o = _tall_middle(rng, f"tall{k + 1:02d}")
+                o["x"], o["y"] = rng.uniform(-0.04, 0.04), rng.uniform(-0.04, 0.04)
+            else:
+                o = None
+            if o is not None:
+                o["x"], o["y"], o["yaw"] = round(o["x"], 4), round(o["y"], 4), round(o["yaw"], 4)
+                if _inside(o, HALF_TABLE) and not any(_overlap(o, b, 0.01) for b in placed):
+                    placed.append(o)
+                    break
+                continue
             o = _tall(rng, name) if k < n_tall else _regular(rng, name)
             contact = family == "packed" and placed and rng.random() < 0.35
             if contact:

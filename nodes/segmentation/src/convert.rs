@@ -26,7 +26,12 @@ pub fn range_image(index: usize, s: &Subscan, max_pixels: u64) -> Result<RangeIm
 }
 
 /// The scene message.
-pub fn scene_message(seg: &Segmentation, set_id: u32, plane_z: f64, frame: &str) -> SceneObjects {
+pub fn scene_message(
+    seg: &Segmentation,
+    set_id: u32,
+    plane_z: f64,
+    header: &Header,
+) -> SceneObjects {
     let objects = seg
         .objects
         .iter()
@@ -48,7 +53,7 @@ pub fn scene_message(seg: &Segmentation, set_id: u32, plane_z: f64, frame: &str)
         })
         .collect();
     SceneObjects {
-        header: Header::now(frame),
+        header: header.clone(),
         set_id,
         support_plane_z: plane_z,
         objects,
@@ -69,10 +74,10 @@ pub fn scene_message(seg: &Segmentation, set_id: u32, plane_z: f64, frame: &str)
 }
 
 /// The merged height map as a 32FC1 image (REP-118), its frame the map's corner.
-pub fn height_map_image(seg: &Segmentation, frame: &str) -> retrieval_msgs::sensor_msgs::Image {
+pub fn height_map_image(seg: &Segmentation, header: &Header) -> retrieval_msgs::sensor_msgs::Image {
     let m = &seg.map;
     retrieval_kit::image::to_image(
-        Header::now(frame),
+        header.clone(),
         u32::try_from(m.width).unwrap_or(0),
         u32::try_from(m.height).unwrap_or(0),
         &m.data,
@@ -81,7 +86,7 @@ pub fn height_map_image(seg: &Segmentation, frame: &str) -> retrieval_msgs::sens
 
 /// The points of the objects' regions as an x, y, z float32 cloud in the world frame.
 #[allow(clippy::cast_possible_truncation)]
-pub fn cloud(seg: &Segmentation, frame: &str) -> PointCloud2 {
+pub fn cloud(seg: &Segmentation, header: &Header) -> PointCloud2 {
     let m = &seg.map;
     let mut data = Vec::new();
     let mut n = 0u32;
@@ -102,7 +107,7 @@ pub fn cloud(seg: &Segmentation, frame: &str) -> PointCloud2 {
         count: 1,
     };
     PointCloud2 {
-        header: Header::now(frame),
+        header: header.clone(),
         height: 1,
         width: n,
         fields: vec![field("x", 0), field("y", 4), field("z", 8)],
@@ -124,9 +129,9 @@ fn pose(t: &Iso3) -> Pose {
     clippy::cast_possible_truncation,
     clippy::cast_possible_wrap
 )]
-pub fn markers(seg: &Segmentation, frame: &str) -> MarkerArray {
+pub fn markers(seg: &Segmentation, header: &Header) -> MarkerArray {
     let mut out = vec![Marker {
-        header: Header::now(frame),
+        header: header.clone(),
         ns: "objects".into(),
         action: Marker::DELETEALL,
         ..Default::default()
@@ -161,7 +166,7 @@ pub fn markers(seg: &Segmentation, frame: &str) -> MarkerArray {
                 }
             }
             out.push(Marker {
-                header: Header::now(frame),
+                header: header.clone(),
                 ns: "superquadrics".into(),
                 id,
                 r#type: Marker::TRIANGLE_LIST,
@@ -180,7 +185,7 @@ pub fn markers(seg: &Segmentation, frame: &str) -> MarkerArray {
             let (lo, hi) = o.bbox;
             let c = (lo + hi) / 2.0;
             out.push(Marker {
-                header: Header::now(frame),
+                header: header.clone(),
                 ns: "obstacles".into(),
                 id,
                 r#type: Marker::CUBE,
@@ -198,7 +203,7 @@ pub fn markers(seg: &Segmentation, frame: &str) -> MarkerArray {
         let (_, hi) = o.bbox;
         let c = o.sq.world_from_object.translation.vector;
         out.push(Marker {
-            header: Header::now(frame),
+            header: header.clone(),
             ns: "labels".into(),
             id,
             r#type: Marker::TEXT_VIEW_FACING,

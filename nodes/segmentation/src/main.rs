@@ -19,6 +19,7 @@ use retrieval_msgs::diagnostic_msgs::DiagnosticArray;
 use retrieval_msgs::msg::{SceneObjects, SubscanSet};
 use retrieval_msgs::sensor_msgs::{Image, PointCloud2};
 use retrieval_msgs::srv::{FitRangeImage, FitRangeImageRequest, FitRangeImageResponse};
+use retrieval_msgs::std_msgs::Header;
 use retrieval_msgs::visualization_msgs::MarkerArray;
 use segmentation::convert::{cloud, height_map_image, markers, range_image, scene_message};
 use segmentation::merge::RangeImage;
@@ -220,10 +221,13 @@ async fn main() -> ExitCode {
                         Err(e) => warn!(node.logger, "cannot write figures: {e}"),
                     }
                 }
-                let _ = out.scenes.publish(scene_message(&seg, set.set_id, region.translation.z, "world"));
-                let _ = out.maps.publish(height_map_image(&seg, "world"));
-                let _ = out.clouds.publish(cloud(&seg, "world"));
-                let _ = out.markers.publish(markers(&seg, "world"));
+                // Every output carries the subscan set's stamp (REP-118's rule
+                // for data derived from a sensor's): a reader pairs them by it.
+                let header = Header { stamp: set.header.stamp.clone(), frame_id: "world".to_string() };
+                let _ = out.scenes.publish(scene_message(&seg, set.set_id, region.translation.z, &header));
+                let _ = out.maps.publish(height_map_image(&seg, &header));
+                let _ = out.clouds.publish(cloud(&seg, &header));
+                let _ = out.markers.publish(markers(&seg, &header));
                 let _ = diag.publish(diagnostics::array(vec![health.status("segmentation", "subscan_sets")]));
             }
             req = requests.next() => {
@@ -238,7 +242,7 @@ async fn main() -> ExitCode {
                         Some(seg) => {
                             let s = summary(&seg);
                             info!(node.logger, "~/fit: {s}");
-                            FitRangeImageResponse { success: true, message: s, scene: scene_message(&seg, 0, req.support_plane_z, "world") }
+                            FitRangeImageResponse { success: true, message: s, scene: scene_message(&seg, 0, req.support_plane_z, &Header::now("world")) }
                         }
                         None => FitRangeImageResponse { success: false, message: "segmentation failed".into(), scene: SceneObjects::default() },
                     },
