@@ -39,6 +39,12 @@ motion_coordinator:
     time_scale: 4.0
     # Folder for the run reports; empty = none.
     report_dir: ""
+    # The simulator's ground truth (SceneObjects), compared with each scan's
+    # fits in the report; empty = none (on hardware).
+    ground_truth_topic: "/scene_sim/ground_truth"
+    # The simulator's truth log (JSON in std_msgs/String), whose true
+    # collisions the report lists; empty = none (on hardware).
+    truth_log_topic: "/scene_sim/truth_log"
     # Stop the retrieval after this many unsuccessful attempts in a row
     # (the clutter benchmark's rounds stop at 2, as VGN's do); 0 = never.
     stop_after_failures: 0

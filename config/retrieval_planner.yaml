@@ -19,6 +19,11 @@ retrieval_planner:
     vertical_epsilon: 0.05
     # Directory for a figure (PNG) of each plan; empty = none.
     figure_dir: ""
+    # World rectangle every figure shows, [x_min, y_min, x_max, y_max], metres
+    # (the same in all figures of a run: the table).
+    figure_extent: [-0.3, -0.3, 0.3, 0.3]
+    # Names the run in the figures' titles (the launcher sets the scene); empty = none.
+    figure_label: ""
     # Object order: "paper" (strata, groups, hull layers) or "random" (a
     # seeded shuffle, for the benchmark's ablation).
     ordering: "paper"

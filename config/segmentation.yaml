@@ -41,3 +41,8 @@ segmentation:
     max_fit_points: 800
     # Directory for the merged range image and superquadric PNGs; empty = none.
     figure_dir: ""
+    # World rectangle every figure shows, [x_min, y_min, x_max, y_max], metres
+    # (the same in all figures of a run: the table).
+    figure_extent: [-0.3, -0.3, 0.3, 0.3]
+    # Names the run in the figures' titles (the launcher sets the scene); empty = none.
+    figure_label: ""

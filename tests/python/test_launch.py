@@ -52,4 +52,12 @@ def test_a_recorded_run_holds_every_scans_outputs_to_the_end(domain_id, tmp_path
     for set_id, stamp in sets:
         for topic, got in outputs.items():
             assert stamp in got, f"{topic} of subscan set {set_id} (stamp {stamp}) is not in the recording: {got}"
-    assert "settled in" in r.stdout + r.stderr, r.stdout[-2000:]
+    logs = out / "logs"
+    assert "settled in" in (logs / "retrieval-record.log").read_text()
+    # A quiet console: the progress and the outcome; each node's log in the run folder.
+    console = r.stdout + r.stderr
+    assert "[INFO]" not in console and "retrieval-record:" not in console, console
+    assert len(console.splitlines()) < 30, console
+    assert "object(s) removed" in r.stdout and f"logs in {logs}" in r.stdout, r.stdout
+    for n in NODES:
+        assert "[INFO]" in (logs / f"{n}.log").read_text(), n

@@ -7,7 +7,8 @@
 //! ```text
 //! retrieval_launch [--check] [--bin-dir DIR] [--config-dir DIR] [--timeout SECONDS]
 //!                  [--param NODE:NAME:=VALUE ...]
-//!                  [--retrieve [--scene NAME] [--out DIR] [--time-scale X] [--record]]
+//!                  [--retrieve [--scene NAME] [--out DIR] [--time-scale X] [--record]
+//!                   [--verbose]]
 //! ```
 //! With `--retrieve` the launcher runs the whole task once the nodes answer:
 //! it sends the motion coordinator's `retrieve_objects` goal for the scene
@@ -22,6 +23,10 @@
 //! frames (`/stripe_frames`, about 40 MB/s) and `/parameter_events`; at
 //! the end it waits until it holds the last subscan set's outputs
 //! (`/scene_objects`, `/height_map`, `/cloud`, `/grasp_plan`) before it closes.
+//! A retrieval keeps the console quiet: one progress line (a live bar on a
+//! terminal, a line per change otherwise) and the outcome, while each node's
+//! log (and the recorder's) goes to `OUT/logs/<name>.log`; `--verbose` shows
+//! them on the console instead, with the table of nodes.
 //! The nodes inherit the environment, so `ROS_DOMAIN_ID` selects the domain.
 
 use std::path::{Path, PathBuf};
@@ -55,6 +60,8 @@ struct Options {
     out: Option<PathBuf>,
     time_scale: f64,
     record: bool,
+    /// The nodes' and the recorder's output on the console (else in `OUT/logs`).
+    verbose: bool,
     /// Extra `(node, "name:=value")` parameters.
     params: Vec<(String, String)>,
     bin_dir: PathBuf,
@@ -74,6 +81,7 @@ fn options() -> Result<Options, String> {
         out: None,
         time_scale: 4.0,
         record: false,
+        verbose: false,
         params: Vec::new(),
         config_dir: retrieval_kit::node::default_config_dir()
             .unwrap_or_else(|| PathBuf::from("config")),
@@ -86,6 +94,7 @@ fn options() -> Result<Options, String> {
             "--check" => o.check = true,
             "--retrieve" => o.retrieve = true,
             "--record" => o.record = true,
+            "--verbose" => o.verbose = true,
             "--param" => {
                 let v = args.next().ok_or("--param needs NODE:NAME:=VALUE")?;
                 let (node, rest) = v
@@ -119,7 +128,7 @@ fn options() -> Result<Options, String> {
             }
             "--ros-args" => break,
             "-h" | "--help" => {
-                return Err("usage: retrieval_launch [--check] [--bin-dir DIR] [--config-dir DIR] [--timeout SECONDS] [--param NODE:NAME:=VALUE ...] [--retrieve [--scene NAME] [--out DIR] [--time-scale X] [--record]]".into());
+                return Err("usage: retrieval_launch [--check] [--bin-dir DIR] [--config-dir DIR] [--timeout SECONDS] [--param NODE:NAME:=VALUE ...] [--retrieve [--scene NAME] [--out DIR] [--time-scale X] [--record] [--verbose]]".into());
             }
             other => return Err(format!("unknown argument {other:?}")),
         }
@@ -139,24 +148,48 @@ fn run_params(o: &Options, node: &str, out: &Path) -> Vec<String> {
             p(format!("time_scale:={}", o.time_scale)),
         ]
         .concat(),
-        "segmentation" | "retrieval_planner" => {
-            [sim, p(format!("figure_dir:={}", out.display()))].concat()
-        }
+        "segmentation" | "retrieval_planner" => [
+            sim,
+            p(format!("figure_dir:={}", out.display())),
+            p(format!("figure_label:=scene {}", scene_name(&o.scene))),
+        ]
+        .concat(),
         "motion_coordinator" => [sim, p(format!("report_dir:={}", out.display()))].concat(),
         _ => sim.to_vec(),
     }
 }
 
-fn spawn(o: &Options, node: &str, extra: &[String]) -> Result<Child, String> {
+/// A scene's name: the file stem of a path, else the name itself.
+fn scene_name(scene: &str) -> String {
+    Path::new(scene)
+        .file_stem()
+        .map_or_else(|| scene.to_string(), |s| s.to_string_lossy().to_string())
+}
+
+/// Sends a child's stdout and stderr to `logs/<name>.log` (none: the console's).
+fn log_to(cmd: &mut Command, logs: Option<&Path>, name: &str) -> Result<(), String> {
+    if let Some(dir) = logs {
+        let path = dir.join(format!("{name}.log"));
+        let file = std::fs::File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let err = file
+            .try_clone()
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        cmd.stdout(file).stderr(err);
+    }
+    Ok(())
+}
+
+fn spawn(o: &Options, node: &str, extra: &[String], logs: Option<&Path>) -> Result<Child, String> {
     let exe = o.bin_dir.join(node);
     let params = o.config_dir.join(format!("{node}.yaml"));
-    Command::new(&exe)
-        .args(["--ros-args", "--params-file"])
+    let mut cmd = Command::new(&exe);
+    cmd.args(["--ros-args", "--params-file"])
         .arg(&params)
         .args(extra)
         .env("RETRIEVAL_CONFIG_DIR", &o.config_dir)
-        .stdin(Stdio::null())
-        .spawn()
+        .stdin(Stdio::null());
+    log_to(&mut cmd, logs, node)?;
+    cmd.spawn()
         .map_err(|e| format!("cannot start {}: {e}", exe.display()))
 }
 
@@ -168,7 +201,7 @@ const RECORD_EXCLUDE: &str = "^/parameter_events$|^/stripe_frames$";
 const RECORD_SETTLE: &str = "/subscan_sets:/scene_objects,/height_map,/cloud,/grasp_plan";
 
 /// Starts the recorder of the Python tools, writing to `out/recording`.
-fn spawn_recorder(o: &Options, out: &Path) -> Result<Child, String> {
+fn spawn_recorder(o: &Options, out: &Path, logs: Option<&Path>) -> Result<Child, String> {
     let python = std::env::var("RETRIEVAL_PYTHON").unwrap_or_else(|_| "python3".into());
     let profile = o.config_dir.join("fastdds_large_data.xml");
     let mut cmd = Command::new(&python);
@@ -180,16 +213,18 @@ fn spawn_recorder(o: &Options, out: &Path) -> Result<Child, String> {
         // Large messages from the Rust nodes need Fast DDS's bigger socket buffers.
         cmd.env("FASTRTPS_DEFAULT_PROFILES_FILE", profile);
     }
+    log_to(&mut cmd, logs, "retrieval-record")?;
     cmd.spawn()
         .map_err(|e| format!("cannot start the recorder ({python} -m retrieval_tools.record): {e}"))
 }
 
-fn stop(children: &mut [(String, Child)]) -> bool {
-    stop_within(children, Duration::from_secs(10))
+fn stop(children: &mut [(String, Child)], quiet: bool) -> bool {
+    stop_within(children, Duration::from_secs(10), quiet)
 }
 
-/// SIGINT to each child, SIGKILL to those still running after `grace`.
-fn stop_within(children: &mut [(String, Child)], grace: Duration) -> bool {
+/// SIGINT to each child, SIGKILL to those still running after `grace`;
+/// says how each ended (`quiet`: only those that did not end cleanly).
+fn stop_within(children: &mut [(String, Child)], grace: Duration, quiet: bool) -> bool {
     for (_, c) in children.iter() {
         let _ = Command::new("kill")
             .arg("-INT")
@@ -213,10 +248,12 @@ fn stop_within(children: &mut [(String, Child)], grace: Duration) -> bool {
         };
         let ok = status.is_some_and(|s| s.success());
         clean &= ok;
-        eprintln!(
-            "[retrieval_launch] {name}: {}",
-            status.map_or("killed".to_string(), |s| s.to_string())
-        );
+        if !ok || !quiet {
+            eprintln!(
+                "[retrieval_launch] {name}: {}",
+                status.map_or("killed".to_string(), |s| s.to_string())
+            );
+        }
     }
     clean
 }
@@ -230,7 +267,15 @@ async fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
-    let mut node = match RosNode::<Params>::from_args("retrieval_launch", vec![]) {
+    // A quiet retrieval: the launcher's own node logs warnings only.
+    let own_args = if o.retrieve && !o.verbose {
+        ["--ros-args", "--log-level", "warn"]
+            .map(String::from)
+            .to_vec()
+    } else {
+        Vec::new()
+    };
+    let mut node = match RosNode::<Params>::from_args("retrieval_launch", own_args) {
         Ok(n) => n,
         Err(e) => {
             eprintln!("[retrieval_launch] cannot start: {e}");
@@ -243,10 +288,7 @@ async fn main() -> ExitCode {
             .map(|d| d.as_secs())
             .unwrap_or(0);
         // A scene given as a path is named by its file's stem.
-        let name = Path::new(&o.scene)
-            .file_stem()
-            .map_or_else(|| o.scene.clone(), |s| s.to_string_lossy().to_string());
-        PathBuf::from("output").join(format!("{name}-{stamp}"))
+        PathBuf::from("output").join(format!("{}-{stamp}", scene_name(&o.scene)))
     });
     let out_dir = if o.retrieve {
         if let Err(e) = std::fs::create_dir_all(&out_dir) {
@@ -261,10 +303,20 @@ async fn main() -> ExitCode {
     } else {
         out_dir
     };
+    // A retrieval's logs go to files unless --verbose.
+    let logs = (o.retrieve && !o.verbose).then(|| out_dir.join("logs"));
+    if let Some(dir) = &logs
+        && let Err(e) = std::fs::create_dir_all(dir)
+    {
+        eprintln!("[retrieval_launch] cannot create {}: {e}", dir.display());
+        node.stop();
+        return ExitCode::FAILURE;
+    }
+    let logs = logs.as_deref();
     let mut children = Vec::new();
     if o.retrieve && o.record {
         // First, so that it sees every node and latched message from the start.
-        match spawn_recorder(&o, &out_dir) {
+        match spawn_recorder(&o, &out_dir, logs) {
             Ok(c) => children.push(("retrieval-record".to_string(), c)),
             Err(e) => {
                 eprintln!("[retrieval_launch] {e}");
@@ -283,11 +335,11 @@ async fn main() -> ExitCode {
         for (_, v) in o.params.iter().filter(|(n, _)| n == name) {
             extra.extend(["-p".to_string(), v.clone()]);
         }
-        match spawn(&o, name, &extra) {
+        match spawn(&o, name, &extra, logs) {
             Ok(c) => children.push(((*name).to_string(), c)),
             Err(e) => {
                 eprintln!("[retrieval_launch] {e}");
-                stop(&mut children);
+                stop(&mut children, false);
                 node.stop();
                 return ExitCode::FAILURE;
             }
@@ -345,39 +397,46 @@ async fn main() -> ExitCode {
         }))
         .await;
 
-    println!(
-        "\n{:<20} {:>8} {:>12} {:>10}  status",
-        "node", "pid", "parameters", "answer"
-    );
-    for (name, pid, answer, t) in &alive {
-        match answer {
-            Some(n) => println!(
-                "{name:<20} {pid:>8} {n:>12} {:>8.0}ms  alive",
-                t.as_secs_f64() * 1000.0
-            ),
-            None => println!("{name:<20} {pid:>8} {:>12} {:>10}  NOT ANSWERING", "-", "-"),
-        }
-    }
     let all_alive = alive.iter().all(|a| a.2.is_some());
+    // The table on --check, --verbose, when the nodes just run, or when one
+    // is not answering; a quiet retrieval prints its last line only.
+    if logs.is_none() || !all_alive {
+        println!(
+            "\n{:<20} {:>8} {:>12} {:>10}  status",
+            "node", "pid", "parameters", "answer"
+        );
+        for (name, pid, answer, t) in &alive {
+            match answer {
+                Some(n) => println!(
+                    "{name:<20} {pid:>8} {n:>12} {:>8.0}ms  alive",
+                    t.as_secs_f64() * 1000.0
+                ),
+                None => println!("{name:<20} {pid:>8} {:>12} {:>10}  NOT ANSWERING", "-", "-"),
+            }
+        }
+        println!();
+    }
     println!(
-        "\n{} of {} nodes alive on ROS domain {}",
+        "{} of {} nodes alive on ROS domain {}{}",
         alive.iter().filter(|a| a.2.is_some()).count(),
         alive.len(),
-        node.node.domain_id()
+        node.node.domain_id(),
+        logs.map_or_else(String::new, |d| format!("; logs in {}", d.display()))
     );
     let mut task_ok = true;
     if o.retrieve && all_alive {
-        task_ok = retrieve(&mut node, &o, &out_dir).await;
+        task_ok = retrieve(&mut node, &o, &out_dir, logs.is_some()).await;
     } else if !o.check && all_alive {
         println!("running; press Ctrl-C to stop");
         shutdown_signal().await;
     }
     let recording = o.retrieve && o.record;
+    let quiet = logs.is_some();
     let clean = if recording && !children.is_empty() {
         // The recorder first, with time to close the recording.
         let (rec, nodes) = children.split_at_mut(1);
-        let rec_ok = stop_within(rec, Duration::from_secs(60));
-        let nodes_ok = stop(nodes);
+        let rec_ok = stop_within(rec, Duration::from_secs(60), quiet);
+        let nodes_ok = stop(nodes, quiet);
         if rec_ok {
             println!(
                 "recording: {} (retrieval-replay, rosbags, Foxglove or ros2 bag open it)",
@@ -386,7 +445,7 @@ async fn main() -> ExitCode {
         }
         rec_ok && nodes_ok
     } else {
-        stop(&mut children)
+        stop(&mut children, quiet)
     };
     node.stop();
     if all_alive && clean && task_ok {
@@ -397,7 +456,23 @@ async fn main() -> ExitCode {
 }
 
 /// Runs the retrieval through the motion coordinator's action, printing its progress.
-async fn retrieve(node: &mut RosNode<Params>, o: &Options, out: &Path) -> bool {
+/// The progress display: a live line on a terminal (quiet runs), else one
+/// printed line per change.
+fn progress_bar(quiet: bool) -> indicatif::ProgressBar {
+    if !quiet {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new_spinner();
+    if let Ok(style) =
+        indicatif::ProgressStyle::with_template("{spinner:.cyan} [{elapsed:>5}] {wide_msg}")
+    {
+        bar.set_style(style);
+    }
+    bar.enable_steady_tick(Duration::from_millis(200));
+    bar
+}
+
+async fn retrieve(node: &mut RosNode<Params>, o: &Options, out: &Path, quiet: bool) -> bool {
     use retrieval_msgs::action::{RetrieveObjects, RetrieveObjectsGoal};
     let client = match node.action_client::<RetrieveObjects>("/retrieve_objects") {
         Ok(c) => c,
@@ -424,6 +499,7 @@ async fn retrieve(node: &mut RosNode<Params>, o: &Options, out: &Path) -> bool {
             return false;
         }
     };
+    let bar = progress_bar(quiet);
     let feedback = async {
         let mut s = Box::pin(client.feedback_stream(id));
         let mut last = String::new();
@@ -434,7 +510,11 @@ async fn retrieve(node: &mut RosNode<Params>, o: &Options, out: &Path) -> bool {
                     f.stage, f.objects_removed, f.attempts, f.message
                 );
                 if line != last {
-                    println!("  [{:>6.1} s] {line}", started.elapsed().as_secs_f64());
+                    if bar.is_hidden() {
+                        println!("  [{:>6.1} s] {line}", started.elapsed().as_secs_f64());
+                    } else {
+                        bar.set_message(line.clone());
+                    }
                     last = line;
                 }
             }
@@ -452,11 +532,13 @@ async fn retrieve(node: &mut RosNode<Params>, o: &Options, out: &Path) -> bool {
             () = &mut feedback => {}
             r = &mut result => break r,
             () = &mut interrupted => {
+                bar.finish_and_clear();
                 eprintln!("[retrieval_launch] interrupted: stopping the nodes");
                 return false;
             }
         }
     };
+    bar.finish_and_clear();
     match outcome {
         Ok(Ok((_, r))) => {
             println!(

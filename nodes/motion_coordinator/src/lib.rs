@@ -53,6 +53,12 @@ pub struct Params {
     pub time_scale: f64,
     /// Folder for the run reports; empty = none.
     pub report_dir: String,
+    /// The simulator's ground truth (`SceneObjects`), compared with each
+    /// scan's fits in the report; empty = none (on hardware).
+    pub ground_truth_topic: String,
+    /// The simulator's truth log (JSON in `std_msgs/String`), whose true
+    /// collisions the report lists; empty = none (on hardware).
+    pub truth_log_topic: String,
     /// Stop the retrieval after this many unsuccessful attempts in a row
     /// (the clutter benchmark's rounds stop at 2, as VGN's do); 0 = never.
     pub stop_after_failures: i64,
@@ -83,6 +89,8 @@ impl Default for Params {
             scan_velocity: 0.04,
             time_scale: 4.0,
             report_dir: String::new(),
+            ground_truth_topic: "/scene_sim/ground_truth".into(),
+            truth_log_topic: "/scene_sim/truth_log".into(),
             stop_after_failures: 0,
             rescan_after_success: false,
         }

@@ -20,7 +20,7 @@ use std::time::{Duration, Instant};
 
 use futures::StreamExt;
 use motion_coordinator::queue::{QueueError, Step, hand_arm, motion_queue};
-use motion_coordinator::report::{Attempt, RunReport};
+use motion_coordinator::report::{Attempt, RunReport, ScanRow, object_row};
 use motion_coordinator::{Area, Params};
 use retrieval_geometry::{Iso3, Vec3, iso_from_pose, pose_from_iso};
 use retrieval_kit::calls::{call_action, call_service};
@@ -37,6 +37,7 @@ use retrieval_msgs::srv::{
     HandCommand, HandCommandRequest, HandCommandResponse, PlanGrasp, PlanGraspRequest,
     PlanGraspResponse,
 };
+use retrieval_msgs::std_msgs::StringMsg;
 use ros2_client::action::GoalEndStatus;
 use ros2_client::dds::Client;
 use tokio::sync::{Mutex, mpsc};
@@ -49,6 +50,9 @@ struct Shared {
     planner: Client<PlanGraspRequest, PlanGraspResponse>,
     scenes: Mutex<mpsc::UnboundedReceiver<SceneObjects>>,
     tactile: std::sync::Mutex<Option<TactileState>>,
+    /// The simulator's newest ground truth and truth log, for the report.
+    ground_truth: std::sync::Mutex<Option<SceneObjects>>,
+    truth_log: std::sync::Mutex<Option<String>>,
     busy: AtomicBool,
     logger: Logger,
     clock: retrieval_kit::clock::Clock,
@@ -88,6 +92,8 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
         planner: node.client::<PlanGrasp>("retrieval_planner/plan")?,
         scenes: Mutex::new(rx),
         tactile: std::sync::Mutex::new(None),
+        ground_truth: std::sync::Mutex::new(None),
+        truth_log: std::sync::Mutex::new(None),
         busy: AtomicBool::new(false),
         logger: node.logger.clone(),
         clock: node.clock.clone(),
@@ -109,6 +115,37 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
                     && let Ok(mut t) = shared.tactile.lock()
                 {
                     *t = Some(m);
+                }
+            }
+        });
+    }
+    // In simulation, the truth the report compares with (read once: the
+    // topics are fixed at start).
+    let p = node.params.get();
+    if !p.ground_truth_topic.is_empty() {
+        let sub = node.subscription::<SceneObjects>(&p.ground_truth_topic, qos::results())?;
+        let shared = Arc::clone(&shared);
+        tokio::spawn(async move {
+            let mut s = Box::pin(sub.async_stream());
+            while let Some(item) = s.next().await {
+                if let Ok((m, _)) = item
+                    && let Ok(mut t) = shared.ground_truth.lock()
+                {
+                    *t = Some(m);
+                }
+            }
+        });
+    }
+    if !p.truth_log_topic.is_empty() {
+        let sub = node.subscription::<StringMsg>(&p.truth_log_topic, qos::results())?;
+        let shared = Arc::clone(&shared);
+        tokio::spawn(async move {
+            let mut s = Box::pin(sub.async_stream());
+            while let Some(item) = s.next().await {
+                if let Ok((m, _)) = item
+                    && let Ok(mut t) = shared.truth_log.lock()
+                {
+                    *t = Some(m.data);
                 }
             }
         });
@@ -434,6 +471,77 @@ async fn execute(
     )
 }
 
+/// Why the planner chose the plan's grasp, for the report.
+fn why_chosen(plan: &GraspPlan) -> String {
+    let mut s = format!(
+        "stratum {}, group {}, hull layer {}, stability {:.2}; {} candidate(s) turned down",
+        plan.stratum,
+        plan.group,
+        plan.hull_layer,
+        plan.stability,
+        plan.rejected.len()
+    );
+    let shown: Vec<String> = plan
+        .rejected
+        .iter()
+        .take(4)
+        .map(|r| format!("object {}: {}", r.object_id, r.reason))
+        .collect();
+    if !shown.is_empty() {
+        s.push_str(&format!(
+            " ({}{})",
+            shown.join("; "),
+            if plan.rejected.len() > shown.len() {
+                "; …"
+            } else {
+                ""
+            }
+        ));
+    }
+    s
+}
+
+/// The newest figure the planner wrote of a plan of scene `set_id` beside
+/// the report (`plan_<set>_<n>.png`), by name; "" if none.
+fn newest_plan_figure(dir: &str, set_id: u32) -> String {
+    if dir.is_empty() {
+        return String::new();
+    }
+    let prefix = format!("plan_{set_id}_");
+    std::fs::read_dir(dir)
+        .map(|d| {
+            d.filter_map(Result::ok)
+                .map(|e| e.file_name().to_string_lossy().to_string())
+                .filter(|n| n.starts_with(&prefix) && n.ends_with(".png"))
+                .max()
+                .unwrap_or_default()
+        })
+        .unwrap_or_default()
+}
+
+/// The true collisions of the simulator's truth log (JSON), as
+/// "object N during PHASE"; none if the log is not understood.
+fn true_collisions(log: &str) -> Option<Vec<String>> {
+    let v: serde_json::Value = serde_json::from_str(log).ok()?;
+    Some(
+        v.get("collisions")?
+            .as_array()?
+            .iter()
+            .map(|c| {
+                format!(
+                    "object {} during {}",
+                    c.get("object")
+                        .and_then(serde_json::Value::as_u64)
+                        .unwrap_or(0),
+                    c.get("during")
+                        .and_then(serde_json::Value::as_str)
+                        .unwrap_or("?")
+                )
+            })
+            .collect(),
+    )
+}
+
 fn grasp_name(plan: &GraspPlan) -> String {
     let g = match plan.grasp_type {
         GraspPlan::GRASP_SPHERICAL => "spherical",
@@ -616,6 +724,16 @@ async fn retrieve(
                         result.rescans += 1;
                     }
                     scans += 1;
+                    let truth = shared.ground_truth.lock().ok().and_then(|t| t.clone());
+                    report.scans.push(ScanRow {
+                        set_id: s.set_id,
+                        objects: s
+                            .objects
+                            .iter()
+                            .map(|o| object_row(o, truth.as_ref().map(|t| t.objects.as_slice())))
+                            .collect(),
+                        culled: s.culled.len(),
+                    });
                     s
                 }
                 Err(e) => {
@@ -812,6 +930,7 @@ async fn retrieve(
                 fb("executing", &result, plan.object_id, grasp_name(&plan)),
             )
             .await;
+        let plan_figure = newest_plan_figure(&p.report_dir, plan.set_id);
         let t2 = Instant::now();
         let r = execute(shared, &plan, |_, _| {}).await;
         report.stage_seconds[3] += t2.elapsed().as_secs_f64();
@@ -821,6 +940,8 @@ async fn retrieve(
             grasp: grasp_name(&plan),
             outcome: outcome_name(r.outcome).into(),
             message: r.message.clone(),
+            why: why_chosen(&plan),
+            figure: plan_figure,
         });
         if r.outcome != ExecuteGraspResult::OUTCOME_SUCCEEDED {
             misses_in_a_row += 1;
@@ -881,6 +1002,12 @@ async fn retrieve(
             }
         }
     }
+    report.true_collisions = shared
+        .truth_log
+        .lock()
+        .ok()
+        .and_then(|t| t.clone())
+        .and_then(|t| true_collisions(&t));
     report.removed = result.objects_removed;
     report.anomalies = result.anomalies;
     report.rescans = result.rescans;

@@ -16,6 +16,128 @@ pub struct Attempt {
     pub outcome: String,
     /// Detail.
     pub message: String,
+    /// Why the planner chose it: stratum, group, hull layer, stability, and
+    /// the candidates it turned down first with their reasons.
+    pub why: String,
+    /// The planner's figure of this plan, beside the report ("" = none).
+    pub figure: String,
+}
+
+/// One fitted object of a scan, and in simulation how far it is from the truth.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ObjectRow {
+    /// Id in the scan's scene.
+    pub id: u32,
+    /// "fitted" or "unidentified".
+    pub status: String,
+    /// Centre, world frame, metres.
+    pub centre: [f64; 3],
+    /// Full sizes along its axes, millimetres.
+    pub size_mm: [f64; 3],
+    /// Squareness e1, e2.
+    pub e: [f64; 2],
+    /// Fit quality in [0, 1].
+    pub quality: f64,
+    /// Its region reaches the scanned area's edge.
+    pub touches_border: bool,
+    /// The nearest true object (simulation only).
+    pub truth: Option<TruthMatch>,
+}
+
+/// A fitted object against the simulator's ground truth.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct TruthMatch {
+    /// The true object's id (the simulator numbers the scene file's objects from 1).
+    pub true_id: u32,
+    /// Distance between the centres, millimetres.
+    pub centre_error_mm: f64,
+    /// Fitted less true full sizes (the two horizontal ones sorted, then the height), millimetres.
+    pub size_error_mm: [f64; 3],
+    /// Fitted less true yaw of the longer horizontal axis, degrees in
+    /// (-90, 90]; none for a footprint within 10 % of round or square.
+    pub yaw_error_deg: Option<f64>,
+}
+
+/// One scan and what segmentation made of it.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ScanRow {
+    /// Scene (subscan set) id.
+    pub set_id: u32,
+    /// The objects.
+    pub objects: Vec<ObjectRow>,
+    /// Regions too small to grasp.
+    pub culled: usize,
+}
+
+/// Yaw of an object's longer horizontal axis, radians; none when its
+/// footprint is within 10 % of round or square (no axis to compare).
+fn major_yaw(o: &retrieval_msgs::msg::SceneObject) -> Option<f64> {
+    use nalgebra::{Rotation3, Vector3};
+    let (long, short) = (o.a1.max(o.a2), o.a1.min(o.a2));
+    if long <= 1.1 * short {
+        return None;
+    }
+    let r = Rotation3::from_axis_angle(&Vector3::z_axis(), o.phi)
+        * Rotation3::from_axis_angle(&Vector3::y_axis(), o.theta)
+        * Rotation3::from_axis_angle(&Vector3::z_axis(), o.psi);
+    let axis = if o.a1 >= o.a2 {
+        r * Vector3::x()
+    } else {
+        r * Vector3::y()
+    };
+    Some(axis.y.atan2(axis.x))
+}
+
+/// The sorted horizontal full sizes and the height, millimetres.
+fn sizes_mm(o: &retrieval_msgs::msg::SceneObject) -> [f64; 3] {
+    [2e3 * o.a1.max(o.a2), 2e3 * o.a1.min(o.a2), 2e3 * o.a3]
+}
+
+/// The report row of a fitted object, matched with the nearest true object
+/// (centres within 50 mm in the plane) when the ground truth is known.
+#[must_use]
+pub fn object_row(
+    o: &retrieval_msgs::msg::SceneObject,
+    truth: Option<&[retrieval_msgs::msg::SceneObject]>,
+) -> ObjectRow {
+    let truth = truth.and_then(|t| {
+        t.iter()
+            .map(|g| (g, (g.x - o.x).hypot(g.y - o.y)))
+            .filter(|(_, d)| *d <= 0.05)
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(g, _)| {
+                let (f, t) = (sizes_mm(o), sizes_mm(g));
+                let yaw = match (major_yaw(o), major_yaw(g)) {
+                    (Some(a), Some(b)) => {
+                        // Modulo the half turn: an axis has no sign.
+                        let d = (a - b).to_degrees().rem_euclid(180.0);
+                        Some(if d > 90.0 { d - 180.0 } else { d })
+                    }
+                    _ => None,
+                };
+                TruthMatch {
+                    true_id: g.id,
+                    centre_error_mm: 1e3
+                        * ((g.x - o.x).powi(2) + (g.y - o.y).powi(2) + (g.z - o.z).powi(2)).sqrt(),
+                    size_error_mm: [f[0] - t[0], f[1] - t[1], f[2] - t[2]],
+                    yaw_error_deg: yaw,
+                }
+            })
+    });
+    ObjectRow {
+        id: o.id,
+        status: if o.status == retrieval_msgs::msg::SceneObject::STATUS_FITTED {
+            "fitted".into()
+        } else {
+            "unidentified".into()
+        },
+        centre: [o.x, o.y, o.z],
+        size_mm: [2e3 * o.a1, 2e3 * o.a2, 2e3 * o.a3],
+        e: [o.e1, o.e2],
+        quality: o.fit_quality,
+        touches_border: o.touches_border,
+        truth,
+    }
 }
 
 /// The whole run.
@@ -37,6 +159,11 @@ pub struct RunReport {
     pub left: Vec<(u32, String)>,
     /// Where the scan cut an object off and the region grew to see it whole.
     pub looks: Vec<String>,
+    /// Every scan with its fitted objects.
+    pub scans: Vec<ScanRow>,
+    /// True collisions (simulation only: the simulator's truth log), as
+    /// "object N during PHASE".
+    pub true_collisions: Option<Vec<String>>,
     /// Figures written by the nodes, relative to the report.
     pub figures: Vec<String>,
     /// How it ended.
@@ -84,6 +211,111 @@ impl RunReport {
                 t.message.replace('|', "/")
             );
         }
+        for (i, t) in self.attempts.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                "\n### Attempt {}: object {} of scene {}, {}: {}\n",
+                i + 1,
+                t.object_id,
+                t.set_id,
+                t.grasp,
+                t.outcome
+            );
+            if !t.why.is_empty() {
+                let _ = writeln!(s, "Chosen: {}\n", t.why);
+            }
+            let _ = writeln!(s, "Outcome: {}\n", t.message);
+            if !t.figure.is_empty() {
+                let _ = writeln!(s, "![plan of attempt {}]({})", i + 1, t.figure);
+            }
+        }
+        if !self.scans.is_empty() {
+            let _ = writeln!(s, "\n## Scans");
+        }
+        for scan in &self.scans {
+            let _ = writeln!(
+                s,
+                "\n### Scene {}: {} object(s){}\n",
+                scan.set_id,
+                scan.objects.len(),
+                if scan.culled > 0 {
+                    format!(", {} region(s) too small to grasp", scan.culled)
+                } else {
+                    String::new()
+                }
+            );
+            let truth = scan.objects.iter().any(|o| o.truth.is_some());
+            let _ = write!(
+                s,
+                "| object | status | centre (m) | size (mm) | e1 / e2 | quality | at the edge |"
+            );
+            if truth {
+                let _ = write!(
+                    s,
+                    " true object | centre error (mm) | size error (mm) | yaw error (deg) |"
+                );
+            }
+            let _ = writeln!(
+                s,
+                "\n|---|---|---|---|---|---|---|{}",
+                if truth { "---|---|---|---|" } else { "" }
+            );
+            for o in &scan.objects {
+                let [x, y, z] = o.centre;
+                let [a, b, c] = o.size_mm;
+                let _ = write!(
+                    s,
+                    "| {} | {} | ({x:.3}, {y:.3}, {z:.3}) | {a:.0} x {b:.0} x {c:.0} | {:.2} / {:.2} | {:.2} | {} |",
+                    o.id,
+                    o.status,
+                    o.e[0],
+                    o.e[1],
+                    o.quality,
+                    if o.touches_border { "yes" } else { "" }
+                );
+                if truth {
+                    match &o.truth {
+                        Some(t) => {
+                            let [da, db, dc] = t.size_error_mm;
+                            let _ = write!(
+                                s,
+                                " {} | {:.1} | {da:+.1} / {db:+.1} / {dc:+.1} | {} |",
+                                t.true_id,
+                                t.centre_error_mm,
+                                t.yaw_error_deg
+                                    .map_or("–".to_string(), |d| format!("{d:+.1}"))
+                            );
+                        }
+                        None => {
+                            let _ = write!(s, " none within 50 mm | | | |");
+                        }
+                    }
+                }
+                let _ = writeln!(s);
+            }
+            for f in [
+                format!("merged_range_image_{}.png", scan.set_id),
+                format!("superquadrics_{}.png", scan.set_id),
+            ] {
+                if self.figures.contains(&f) {
+                    let _ = writeln!(s, "\n![{f}]({f})");
+                }
+            }
+        }
+        if let Some(c) = &self.true_collisions {
+            let _ = writeln!(
+                s,
+                "\n## True collisions (the simulator's truth)\n\n{}",
+                if c.is_empty() {
+                    "none".to_string()
+                } else {
+                    c.iter()
+                        .map(|x| format!("- {x}"))
+                        .collect::<Vec<_>>()
+                        .join("\n")
+                }
+            );
+        }
         if !self.looks.is_empty() {
             let _ = writeln!(s, "\n## Looking again\n");
             for l in &self.looks {
@@ -104,9 +336,18 @@ impl RunReport {
                 let _ = writeln!(s, "| {id} | {} |", why.replace('|', "/"));
             }
         }
-        if !self.figures.is_empty() {
-            let _ = writeln!(s, "\n## Figures\n");
-            for f in &self.figures {
+        // Figures not shown with their attempt or scan.
+        let shown = |f: &String| {
+            self.attempts.iter().any(|a| &a.figure == f)
+                || self.scans.iter().any(|sc| {
+                    f == &format!("merged_range_image_{}.png", sc.set_id)
+                        || f == &format!("superquadrics_{}.png", sc.set_id)
+                })
+        };
+        let rest: Vec<&String> = self.figures.iter().filter(|f| !shown(f)).collect();
+        if !rest.is_empty() {
+            let _ = writeln!(s, "\n## Other figures\n");
+            for f in rest {
                 let _ = writeln!(s, "![{f}]({f})\n");
             }
         }
@@ -117,6 +358,59 @@ impl RunReport {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use retrieval_msgs::msg::SceneObject;
+
+    fn object(id: u32, x: f64, yaw: f64, a: [f64; 3]) -> SceneObject {
+        SceneObject {
+            id,
+            x,
+            z: a[2],
+            psi: yaw,
+            a1: a[0],
+            a2: a[1],
+            a3: a[2],
+            e1: 0.1,
+            e2: 0.1,
+            fit_quality: 0.95,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn a_fit_is_compared_with_the_nearest_true_object() {
+        let truth = [
+            object(1, 0.0, 0.3, [0.03, 0.02, 0.04]),
+            object(2, 0.2, 0.0, [0.02, 0.02, 0.02]),
+        ];
+        // Fitted 2 mm off, its axes swapped (a2 the longer, yaw a quarter
+        // turn on): the same box, 1 mm larger across.
+        let fit = object(
+            7,
+            0.002,
+            0.3 + std::f64::consts::FRAC_PI_2 + 0.01,
+            [0.0205, 0.03, 0.04],
+        );
+        let row = object_row(&fit, Some(&truth));
+        let t = row.truth.expect("matched");
+        assert_eq!(t.true_id, 1);
+        assert!((t.centre_error_mm - 2.0).abs() < 1e-9);
+        assert!(t.size_error_mm[0].abs() < 1e-9 && (t.size_error_mm[1] - 1.0).abs() < 1e-9);
+        assert!((t.yaw_error_deg.expect("a long axis") - 0.01f64.to_degrees()).abs() < 1e-6);
+        // A square footprint has no yaw to compare; nothing within 50 mm: no match.
+        assert_eq!(
+            object_row(&object(8, 0.2, 0.5, [0.02, 0.02, 0.02]), Some(&truth))
+                .truth
+                .expect("matched")
+                .yaw_error_deg,
+            None
+        );
+        assert!(
+            object_row(&object(9, 0.5, 0.0, [0.02, 0.02, 0.02]), Some(&truth))
+                .truth
+                .is_none()
+        );
+        assert!(object_row(&fit, None).truth.is_none());
+    }
 
     #[test]
     fn report_lists_attempts_and_what_was_left() {
@@ -128,7 +422,34 @@ mod tests {
                 grasp: "cylindrical, top".into(),
                 outcome: "succeeded".into(),
                 message: "ok".into(),
+                why: "stratum 0, group 0, hull layer 0".into(),
+                figure: "plan_3_001.png".into(),
             }],
+            scans: vec![ScanRow {
+                set_id: 3,
+                objects: vec![ObjectRow {
+                    id: 1,
+                    status: "fitted".into(),
+                    centre: [0.1, 0.0, 0.02],
+                    size_mm: [40.0, 40.0, 80.0],
+                    e: [0.1, 1.0],
+                    quality: 0.97,
+                    touches_border: false,
+                    truth: Some(TruthMatch {
+                        true_id: 2,
+                        centre_error_mm: 1.5,
+                        size_error_mm: [-1.0, 0.5, 2.0],
+                        yaw_error_deg: None,
+                    }),
+                }],
+                culled: 0,
+            }],
+            true_collisions: Some(vec![]),
+            figures: vec![
+                "plan_3_001.png".into(),
+                "superquadrics_3.png".into(),
+                "other.png".into(),
+            ],
             removed: 1,
             left: vec![(2, "too large for the hand".into())],
             verdict: "region clear of graspable objects".into(),
@@ -137,5 +458,13 @@ mod tests {
         let md = r.markdown();
         assert!(md.contains("| 1 | 3 | 1 | cylindrical, top | succeeded | ok |"));
         assert!(md.contains("| 2 | too large for the hand |"));
+        assert!(md.contains("Chosen: stratum 0, group 0, hull layer 0"));
+        assert!(md.contains("![plan of attempt 1](plan_3_001.png)"));
+        assert!(md.contains("| 1 | fitted | (0.100, 0.000, 0.020) | 40 x 40 x 80 | 0.10 / 1.00 | 0.97 |  | 2 | 1.5 | -1.0 / +0.5 / +2.0 | – |"), "{md}");
+        assert!(md.contains("![superquadrics_3.png](superquadrics_3.png)"));
+        assert!(md.contains("## True collisions (the simulator's truth)\n\nnone"));
+        // Shown once: with its attempt or scan; the rest at the end.
+        assert_eq!(md.matches("plan_3_001.png)").count(), 1);
+        assert!(md.contains("## Other figures\n\n![other.png](other.png)"));
     }
 }

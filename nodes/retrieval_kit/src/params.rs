@@ -19,8 +19,8 @@ use std::sync::{Arc, Mutex, RwLock};
 use ros2_client::ParameterValue;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
-use serde_yaml::{Mapping, Value};
 use thiserror::Error;
+use yaml_serde::{Mapping, Value};
 
 /// A node's typed parameter struct.
 pub trait NodeParams:
@@ -90,7 +90,7 @@ pub fn flatten(prefix: &str, value: &Value, out: &mut BTreeMap<String, Value>) {
             for (k, v) in m {
                 let key = match k {
                     Value::String(s) => s.clone(),
-                    other => serde_yaml::to_string(other)
+                    other => yaml_serde::to_string(other)
                         .unwrap_or_default()
                         .trim()
                         .to_string(),
@@ -229,7 +229,7 @@ fn typed<P: NodeParams>(
             bound.check(name, &to_parameter(v, defaults.get(name))?)?;
         }
     }
-    let p: P = serde_yaml::from_value(unflatten(flat)).map_err(|e| e.to_string())?;
+    let p: P = yaml_serde::from_value(unflatten(flat)).map_err(|e| e.to_string())?;
     p.validate()?;
     Ok(p)
 }
@@ -239,7 +239,7 @@ fn flat_of<T: Serialize>(value: &T) -> Result<BTreeMap<String, Value>, String> {
     let mut flat = BTreeMap::new();
     flatten(
         "",
-        &serde_yaml::to_value(value).map_err(|e| e.to_string())?,
+        &yaml_serde::to_value(value).map_err(|e| e.to_string())?,
         &mut flat,
     );
     Ok(flat)
@@ -324,7 +324,7 @@ impl<P: NodeParams> ParamStore<P> {
                 path: path.display().to_string(),
                 reason: e.to_string(),
             })?;
-            let doc: Value = serde_yaml::from_str(&text).map_err(|e| ParamError::File {
+            let doc: Value = yaml_serde::from_str(&text).map_err(|e| ParamError::File {
                 path: path.display().to_string(),
                 reason: e.to_string(),
             })?;
@@ -351,7 +351,7 @@ impl<P: NodeParams> ParamStore<P> {
             }
         }
         for (k, raw) in overrides {
-            let v: Value = serde_yaml::from_str(raw).unwrap_or_else(|_| Value::String(raw.clone()));
+            let v: Value = yaml_serde::from_str(raw).unwrap_or_else(|_| Value::String(raw.clone()));
             if k == USE_SIM_TIME {
                 use_sim_time = Some(parse_use_sim_time(&v, "-p")?);
                 continue;

@@ -48,6 +48,11 @@ pub struct Params {
     pub vertical_epsilon: f64,
     /// Directory for a figure (PNG) of each plan; empty = none.
     pub figure_dir: String,
+    /// World rectangle every figure shows, `[x_min, y_min, x_max, y_max]`, metres
+    /// (the same in all figures of a run: the table).
+    pub figure_extent: Vec<f64>,
+    /// Names the run in the figures' titles (the launcher sets the scene), empty = none.
+    pub figure_label: String,
     /// Object order: "paper" (strata, groups, hull layers) or "random" (a
     /// seeded shuffle, for the benchmark's ablation).
     pub ordering: String,
@@ -76,6 +81,8 @@ impl Default for Params {
             strata_gap: 0.03,
             vertical_epsilon: 0.05,
             figure_dir: String::new(),
+            figure_extent: vec![-0.3, -0.3, 0.3, 0.3],
+            figure_label: String::new(),
             ordering: "paper".into(),
             order_seed: 0,
             lateral_approaches: true,
@@ -88,6 +95,8 @@ impl Default for Params {
 
 impl NodeParams for Params {
     fn validate(&self) -> Result<(), String> {
+        retrieval_figures::Extent::from_corners(&self.figure_extent)
+            .map_err(|e| format!("parameter figure_extent: {e}"))?;
         if self.d_a <= self.d_t {
             return Err(format!(
                 "parameter d_a = {} must be > d_t ({})",

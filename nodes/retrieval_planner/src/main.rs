@@ -56,15 +56,26 @@ fn plan(
         let dir = std::path::Path::new(&p.figure_dir);
         let n = PLANS.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
         let path = dir.join(format!("plan_{}_{n:03}.png", scene.set_id));
+        let title = format!(
+            "{}scene {}, plan {n}",
+            if p.figure_label.is_empty() {
+                String::new()
+            } else {
+                format!("{}, ", p.figure_label)
+            },
+            scene.set_id
+        );
         let written = std::fs::create_dir_all(dir)
             .map_err(|e| e.to_string())
-            .and_then(|()| {
+            .and_then(|()| retrieval_figures::Extent::from_corners(&p.figure_extent))
+            .and_then(|extent| {
                 retrieval_planner::figure::write_plan_figure(
                     &path,
                     &objects,
                     &out,
                     p.vertical_epsilon,
-                    640,
+                    &title,
+                    extent,
                 )
             });
         if let Err(e) = written {

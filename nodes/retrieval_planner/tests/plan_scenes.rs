@@ -161,8 +161,16 @@ fn the_plan_figure_is_written() {
     let objects = scene("cluster");
     let out = plan_next(&objects, 0.0, &wrist(), &p).expect("valid");
     let path = std::env::temp_dir().join(format!("plan_figure_test_{}.png", std::process::id()));
-    retrieval_planner::figure::write_plan_figure(&path, &objects, &out, p.vertical_epsilon, 400)
-        .expect("written");
+    let extent = retrieval_figures::Extent::from_corners(&p.figure_extent).expect("default extent");
+    retrieval_planner::figure::write_plan_figure(
+        &path,
+        &objects,
+        &out,
+        p.vertical_epsilon,
+        "cluster, plan 1",
+        extent,
+    )
+    .expect("written");
     let bytes = std::fs::read(&path).expect("file");
     assert!(bytes.len() > 1000 && bytes.starts_with(b"\x89PNG"));
     if std::env::var("KEEP_FIGURE").is_err() {

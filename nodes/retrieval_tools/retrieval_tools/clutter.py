@@ -136,7 +136,8 @@ def run_round(ablation, family, seed, out: Path, time_scale: float, domain: int,
             _stop_group(proc)
             raise
     r.wall = time.monotonic() - started
-    text = (d / "launch.log").read_text(errors="replace")
+    # The launcher's console, and the nodes' logs it keeps in the run folder.
+    text = "\n".join(f.read_text(errors="replace") for f in [d / "launch.log", *sorted((d / "logs").glob("*.log"))])
     try:
         rep = json.loads((d / "report.json").read_text())
         tl = json.loads(truth.read_text())
@@ -351,14 +352,18 @@ def plots(rows, rounds, out: Path):
         plt.close(fig)
 
     labels = [f"{x['ablation']}\n{x['family']}" for x in rows]
-    fig, ax = plt.subplots(figsize=(max(6, 0.9 * len(rows)), 4))
+    fig, ax = plt.subplots(figsize=(max(6, 0.9 * len(rows)) + 2, 4.2))
     xs = range(len(rows))
-    ax.bar([x - 0.2 for x in xs], [100 * r["gsr"] for r in rows], 0.4, label="grasp success rate")
-    ax.bar([x + 0.2 for x in xs], [100 * r["dr"] for r in rows], 0.4, label="declutter rate")
+    for dx, key, label in ((-0.2, "gsr", "grasp success rate"), (0.2, "dr", "declutter rate")):
+        vals = [100 * r[key] for r in rows]
+        bars = ax.bar([x + dx for x in xs], [0 if math.isnan(v) else v for v in vals], 0.4, label=label)
+        # The value on every bar ("–" where there was no attempt).
+        ax.bar_label(bars, labels=["–" if math.isnan(v) else f"{v:.0f}" for v in vals], fontsize=7, padding=2)
     ax.set_xticks(list(xs), labels, rotation=60, ha="right", fontsize=7)
     ax.set_ylabel("%")
-    ax.set_ylim(0, 105)
-    ax.legend(loc="lower right")
+    ax.set_ylim(0, 112)
+    # Outside the axes: it never covers a bar.
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
     ax.set_title("Rates per family and ablation")
     save(fig, "rates.png")
 
@@ -367,12 +372,13 @@ def plots(rows, rounds, out: Path):
         fig, ax = plt.subplots(figsize=(6, 3.5))
         med = [pct([r.stages.get(s, 0.0) for r in full], 0.5) for s in STAGES]
         p90 = [pct([r.stages.get(s, 0.0) for r in full], 0.9) for s in STAGES]
-        ax.bar(STAGES, med, label="median")
+        bars = ax.bar(STAGES, med, label="median")
+        ax.bar_label(bars, labels=[f"{v:.2g} s" for v in med], fontsize=7, padding=2)
         ax.scatter(STAGES, p90, color="k", marker="_", s=300, label="90th percentile")
         ax.set_yscale("log")
         ax.set_ylabel("seconds per round")
         ax.set_title("Time per stage (full system)")
-        ax.legend()
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
         save(fig, "stages.png")
 
         fig, ax = plt.subplots(figsize=(6, 3.5))
@@ -383,7 +389,7 @@ def plots(rows, rounds, out: Path):
         ax.set_xlabel("objects placed")
         ax.set_ylabel("round wall time (s)")
         ax.set_title("Time against the number of objects (full system)")
-        ax.legend()
+        ax.legend(title="family", loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
         save(fig, "time_vs_objects.png")
     return figs
 

@@ -68,6 +68,31 @@ impl Which {
     }
 }
 
+/// The truth log as written to `truth_file` and `~/truth_log`: the objects
+/// on the table, those removed, and the contacts with objects other than the
+/// target (true collisions) and with the target, each with its phase.
+#[derive(Debug, serde::Serialize)]
+struct TruthFile {
+    objects: Vec<TruthObject>,
+    removed: Vec<u32>,
+    collisions: Vec<TruthEntry>,
+    target_contacts: Vec<TruthEntry>,
+    released_on_table: Vec<u32>,
+    held: Option<u32>,
+}
+
+#[derive(Debug, serde::Serialize)]
+struct TruthObject {
+    id: u32,
+    name: String,
+}
+
+#[derive(Debug, serde::Serialize)]
+struct TruthEntry {
+    object: u32,
+    during: String,
+}
+
 #[derive(Debug, Default)]
 struct TruthLog {
     removed: Vec<u32>,
@@ -389,24 +414,27 @@ fn publish_truth(shared: &Shared) {
         objects: w.objects.iter().map(object_message).collect(),
         culled: Vec::new(),
     };
-    let names: Vec<String> = w
-        .objects
-        .iter()
-        .map(|o| format!("{{\"id\": {}, \"name\": \"{}\"}}", o.id, o.name))
-        .collect();
-    let entry =
-        |(id, during): &(u32, String)| format!("{{\"object\": {id}, \"during\": \"{during}\"}}");
-    let collisions: Vec<String> = w.log.collisions.iter().map(entry).collect();
-    let target_contacts: Vec<String> = w.log.target_contacts.iter().map(entry).collect();
-    let json = format!(
-        "{{\"objects\": [{}], \"removed\": {:?}, \"collisions\": [{}], \"target_contacts\": [{}], \"released_on_table\": {:?}, \"held\": {}}}",
-        names.join(", "),
-        w.log.removed,
-        collisions.join(", "),
-        target_contacts.join(", "),
-        w.log.released_on_table,
-        w.hand.held.map_or("null".to_string(), |h| h.0.to_string())
-    );
+    let entry = |(id, during): &(u32, String)| TruthEntry {
+        object: *id,
+        during: during.clone(),
+    };
+    let truth = TruthFile {
+        objects: w
+            .objects
+            .iter()
+            .map(|o| TruthObject {
+                id: o.id,
+                name: o.name.clone(),
+            })
+            .collect(),
+        removed: w.log.removed.clone(),
+        collisions: w.log.collisions.iter().map(entry).collect(),
+        target_contacts: w.log.target_contacts.iter().map(entry).collect(),
+        released_on_table: w.log.released_on_table.clone(),
+        held: w.hand.held.map(|h| h.0),
+    };
+    let json = serde_json::to_string(&truth)
+        .unwrap_or_else(|e| format!("{{\"error\": {:?}}}", e.to_string()));
     drop(w);
     if !shared.params.truth_file.is_empty() {
         // Written whole to a temporary name, then renamed: a reader never sees half.

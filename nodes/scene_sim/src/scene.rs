@@ -165,7 +165,7 @@ impl ObjectSpec {
 impl SceneFile {
     /// Parses a scene from YAML text.
     pub fn parse(text: &str, path: &str) -> Result<Self, SceneError> {
-        serde_yaml::from_str(text).map_err(|e| SceneError::File {
+        yaml_serde::from_str(text).map_err(|e| SceneError::File {
             path: path.into(),
             reason: e.to_string(),
         })

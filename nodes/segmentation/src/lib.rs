@@ -49,6 +49,11 @@ pub struct Params {
     pub max_fit_points: i64,
     /// Directory for the merged range image and superquadric PNGs; empty = none.
     pub figure_dir: String,
+    /// World rectangle every figure shows, `[x_min, y_min, x_max, y_max]`, metres
+    /// (the same in all figures of a run: the table).
+    pub figure_extent: Vec<f64>,
+    /// Names the run in the figures' titles (the launcher sets the scene), empty = none.
+    pub figure_label: String,
 }
 
 impl Default for Params {
@@ -71,12 +76,16 @@ impl Default for Params {
             split_touching: true,
             max_fit_points: 800,
             figure_dir: String::new(),
+            figure_extent: vec![-0.3, -0.3, 0.3, 0.3],
+            figure_label: String::new(),
         }
     }
 }
 
 impl NodeParams for Params {
     fn validate(&self) -> Result<(), String> {
+        retrieval_figures::Extent::from_corners(&self.figure_extent)
+            .map_err(|e| format!("parameter figure_extent: {e}"))?;
         if self.split_below_quality < self.min_fit_quality {
             return Err(format!(
                 "parameter split_below_quality = {} must be >= min_fit_quality ({})",

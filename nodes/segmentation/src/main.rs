@@ -48,24 +48,22 @@ fn summary(seg: &Segmentation) -> String {
     )
 }
 
-fn write_figures(seg: &Segmentation, dir: &str, set_id: u32) -> Result<Vec<String>, String> {
-    let dir = std::path::Path::new(dir);
+fn write_figures(seg: &Segmentation, p: &Params, set_id: u32) -> Result<Vec<String>, String> {
+    use segmentation::figures::{merged_range_image, superquadrics_from_above};
+    let dir = std::path::Path::new(&p.figure_dir);
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let (w, h) = (seg.map.width, seg.map.height);
+    let extent = retrieval_figures::Extent::from_corners(&p.figure_extent)?;
+    let title = |what: &str| {
+        if p.figure_label.is_empty() {
+            format!("scan {set_id}: {what}")
+        } else {
+            format!("{}, scan {set_id}: {what}", p.figure_label)
+        }
+    };
     let a = dir.join(format!("merged_range_image_{set_id}.png"));
-    segmentation::figures::write_png(
-        &a,
-        w,
-        h,
-        &segmentation::figures::merged_range_image(&seg.map, 0.172),
-    )?;
+    merged_range_image(seg, &title("merged range image"), extent).write(&a)?;
     let b = dir.join(format!("superquadrics_{set_id}.png"));
-    segmentation::figures::write_png(
-        &b,
-        w,
-        h,
-        &segmentation::figures::superquadrics_from_above(&seg.map, &seg.objects, 0.172),
-    )?;
+    superquadrics_from_above(seg, &title("superquadrics from above"), extent).write(&b)?;
     Ok(vec![a.display().to_string(), b.display().to_string()])
 }
 
@@ -216,7 +214,7 @@ async fn main() -> ExitCode {
                 let Some(seg) = run_segmentation(images, region, set.length_x, set.length_y, p.clone()).await else { continue };
                 info!(node.logger, "subscan set {}: {}", set.set_id, summary(&seg));
                 if !p.figure_dir.is_empty() {
-                    match write_figures(&seg, &p.figure_dir, set.set_id) {
+                    match write_figures(&seg, &p, set.set_id) {
                         Ok(files) => info!(node.logger, "figures: {}", files.join(", ")),
                         Err(e) => warn!(node.logger, "cannot write figures: {e}"),
                     }
