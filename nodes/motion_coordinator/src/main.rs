@@ -485,7 +485,14 @@ fn why_chosen(plan: &GraspPlan) -> String {
         .rejected
         .iter()
         .take(4)
-        .map(|r| format!("object {}: {}", r.object_id, r.reason))
+        .map(|r| {
+            format!(
+                "object {} ({}): {}",
+                r.object_id,
+                grasp_label(r.grasp_type, r.approach),
+                r.reason
+            )
+        })
         .collect();
     if !shown.is_empty() {
         s.push_str(&format!(
@@ -543,7 +550,12 @@ fn true_collisions(log: &str) -> Option<Vec<String>> {
 }
 
 fn grasp_name(plan: &GraspPlan) -> String {
-    let g = match plan.grasp_type {
+    grasp_label(plan.grasp_type, plan.approach)
+}
+
+/// "cylindrical, top" for a grasp type and approach code.
+fn grasp_label(grasp_type: u8, approach: u8) -> String {
+    let g = match grasp_type {
         GraspPlan::GRASP_SPHERICAL => "spherical",
         GraspPlan::GRASP_CYLINDRICAL => "cylindrical",
         GraspPlan::GRASP_PINCH => "pinch",
@@ -551,7 +563,7 @@ fn grasp_name(plan: &GraspPlan) -> String {
     };
     format!(
         "{g}, {}",
-        if plan.approach == GraspPlan::APPROACH_LATERAL {
+        if approach == GraspPlan::APPROACH_LATERAL {
             "lateral"
         } else {
             "top"

@@ -51,7 +51,8 @@ pub struct TruthMatch {
     pub true_id: u32,
     /// Distance between the centres, millimetres.
     pub centre_error_mm: f64,
-    /// Fitted less true full sizes (the two horizontal ones sorted, then the height), millimetres.
+    /// Fitted less true full sizes along the object's axes (the larger and the
+    /// smaller of a1 and a2, then a3), millimetres.
     pub size_error_mm: [f64; 3],
     /// Fitted less true yaw of the longer horizontal axis, degrees in
     /// (-90, 90]; none for a footprint within 10 % of round or square.
@@ -88,7 +89,8 @@ fn major_yaw(o: &retrieval_msgs::msg::SceneObject) -> Option<f64> {
     Some(axis.y.atan2(axis.x))
 }
 
-/// The sorted horizontal full sizes and the height, millimetres.
+/// The full sizes along the object's axes: the larger and the smaller of a1
+/// and a2, then a3, millimetres.
 fn sizes_mm(o: &retrieval_msgs::msg::SceneObject) -> [f64; 3] {
     [2e3 * o.a1.max(o.a2), 2e3 * o.a1.min(o.a2), 2e3 * o.a3]
 }
@@ -173,7 +175,8 @@ pub struct RunReport {
 impl RunReport {
     /// The report as JSON (for programs: the clutter benchmark reads it).
     pub fn json(&self) -> String {
-        serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+        serde_json::to_string_pretty(self)
+            .unwrap_or_else(|e| serde_json::json!({ "error": e.to_string() }).to_string())
     }
 
     /// The report as markdown.

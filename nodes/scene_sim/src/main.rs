@@ -434,7 +434,7 @@ fn publish_truth(shared: &Shared) {
         held: w.hand.held.map(|h| h.0),
     };
     let json = serde_json::to_string(&truth)
-        .unwrap_or_else(|e| format!("{{\"error\": {:?}}}", e.to_string()));
+        .unwrap_or_else(|e| serde_json::json!({ "error": e.to_string() }).to_string());
     drop(w);
     if !shared.params.truth_file.is_empty() {
         // Written whole to a temporary name, then renamed: a reader never sees half.
