@@ -57,7 +57,7 @@ fn plan(
         let n = PLANS.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
         let path = dir.join(format!("plan_{}_{n:03}.png", scene.set_id));
         let title = format!(
-            "{}scene {}, plan {n}",
+            "{}scan {}, plan {n}",
             if p.figure_label.is_empty() {
                 String::new()
             } else {

@@ -179,6 +179,39 @@ fn the_plan_figure_is_written() {
 }
 
 #[test]
+fn an_object_marked_top_only_gets_a_top_grasp_in_the_same_plan() {
+    // The coordinator marks an object top-only when the hand arm cannot reach
+    // its lateral approach; the planner then offers its top grasps instead.
+    let p = Params::default();
+    let objects = scene("tall_thin");
+    let lateral = plan_next(&objects, 0.0, &wrist(), &p)
+        .expect("valid")
+        .chosen
+        .expect("a plan");
+    assert_eq!(lateral.approach, Approach::Lateral);
+    let objects: Vec<_> = objects
+        .into_iter()
+        .map(|mut o| {
+            o.top_only = o.id == lateral.object_id;
+            o
+        })
+        .collect();
+    let out = plan_next(&objects, 0.0, &wrist(), &p).expect("valid");
+    assert!(
+        !out.rejected
+            .iter()
+            .any(|r| r.object_id == lateral.object_id && r.approach == Approach::Lateral),
+        "no lateral candidate is even tried: {:?}",
+        out.rejected
+    );
+    let c = out.chosen.expect("a plan");
+    assert_eq!(
+        (c.object_id, c.approach),
+        (lateral.object_id, Approach::Top)
+    );
+}
+
+#[test]
 fn the_ablations_switch_off_the_lateral_approach_the_screening_and_the_order() {
     // Without lateral approaches the bottle is taken from the top.
     let p = Params {
