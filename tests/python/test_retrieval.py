@@ -248,3 +248,33 @@ def test_a_planner_killed_mid_task_and_restarted_resumes_from_a_rescan(procs, ro
     assert r.success, r.message
     assert r.objects_removed == 3
     assert "the planner does not answer; rescanning" in procs.log("motion_coordinator")
+
+
+def test_a_goal_in_flight_is_aborted_with_its_reason_when_the_coordinator_is_stopped(procs, ros):
+    import signal
+
+    from action_msgs.msg import GoalStatus
+    from rclpy.action import ActionClient
+    from retrieval_msgs.action import RetrieveObjects
+
+    start_all(procs, "three_separated")
+    stopped = []
+
+    def on_feedback(f):
+        # Mid-task: the first grasp is under way.
+        if f.feedback.stage == "executing" and not stopped:
+            procs.procs["motion_coordinator"][0].send_signal(signal.SIGINT)
+            stopped.append(time.monotonic())
+
+    client = ActionClient(ros.node, RetrieveObjects, "/retrieve_objects")
+    assert ros.spin_until(client.server_is_ready, 60)
+    handle = ros.wait_future(client.send_goal_async(RetrieveObjects.Goal(max_attempts=10), feedback_callback=on_feedback), 30)
+    assert handle.accepted
+    result = handle.get_result_async()
+    assert ros.spin_until(lambda: stopped, 200), "never got to a grasp"
+    # The client learns of it at once, not never.
+    r = ros.wait_future(result, 15)
+    assert r.status == GoalStatus.STATUS_ABORTED, r.status
+    assert not r.result.success
+    assert "the motion coordinator was stopped while the goal ran" in r.result.message, r.result.message
+    assert procs.procs["motion_coordinator"][0].wait(10) == 0

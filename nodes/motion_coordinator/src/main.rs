@@ -28,9 +28,9 @@ use retrieval_kit::log::Logger;
 use retrieval_kit::node::{ActionClientOf, ActionServerOf, shutdown_signal};
 use retrieval_kit::{RosNode, error, info, qos, warn};
 use retrieval_msgs::action::{
-    ExecuteGrasp, ExecuteGraspFeedback, ExecuteGraspResult, MoveLinear, MoveLinearGoal,
-    MoveLinearResult, RetrieveObjects, RetrieveObjectsFeedback, RetrieveObjectsGoal,
-    RetrieveObjectsResult, ScanRegion, ScanRegionGoal,
+    ExecuteGrasp, ExecuteGraspFeedback, ExecuteGraspGoal, ExecuteGraspResult, MoveLinear,
+    MoveLinearGoal, MoveLinearResult, RetrieveObjects, RetrieveObjectsFeedback,
+    RetrieveObjectsGoal, RetrieveObjectsResult, ScanRegion, ScanRegionGoal,
 };
 use retrieval_msgs::msg::{GraspPlan, SceneObject, SceneObjects, TactileState};
 use retrieval_msgs::srv::{
@@ -53,9 +53,17 @@ struct Shared {
     /// The simulator's newest ground truth and truth log, for the report.
     ground_truth: std::sync::Mutex<Option<SceneObjects>>,
     truth_log: std::sync::Mutex<Option<String>>,
+    /// The goal being executed, answered with an abort if the node stops first.
+    in_flight: std::sync::Mutex<Option<InFlight>>,
     busy: AtomicBool,
     logger: Logger,
     clock: retrieval_kit::clock::Clock,
+}
+
+/// A goal in execution (at most one: the node is busy while it runs).
+enum InFlight {
+    Execute(ros2_client::action::ExecutingGoalHandle<ExecuteGraspGoal>),
+    Retrieve(ros2_client::action::ExecutingGoalHandle<RetrieveObjectsGoal>),
 }
 
 #[tokio::main(flavor = "multi_thread", worker_threads = 2)]
@@ -94,6 +102,7 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
         tactile: std::sync::Mutex::new(None),
         ground_truth: std::sync::Mutex::new(None),
         truth_log: std::sync::Mutex::new(None),
+        in_flight: std::sync::Mutex::new(None),
         busy: AtomicBool::new(false),
         logger: node.logger.clone(),
         clock: node.clock.clone(),
@@ -154,7 +163,10 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
     tokio::pin!(shutdown);
     loop {
         tokio::select! {
-            _ = &mut shutdown => break,
+            _ = &mut shutdown => {
+                abort_in_flight(&shared, &execute_server, &retrieve_server).await;
+                break;
+            }
             handle = execute_server.receive_new_goal() => {
                 let Ok(handle) = handle else { continue };
                 let Some(goal) = execute_server.get_new_goal(handle.clone()) else { continue };
@@ -166,12 +178,14 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
                 tokio::spawn(async move {
                     let Ok(accepted) = server.accept_goal(handle).await else { shared.busy.store(false, Ordering::SeqCst); return };
                     let Ok(executing) = server.start_executing_goal(accepted).await else { shared.busy.store(false, Ordering::SeqCst); return };
+                    set_in_flight(&shared, Some(InFlight::Execute(executing.clone())));
                     let fb = |phase: &str, progress: f32| ExecuteGraspFeedback { phase: phase.into(), progress, tactile: TactileState::default() };
                     let (server2, exec2) = (Arc::clone(&server), executing.clone());
                     let result = execute(&shared, &goal.plan, move |phase, progress| {
                         let (s, e, f) = (Arc::clone(&server2), exec2.clone(), fb(phase, progress));
                         tokio::spawn(async move { let _ = s.publish_feedback(e, f).await; });
                     }).await;
+                    set_in_flight(&shared, None);
                     shared.busy.store(false, Ordering::SeqCst);
                     let status = if result.success { GoalEndStatus::Succeeded } else { GoalEndStatus::Aborted };
                     let _ = tokio::time::timeout(Duration::from_secs(10), server.send_result_response(executing, status, result)).await;
@@ -189,7 +203,9 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
                 tokio::spawn(async move {
                     let Ok(accepted) = server.accept_goal(handle).await else { shared.busy.store(false, Ordering::SeqCst); return };
                     let Ok(executing) = server.start_executing_goal(accepted).await else { shared.busy.store(false, Ordering::SeqCst); return };
+                    set_in_flight(&shared, Some(InFlight::Retrieve(executing.clone())));
                     let result = retrieve(&server, &executing, &goal, &shared).await;
+                    set_in_flight(&shared, None);
                     shared.busy.store(false, Ordering::SeqCst);
                     info!(shared.logger, "retrieval finished: {}", result.message);
                     let status = if result.success { GoalEndStatus::Succeeded } else { GoalEndStatus::Aborted };
@@ -202,6 +218,49 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
         }
     }
     Ok(())
+}
+
+fn set_in_flight(shared: &Shared, goal: Option<InFlight>) {
+    if let Ok(mut g) = shared.in_flight.lock() {
+        *g = goal;
+    }
+}
+
+/// On a stop: the goal in execution is answered, aborted with the reason,
+/// so that its client is not left waiting for a result that never comes.
+async fn abort_in_flight(
+    shared: &Shared,
+    execute_server: &ActionServerOf<ExecuteGrasp>,
+    retrieve_server: &ActionServerOf<RetrieveObjects>,
+) {
+    let goal = shared.in_flight.lock().ok().and_then(|mut g| g.take());
+    let why = "aborted: the motion coordinator was stopped while the goal ran";
+    let wait = Duration::from_secs(3);
+    match goal {
+        Some(InFlight::Execute(h)) => {
+            warn!(shared.logger, "stopping: execute_grasp goal {why}");
+            let r = outcome_result(ExecuteGraspResult::OUTCOME_ABORTED, why.into());
+            let _ = tokio::time::timeout(
+                wait,
+                execute_server.send_result_response(h, GoalEndStatus::Aborted, r),
+            )
+            .await;
+        }
+        Some(InFlight::Retrieve(h)) => {
+            warn!(shared.logger, "stopping: retrieve_objects goal {why}");
+            let r = RetrieveObjectsResult {
+                success: false,
+                message: why.into(),
+                ..Default::default()
+            };
+            let _ = tokio::time::timeout(
+                wait,
+                retrieve_server.send_result_response(h, GoalEndStatus::Aborted, r),
+            )
+            .await;
+        }
+        None => {}
+    }
 }
 
 fn outcome_result(outcome: u8, message: String) -> ExecuteGraspResult {
