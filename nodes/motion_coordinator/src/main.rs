@@ -573,16 +573,14 @@ fn newest_plan_figure(dir: &str, set_id: u32) -> String {
     if dir.is_empty() {
         return String::new();
     }
-    let prefix = format!("plan_{set_id}_");
-    std::fs::read_dir(dir)
+    let names: Vec<String> = std::fs::read_dir(dir)
         .map(|d| {
             d.filter_map(Result::ok)
                 .map(|e| e.file_name().to_string_lossy().to_string())
-                .filter(|n| n.starts_with(&prefix) && n.ends_with(".png"))
-                .max()
-                .unwrap_or_default()
+                .collect()
         })
-        .unwrap_or_default()
+        .unwrap_or_default();
+    motion_coordinator::report::newest_plan_figure(&names, set_id)
 }
 
 /// The true collisions of the simulator's truth log (JSON), as

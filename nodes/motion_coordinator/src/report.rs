@@ -142,6 +142,26 @@ pub fn object_row(
     }
 }
 
+/// Of `names`, the planner's newest figure of a plan of scene `set_id`
+/// (`plan_<set>_<n>.png`, the largest `n`); "" if none.
+#[must_use]
+pub fn newest_plan_figure(names: &[String], set_id: u32) -> String {
+    let prefix = format!("plan_{set_id}_");
+    names
+        .iter()
+        .filter_map(|n| {
+            let k: u64 = n
+                .strip_prefix(&prefix)?
+                .strip_suffix(".png")?
+                .parse()
+                .ok()?;
+            Some((k, n))
+        })
+        .max_by_key(|(k, _)| *k)
+        .map(|(_, n)| n.clone())
+        .unwrap_or_default()
+}
+
 /// The whole run.
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
 pub struct RunReport {
@@ -377,6 +397,22 @@ mod tests {
             fit_quality: 0.95,
             ..Default::default()
         }
+    }
+
+    #[test]
+    fn the_newest_plan_figure_is_the_largest_plan_number() {
+        let names: Vec<String> = [
+            "plan_7_999.png",
+            "plan_7_1000.png",
+            "plan_70_2000.png",
+            "plan_7_x.png",
+            "superquadrics_7.png",
+        ]
+        .iter()
+        .map(|s| (*s).to_string())
+        .collect();
+        assert_eq!(newest_plan_figure(&names, 7), "plan_7_1000.png");
+        assert_eq!(newest_plan_figure(&names, 8), "");
     }
 
     #[test]
