@@ -458,11 +458,11 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     ),
     (
         "retrieval_msgs/srv/PlanGrasp",
-        "RIHS01_ead6d53701754b117ce4d8ef4075344bf15fd986d4536733a34e53a47ca69f16",
+        "RIHS01_fb516c0de77545adf49aec28468218aafd774bfe27d523b2efbb9b95f17ef757",
     ),
     (
         "retrieval_msgs/srv/PlanGrasp_Request",
-        "RIHS01_b47f211e0fc8e0b5ea2ac7684c148173bdd96ea220e5473d7815aff3c8b6b825",
+        "RIHS01_9e131e341cb0b6acbab4570bfbbcebbe9df34f1f939b5cbf56e8cd3bb4aaa9f7",
     ),
     (
         "retrieval_msgs/srv/PlanGrasp_Response",

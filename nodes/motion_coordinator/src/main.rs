@@ -902,6 +902,7 @@ async fn retrieve(
             obstacle_ids,
             obstacle_reasons,
             top_only_ids,
+            attempt: result.attempts + 1,
             current_wrist: pose_from_iso(&retrieval_geometry::puma560::tool_down(
                 Vec3::new(0.0, -0.25, 0.6),
                 0.0,

@@ -56,14 +56,21 @@ fn plan(
         let dir = std::path::Path::new(&p.figure_dir);
         let n = PLANS.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
         let path = dir.join(format!("plan_{}_{n:03}.png", scene.set_id));
+        // The attempt when the caller names it (the motion coordinator
+        // does), else the node's plan count.
         let title = format!(
-            "{}scan {}, plan {n}",
+            "{}scan {}, {}",
             if p.figure_label.is_empty() {
                 String::new()
             } else {
                 format!("{}, ", p.figure_label)
             },
-            scene.set_id
+            scene.set_id,
+            match (req.attempt, out.chosen.is_some()) {
+                (0, _) => format!("plan {n}"),
+                (k, true) => format!("attempt {k}"),
+                (k, false) => format!("nothing graspable after {} attempt(s)", k - 1),
+            }
         );
         let written = std::fs::create_dir_all(dir)
             .map_err(|e| e.to_string())
