@@ -52,7 +52,7 @@ struct Shared {
     tactile: std::sync::Mutex<Option<TactileState>>,
     /// The simulator's newest ground truth and truth log, for the report.
     ground_truth: std::sync::Mutex<Option<SceneObjects>>,
-    truth_log: std::sync::Mutex<Option<String>>,
+    truth_log: std::sync::Mutex<Option<StringMsg>>,
     /// The goal being executed, answered with an abort if the node stops first.
     in_flight: std::sync::Mutex<Option<InFlight>>,
     busy: AtomicBool,
@@ -115,49 +115,17 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
             }
         }
     });
-    {
-        let shared = Arc::clone(&shared);
-        tokio::spawn(async move {
-            let mut s = Box::pin(tactile_sub.async_stream());
-            while let Some(item) = s.next().await {
-                if let Ok((m, _)) = item
-                    && let Ok(mut t) = shared.tactile.lock()
-                {
-                    *t = Some(m);
-                }
-            }
-        });
-    }
+    keep_newest(tactile_sub, Arc::clone(&shared), |s| &s.tactile);
     // In simulation, the truth the report compares with (read once: the
     // topics are fixed at start).
     let p = node.params.get();
     if !p.ground_truth_topic.is_empty() {
         let sub = node.subscription::<SceneObjects>(&p.ground_truth_topic, qos::results())?;
-        let shared = Arc::clone(&shared);
-        tokio::spawn(async move {
-            let mut s = Box::pin(sub.async_stream());
-            while let Some(item) = s.next().await {
-                if let Ok((m, _)) = item
-                    && let Ok(mut t) = shared.ground_truth.lock()
-                {
-                    *t = Some(m);
-                }
-            }
-        });
+        keep_newest(sub, Arc::clone(&shared), |s| &s.ground_truth);
     }
     if !p.truth_log_topic.is_empty() {
         let sub = node.subscription::<StringMsg>(&p.truth_log_topic, qos::results())?;
-        let shared = Arc::clone(&shared);
-        tokio::spawn(async move {
-            let mut s = Box::pin(sub.async_stream());
-            while let Some(item) = s.next().await {
-                if let Ok((m, _)) = item
-                    && let Ok(mut t) = shared.truth_log.lock()
-                {
-                    *t = Some(m.data);
-                }
-            }
-        });
+        keep_newest(sub, Arc::clone(&shared), |s| &s.truth_log);
     }
     let shutdown = shutdown_signal();
     tokio::pin!(shutdown);
@@ -218,6 +186,27 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
         }
     }
     Ok(())
+}
+
+/// Keeps the newest message of `sub` in the slot of `shared` that `slot`
+/// names, for the node's life.
+fn keep_newest<M>(
+    sub: ros2_client::Subscription<M>,
+    shared: Arc<Shared>,
+    slot: fn(&Shared) -> &std::sync::Mutex<Option<M>>,
+) where
+    M: serde::de::DeserializeOwned + Send + Sync + 'static,
+{
+    tokio::spawn(async move {
+        let mut s = Box::pin(sub.async_stream());
+        while let Some(item) = s.next().await {
+            if let Ok((m, _)) = item
+                && let Ok(mut t) = slot(&shared).lock()
+            {
+                *t = Some(m);
+            }
+        }
+    });
 }
 
 fn set_in_flight(shared: &Shared, goal: Option<InFlight>) {
@@ -1076,8 +1065,7 @@ async fn retrieve(
         .truth_log
         .lock()
         .ok()
-        .and_then(|t| t.clone())
-        .and_then(|t| true_collisions(&t));
+        .and_then(|t| t.as_ref().and_then(|m| true_collisions(&m.data)));
     report.removed = result.objects_removed;
     report.anomalies = result.anomalies;
     report.rescans = result.rescans;

@@ -162,23 +162,25 @@ def main(argv=None) -> int:
     signal.signal(signal.SIGTERM, lambda *_: stop.append(1))
     start = time.monotonic()
     next_discovery = 0.0
+
+    def step():
+        """Looks for new topics every half second; spins once."""
+        nonlocal next_discovery
+        if time.monotonic() >= next_discovery:
+            rec.discover()
+            next_discovery = time.monotonic() + 0.5
+        ros.spin_once()
+
     try:
         while not stop and (args.duration <= 0 or time.monotonic() - start < args.duration):
-            if time.monotonic() >= next_discovery:
-                rec.discover()
-                next_discovery = time.monotonic() + 0.5
-            ros.spin_once()
-        settle_until = time.monotonic() + args.settle_timeout
+            step()
         behind = rec.unsettled(args.settle)
         if behind:
             print("retrieval-record: stopping once " + ", ".join(sorted({t for t, _ in behind}))
                   + " catch up", flush=True)
         waited = time.monotonic()
-        while behind and time.monotonic() < settle_until:
-            if time.monotonic() >= next_discovery:
-                rec.discover()
-                next_discovery = time.monotonic() + 0.5
-            ros.spin_once()
+        while behind and time.monotonic() < waited + args.settle_timeout:
+            step()
             behind = rec.unsettled(args.settle)
         if behind:
             print("retrieval-record: gave up after {:.0f} s: ".format(args.settle_timeout)
