@@ -97,3 +97,41 @@ scene_sim:
       clearance: 0.01
       # Largest horizontal aspect ratio that still takes a spherical grasp.
       spherical_aspect: 1.3
+    # The physical world (rapier3d-f64): objects are rigid bodies under gravity,
+    # the fingers force-limited joints of the palm.
+    physics:
+      # Simulate rigid-body physics; false: the geometric hand of earlier
+      # versions (a grasp holds when every finger touches the object).
+      enabled: false
+      # Physics time step, seconds.
+      step: 0.004
+      # Density of an object the scene gives none, kg/m^3.
+      density: 700.0
+      # Friction coefficient of an object the scene gives none.
+      friction: 0.5
+      # Restitution of an object the scene gives none.
+      restitution: 0.05
+      # Friction of the finger pads; a pad-object contact takes the smaller of the two.
+      finger_friction: 1.0
+      # Mass of one finger, kg.
+      finger_mass: 0.05
+      # Largest force of a finger held open or preshaped, newtons.
+      finger_hold_force: 40.0
+      # Speed of a closing finger, m/s.
+      closing_speed: 0.05
+      # Longest time the scene is given to come to rest after it is loaded or changed, seconds.
+      settle_time: 2.0
+      # Samples of a convex hull along each of the superquadric's two angles.
+      hull_samples: 24
+      # An object displaced further than this by a hand motion is logged as moved, metres.
+      moved_threshold: 0.005
+      # An object tilted further than this by a hand motion is logged as toppled, radians.
+      topple_angle: 0.5
+      # Largest acceleration of the hand arm's tool along a line, m/s^2.
+      hand_acceleration: 1.0
+      # Largest acceleration of the hand arm's joints in a free move, rad/s^2.
+      joint_acceleration: 4.0
+      # A contact of the robot (or the object it carries) with another object above this force is a true collision, newtons.
+      collision_force: 0.3
+      # Angular damping of the objects, 1/s: the rolling resistance the engine lacks.
+      angular_damping: 0.5

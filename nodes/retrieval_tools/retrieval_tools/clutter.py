@@ -47,6 +47,9 @@ ABLATIONS = {
     "no_collision_screening": ["retrieval_planner:collision_screening:=false"],
     "no_lateral": ["retrieval_planner:lateral_approaches:=false"],
     "no_split": ["segmentation:split_touching:=false"],
+    # The simulator with rigid-body physics (rapier): grasps hold, slip or
+    # drop as the engine says (the default world is geometric).
+    "physical_world": ["scene_sim:physics.enabled:=true"],
 }
 STAGES = ("scanning", "gus", "segmentation", "fitting", "planning", "motion")
 
@@ -82,6 +85,13 @@ class Round:
     # Tall objects in the middle (``tallNN``), and of them removed.
     tall_middle: int = 0
     tall_middle_removed: int = 0
+    # Physical events of the simulator's truth: held objects dropped before
+    # the release, objects (not held) moved or toppled by a hand motion,
+    # objects fallen off the table without being released there.
+    dropped: int = 0
+    moved: int = 0
+    toppled: int = 0
+    fell_off: int = 0
 
 
 def _ms(log: str, pattern: str) -> float:
@@ -145,6 +155,8 @@ def run_round(ablation, family, seed, out: Path, time_scale: float, domain: int,
         r.error = r.error or f"no report: {e}"
         return r
     r.removed = len(tl.get("removed", []))
+    r.dropped, r.moved = len(tl.get("dropped", [])), len(tl.get("moved", []))
+    r.toppled, r.fell_off = len(tl.get("toppled", [])), len(tl.get("fell_off", []))
     r.collisions = len(tl.get("collisions", []))
     # The simulator numbers the scene file's objects from 1.
     objects = {i + 1: o for i, o in enumerate(scene["objects"])}
@@ -326,6 +338,20 @@ def report(rounds, out: Path, settings: str) -> Path:
         for (ab, fam), t in sorted(edge.items(), key=lambda kv: (list(ABLATIONS).index(kv[0][0]), kv[0][1])):
             if t[1] or t[3] or t[6]:
                 lines.append(f"| {ab} | {fam} | " + " | ".join(str(v) for v in t) + " |")
+    phys = {}
+    for r in ok:
+        t = phys.setdefault((r.ablation, r.family), [0] * 4)
+        for k, v in enumerate((r.dropped, r.moved, r.toppled, r.fell_off)):
+            t[k] += v
+    if any(ab == "physical_world" for ab, _ in phys):
+        lines += ["", "## Physical events (the simulator's truth)", "",
+                  "Dropped: a held object that left the hand before it opened. Moved / toppled: an object other "
+                  "than the held one that a hand motion displaced by more than 5 mm / tilted by more than 0.5 rad. "
+                  "Fell off: an object that left the table without being released over the drop-off. "
+                  "(Only the physical world logs them.)", "",
+                  "| ablation | family | dropped | moved | toppled | fell off |", "|---|---|---|---|---|---|"]
+        for (ab, fam), t in sorted(phys.items(), key=lambda kv: (list(ABLATIONS).index(kv[0][0]), kv[0][1])):
+            lines.append(f"| {ab} | {fam} | " + " | ".join(str(v) for v in t) + " |")
     errors = [r for r in rounds if r.error]
     if errors:
         lines += ["", "## Rounds that did not finish", ""] + [f"- {r.ablation} {r.family} seed {r.seed}: {r.error}" for r in errors]

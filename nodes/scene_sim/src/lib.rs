@@ -7,7 +7,9 @@
 //! `main.rs` wires it to the graph.
 #![warn(missing_docs)]
 
+pub mod canonical;
 pub mod hand_sim;
+pub mod physics;
 pub mod scanner_arm;
 pub mod scene;
 pub mod stripe_render;
@@ -64,6 +66,8 @@ pub struct Params {
     pub hand: retrieval_geometry::hand::HandModel,
     /// Sensor imperfections.
     pub noise: SensorNoise,
+    /// The physical world.
+    pub physics: physics::PhysicsParams,
 }
 
 impl Default for Params {
@@ -90,6 +94,7 @@ impl Default for Params {
             scanner: ScannerHead::default(),
             hand: retrieval_geometry::hand::HandModel::default(),
             noise: SensorNoise::default(),
+            physics: physics::PhysicsParams::default(),
         }
     }
 }
@@ -145,6 +150,7 @@ impl NodeParams for Params {
         }
         self.hand.validate()?;
         self.scanner.validate()?;
+        self.physics.validate()?;
         self.noise.validate()
     }
 }

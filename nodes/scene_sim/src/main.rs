@@ -49,6 +49,7 @@ use ros2_client::action::GoalEndStatus;
 use ros2_client::dds::Publisher;
 use scene_sim::Params;
 use scene_sim::hand_sim::{HandState, Layout, Touch};
+use scene_sim::physics::{Material, Physics, trapezoid_durations};
 use scene_sim::scanner_arm::ScannerArm;
 use scene_sim::scene::{SceneFile, WorldObject};
 use scene_sim::stripe_render::StripeRenderer;
@@ -79,6 +80,24 @@ struct TruthFile {
     target_contacts: Vec<TruthEntry>,
     released_on_table: Vec<u32>,
     held: Option<u32>,
+    /// Physics only: held objects that left the hand before it opened.
+    dropped: Vec<TruthEntry>,
+    /// Objects (other than the held one) a hand motion displaced by more than `physics.moved_threshold`.
+    moved: Vec<TruthMove>,
+    /// Objects a hand motion tilted by more than `physics.topple_angle`.
+    toppled: Vec<TruthMove>,
+    /// Objects that fell off the table without being released over the drop-off.
+    fell_off: Vec<TruthEntry>,
+}
+
+#[derive(Debug, Clone, serde::Serialize)]
+struct TruthMove {
+    object: u32,
+    during: String,
+    /// Displacement of the centre, metres.
+    distance: f64,
+    /// Change of tilt, radians.
+    tilt: f64,
 }
 
 #[derive(Debug, serde::Serialize)]
@@ -99,6 +118,10 @@ struct TruthLog {
     collisions: Vec<(u32, String)>,
     target_contacts: Vec<(u32, String)>,
     released_on_table: Vec<u32>,
+    dropped: Vec<(u32, String)>,
+    moved: Vec<TruthMove>,
+    toppled: Vec<TruthMove>,
+    fell_off: Vec<(u32, String)>,
 }
 
 struct World {
@@ -111,6 +134,8 @@ struct World {
     tactile_noise: f64,
     log: TruthLog,
     next_id: u32,
+    /// The physical world, when `physics.enabled`.
+    physics: Option<Physics>,
 }
 
 impl World {
@@ -199,6 +224,31 @@ fn load_world(p: &Params) -> Result<World, String> {
     let rng = SplitMix64::new(p.seed as u64);
     #[allow(clippy::cast_possible_truncation)]
     let next_id = objects.len() as u32 + 1;
+    let physics = if p.physics.enabled {
+        let with: Vec<(WorldObject, Material)> = objects
+            .iter()
+            .cloned()
+            .zip(scene.materials(&p.physics))
+            .collect();
+        let ext = [
+            p.table_extent[0],
+            p.table_extent[1],
+            p.table_extent[2],
+            p.table_extent[3],
+        ];
+        let mut physics = Physics::new(
+            &with,
+            scene.support_plane_z,
+            ext,
+            p.hand.clone(),
+            &hand_arm.tool_pose(),
+            p.physics.clone(),
+        )?;
+        physics.settle(p.physics.settle_time);
+        Some(physics)
+    } else {
+        None
+    };
     Ok(World {
         objects,
         plane_z: scene.support_plane_z,
@@ -209,7 +259,70 @@ fn load_world(p: &Params) -> Result<World, String> {
         tactile_noise: 0.0,
         log: TruthLog::default(),
         next_id,
+        physics,
     })
+}
+
+/// Copies the bodies' poses into the objects the renderer draws; objects
+/// fallen off the table leave the scene: removed when the hand released
+/// them there (`released`), else logged as fallen off.
+fn sync_physics(w: &mut World, released: Option<u32>, during: &str) {
+    let Some(ph) = w.physics.as_mut() else { return };
+    for id in ph.fallen(0.2) {
+        ph.remove_object(id);
+        if released == Some(id) {
+            w.log.removed.push(id);
+        } else {
+            w.log.fell_off.push((id, during.to_string()));
+        }
+        w.objects.retain(|o| o.id != id);
+    }
+    let poses = ph.poses();
+    for o in &mut w.objects {
+        if let Some((_, pose)) = poses.iter().find(|(id, _)| *id == o.id) {
+            o.sq.world_from_object = *pose;
+        }
+    }
+}
+
+/// The objects' poses before a hand motion.
+fn snapshot(w: &World) -> Vec<(u32, Iso3)> {
+    w.objects
+        .iter()
+        .map(|o| (o.id, o.sq.world_from_object))
+        .collect()
+}
+
+/// Logs the objects other than the held one that the motion since `before`
+/// moved or toppled.
+fn note_motion(w: &mut World, before: &[(u32, Iso3)], during: &str, p: &Params) {
+    if w.physics.is_none() {
+        return;
+    }
+    let held = w.hand.held.map(|h| h.0);
+    let up = |i: &Iso3| i.rotation * Vec3::z();
+    for o in &w.objects {
+        if Some(o.id) == held {
+            continue;
+        }
+        let Some((_, b)) = before.iter().find(|(id, _)| *id == o.id) else {
+            continue;
+        };
+        let now = o.sq.world_from_object;
+        let distance = (now.translation.vector - b.translation.vector).norm();
+        let tilt = up(&now).dot(&up(b)).clamp(-1.0, 1.0).acos();
+        let entry = TruthMove {
+            object: o.id,
+            during: during.to_string(),
+            distance,
+            tilt,
+        };
+        if tilt > p.physics.topple_angle {
+            w.log.toppled.push(entry);
+        } else if distance > p.physics.moved_threshold {
+            w.log.moved.push(entry);
+        }
+    }
 }
 
 /// The simulated time: it starts at the wall-clock time of the simulator's
@@ -246,13 +359,30 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), String> {
         let c = Arc::clone(&sim_clock);
         retrieval_msgs::set_clock(move || c.now_nanos());
     }
-    let world = load_world(&params)?;
+    let mut world = load_world(&params)?;
+    let placed = snapshot(&world);
+    sync_physics(&mut world, None, "settling");
+    let settled = placed
+        .iter()
+        .zip(&world.objects)
+        .map(|((_, a), o)| {
+            (o.sq.world_from_object.translation.vector - a.translation.vector).norm()
+        })
+        .fold(0.0, f64::max);
     info!(
         node.logger,
-        "scene {:?}: {} objects on the plane z = {:.3} m; both arms at their safe positions",
+        "scene {:?}: {} objects on the plane z = {:.3} m{}; both arms at their safe positions",
         params.scene_file,
         world.objects.len(),
-        world.plane_z
+        world.plane_z,
+        if world.physics.is_some() {
+            format!(
+                ", settled under gravity (largest shift {:.1} mm)",
+                settled * 1e3
+            )
+        } else {
+            " (geometric world: physics.enabled is false)".to_string()
+        }
     );
     let e = |e: retrieval_kit::NodeError| e.to_string();
     let frames = node
@@ -432,6 +562,10 @@ fn publish_truth(shared: &Shared) {
         target_contacts: w.log.target_contacts.iter().map(entry).collect(),
         released_on_table: w.log.released_on_table.clone(),
         held: w.hand.held.map(|h| h.0),
+        dropped: w.log.dropped.iter().map(entry).collect(),
+        moved: w.log.moved.clone(),
+        toppled: w.log.toppled.clone(),
+        fell_off: w.log.fell_off.iter().map(entry).collect(),
     };
     let json = serde_json::to_string(&truth)
         .unwrap_or_else(|e| serde_json::json!({ "error": e.to_string() }).to_string());
@@ -528,6 +662,63 @@ fn fail(message: String) -> (GoalEndStatus, MoveLinearResult) {
     )
 }
 
+/// Whether object `id` lies on the hand's axis (between the fingers, ahead
+/// of the palm): the one being grasped.
+fn on_axis(w: &World, tool: &Iso3, id: u32) -> bool {
+    w.objects.iter().find(|o| o.id == id).is_some_and(|o| {
+        (0..50).any(|k| {
+            let p = tool
+                .transform_point(&Vec3::new(0.0, 0.0, f64::from(k) * 0.01).into())
+                .coords;
+            o.sq.inside_outside(&p) < 1.0
+        })
+    })
+}
+
+fn physical_hand_step(
+    shared: &Shared,
+    w: &mut World,
+    tool: &Iso3,
+    during: &str,
+    duration: f64,
+) -> Touch {
+    let threshold = shared.params.physics.collision_force;
+    let Some(ph) = w.physics.as_mut() else {
+        return Touch::default();
+    };
+    let held_before = ph.held();
+    let c = ph.advance(tool, duration);
+    let held = ph.held();
+    if let Some(lost) = c.lost {
+        w.log.dropped.push((lost, during.to_string()));
+        w.hand.held = None;
+    }
+    sync_physics(w, None, during);
+    let mut hits: Vec<(u32, String)> = Vec::new();
+    for (id, f) in &c.robot {
+        if *id != 0 && *f >= threshold {
+            hits.push((*id, during.to_string()));
+        }
+    }
+    for (id, f) in &c.carried {
+        if *f >= threshold {
+            hits.push((*id, format!("{during}, by the carried object")));
+        }
+    }
+    for (id, d) in hits {
+        let target = held_before == Some(id) || held == Some(id) || on_axis(w, tool, id);
+        let log = if target {
+            &mut w.log.target_contacts
+        } else {
+            &mut w.log.collisions
+        };
+        if !log.iter().any(|(c, x)| *c == id && *x == d) {
+            log.push((id, d));
+        }
+    }
+    c.touch
+}
+
 /// The interlock: `which` may leave its safe position only while the other arm is at its own.
 fn interlock(w: &World, which: Which) -> Result<(), String> {
     let (other, name) = match which {
@@ -543,9 +734,16 @@ fn interlock(w: &World, which: Which) -> Result<(), String> {
     }
 }
 
-/// Moves the held object with the hand; an outer contact with another object
-/// is a true collision: recorded, and the object is pushed away from the hand.
-fn hand_step(shared: &Shared, w: &mut World, tool: &Iso3, during: &str) -> Touch {
+/// The hand moves to `tool` over `duration` simulated seconds. With physics
+/// the world steps: what the robot or the object it carries presses harder
+/// than `physics.collision_force` is a true collision (or a contact with the
+/// target), a held object that leaves the hand is dropped. Without, the held
+/// object moves with the hand; an outer contact with another object is a
+/// true collision: recorded, and the object is pushed away from the hand.
+fn hand_step(shared: &Shared, w: &mut World, tool: &Iso3, during: &str, duration: f64) -> Touch {
+    if w.physics.is_some() {
+        return physical_hand_step(shared, w, tool, during, duration);
+    }
     if let Some((id, tool_from_object)) = w.hand.held
         && let Some(o) = w.objects.iter_mut().find(|o| o.id == id)
     {
@@ -601,24 +799,58 @@ async fn execute(
     shared: &Shared,
 ) -> (GoalEndStatus, MoveLinearResult) {
     let p = &shared.params;
-    let joint_speed = 1.0 * p.time_scale;
     let during = if goal.guarded { "guarded move" } else { "move" };
+    let physical = shared
+        .world
+        .lock()
+        .is_ok_and(|w| w.physics.is_some() && which == Which::Hand);
     let free_move = |target: retrieval_geometry::puma560::Joints| {
-        let path = shared
+        let (path, before) = shared
             .world
             .lock()
-            .map(|mut w| w.arm(which).joint_path(&target, 0.05))
+            .map(|mut w| (w.arm(which).joint_path(&target, 0.05), snapshot(&w)))
             .unwrap_or_default();
+        // Simulated seconds per step: 1 rad/s, and with physics a
+        // trapezoidal profile (the hand carries what it holds smoothly).
+        let step_len = {
+            let from = shared
+                .world
+                .lock()
+                .map(|mut w| w.arm(which).joints)
+                .unwrap_or_default();
+            let d = from
+                .iter()
+                .zip(&target)
+                .map(|(a, b)| (b - a).abs())
+                .fold(0.0, f64::max);
+            #[allow(clippy::cast_precision_loss)]
+            let n = path.len().max(1) as f64;
+            d / n
+        };
+        let durations = if physical {
+            trapezoid_durations(
+                &vec![step_len; path.len()],
+                1.0,
+                p.physics.joint_acceleration,
+            )
+        } else {
+            vec![0.05; path.len()]
+        };
         async move {
-            for q in path {
+            for (q, dt) in path.into_iter().zip(durations) {
                 if let Ok(mut w) = shared.world.lock() {
                     w.arm(which).joints = q;
                     if which == Which::Hand {
                         let tool = w.hand_arm.tool_pose();
-                        hand_step(shared, &mut w, &tool, "free move");
+                        hand_step(shared, &mut w, &tool, "free move", dt);
                     }
                 }
-                tokio::time::sleep(Duration::from_secs_f64(0.05 / joint_speed)).await;
+                tokio::time::sleep(Duration::from_secs_f64(dt / p.time_scale)).await;
+            }
+            if which == Which::Hand
+                && let Ok(mut w) = shared.world.lock()
+            {
+                note_motion(&mut w, &before, "free move", p);
             }
             publish_tf(shared);
         }
@@ -668,7 +900,30 @@ async fn execute(
         Err(e) => return fail(e),
     };
     free_move(line[0].joints).await;
-    let period = Duration::from_secs_f64(1.0 / (rate * p.time_scale));
+    // Simulated seconds per sample: one control period, and with physics a
+    // trapezoidal profile of the goal's speed along the line.
+    let durations = if physical {
+        let lengths: Vec<f64> = line
+            .iter()
+            .enumerate()
+            .map(|(k, s)| {
+                let prev = if k == 0 { &line[0] } else { &line[k - 1] };
+                (s.world_from_tool.translation.vector - prev.world_from_tool.translation.vector)
+                    .norm()
+            })
+            .collect();
+        trapezoid_durations(&lengths, goal.velocity, p.physics.hand_acceleration)
+            .into_iter()
+            .map(|d| d.max(1.0 / rate))
+            .collect()
+    } else {
+        vec![1.0 / rate; line.len()]
+    };
+    let before = shared
+        .world
+        .lock()
+        .map(|w| snapshot(&w))
+        .unwrap_or_default();
     let mut deadline = tokio::time::Instant::now();
     let mut published = 0u32;
     let n = line.len();
@@ -697,7 +952,13 @@ async fn execute(
                 }
                 Which::Scanner => None,
                 Which::Hand => {
-                    let touch = hand_step(shared, &mut w, &sample.world_from_tool, during);
+                    let touch = hand_step(
+                        shared,
+                        &mut w,
+                        &sample.world_from_tool,
+                        during,
+                        durations[k],
+                    );
                     let noise = w.tactile_noise;
                     let msg = tactile_message(&touch, noise, &mut w.rng);
                     let peak = msg.outer_contacts.iter().copied().fold(0.0, f64::max);
@@ -736,6 +997,9 @@ async fn execute(
             }
         }
         if let Some(message) = stop {
+            if let Ok(mut w) = shared.world.lock() {
+                note_motion(&mut w, &before, during, p);
+            }
             publish_tf(shared);
             publish_truth(shared);
             return (
@@ -760,7 +1024,7 @@ async fn execute(
             };
             let _ = action.publish_feedback(executing.clone(), fb).await;
         }
-        deadline += period;
+        deadline += Duration::from_secs_f64(durations[k] / p.time_scale);
         tokio::select! {
             _ = tokio::time::sleep_until(deadline) => {}
             cancel = action.receive_cancel_request() => {
@@ -774,6 +1038,9 @@ async fn execute(
     }
     publish_tf(shared);
     if which == Which::Hand {
+        if let Ok(mut w) = shared.world.lock() {
+            note_motion(&mut w, &before, during, p);
+        }
         publish_truth(shared);
     }
     let final_pose = line
@@ -802,6 +1069,9 @@ fn hand_command(shared: &Shared, req: &HandCommandRequest) -> HandCommandRespons
         };
     };
     let tool = w.hand_arm.tool_pose();
+    if w.physics.is_some() {
+        return physical_hand_command(shared, w, req);
+    }
     let (success, message) = match req.command {
         HandCommandRequest::PRESHAPE => {
             if !(req.aperture.is_finite()
@@ -892,6 +1162,162 @@ fn hand_command(shared: &Shared, req: &HandCommandRequest) -> HandCommandRespons
     }
 }
 
+/// `hand/command` on the physical hand: preshape rebuilds the fingers at
+/// the aperture, close squeezes with the grip force until the fingers stop,
+/// open releases and lets the world come to rest.
+fn physical_hand_command(
+    shared: &Shared,
+    mut w: std::sync::MutexGuard<'_, World>,
+    req: &HandCommandRequest,
+) -> HandCommandResponse {
+    let p = &shared.params;
+    let tool = w.hand_arm.tool_pose();
+    let before = snapshot(&w);
+    let mut during = "";
+    let mut released = None;
+    let (success, message, touch) = {
+        let World {
+            physics, hand, log, ..
+        } = &mut *w;
+        let Some(ph) = physics.as_mut() else {
+            return HandCommandResponse {
+                success: false,
+                message: "no physical world".into(),
+                ..Default::default()
+            };
+        };
+        match req.command {
+            HandCommandRequest::PRESHAPE => {
+                if !(req.aperture.is_finite()
+                    && req.aperture > 0.0
+                    && req.aperture <= p.hand.max_aperture + 1e-9)
+                {
+                    let m = format!(
+                        "aperture {} outside (0, {}]",
+                        req.aperture, p.hand.max_aperture
+                    );
+                    (false, m, ph.touch())
+                } else if ph.held().is_some() {
+                    (
+                        false,
+                        "the hand holds an object: open it first".into(),
+                        ph.touch(),
+                    )
+                } else {
+                    hand.layout = Layout::from_code(req.grasp_type);
+                    ph.set_layout(hand.layout, req.aperture);
+                    let c = ph.advance(&tool, 0.05);
+                    hand.aperture = ph.aperture();
+                    (
+                        true,
+                        format!("preshaped to {:.1} mm", req.aperture * 1e3),
+                        c.touch,
+                    )
+                }
+            }
+            HandCommandRequest::CLOSE => {
+                during = "close";
+                let c = ph.close(p.grip_force);
+                hand.aperture = ph.aperture();
+                hand.grip = p.grip_force;
+                hand.held = ph.held().map(|id| (id, Iso3::identity()));
+                let m = match ph.held() {
+                    Some(id) => format!("holding object {id} at {:.1} mm", hand.aperture * 1e3),
+                    None => format!("closed at {:.1} mm, holding nothing", hand.aperture * 1e3),
+                };
+                for (id, f) in &c.robot {
+                    if *id != 0 && *f >= p.physics.collision_force && Some(*id) != ph.held() {
+                        let e = (*id, "close".to_string());
+                        if !log.collisions.contains(&e) && !log.target_contacts.contains(&e) {
+                            log.target_contacts.push(e);
+                        }
+                    }
+                }
+                (true, m, c.touch)
+            }
+            HandCommandRequest::OPEN => {
+                during = "open";
+                // What the hand holds: the object it gripped, or failing
+                // that the one its inner sensors press.
+                let t = ph.touch();
+                released = ph.held().or_else(|| {
+                    t.inner_objects
+                        .iter()
+                        .zip(&t.inner)
+                        .filter(|(o, f)| o.is_some_and(|id| id != 0) && **f > 0.05)
+                        .max_by(|a, b| a.1.total_cmp(b.1))
+                        .and_then(|(o, _)| *o)
+                });
+                hand.held = None;
+                let c = ph.open(p.hand.max_aperture);
+                hand.aperture = ph.aperture();
+                (true, "opened".to_string(), c.touch)
+            }
+            c => (false, format!("unknown hand command {c}"), ph.touch()),
+        }
+    };
+    let mut message = message;
+    if !during.is_empty() {
+        let removed_before = w.log.removed.len();
+        sync_physics(&mut w, released, during);
+        if let Some(id) = released {
+            message = if w.log.removed.len() > removed_before {
+                format!("object {id} released off the table: removed from the scene")
+            } else {
+                w.log.released_on_table.push(id);
+                format!("object {id} released onto the table")
+            };
+        }
+        note_motion(&mut w, &before, during, p);
+    }
+    let noise = w.tactile_noise;
+    let tactile = tactile_message(&touch, noise, &mut w.rng);
+    let closed_width = w.hand.aperture;
+    drop(w);
+    let _ = shared.tactile.publish(tactile.clone());
+    publish_truth(shared);
+    HandCommandResponse {
+        success,
+        message,
+        closed_width,
+        tactile,
+    }
+}
+
+/// The fault's change carried into the physical world, which then comes to rest.
+fn physical_fault(w: &mut World, req: &InjectFaultRequest, p: &Params) -> Option<String> {
+    let World {
+        physics, objects, ..
+    } = &mut *w;
+    let ph = physics.as_mut()?;
+    match req.kind {
+        InjectFaultRequest::MOVE_OBJECT => {
+            if let Some(o) = objects.iter().find(|o| o.id == req.object_id) {
+                ph.place_object(o.id, &o.sq.world_from_object);
+            }
+        }
+        InjectFaultRequest::ADD_OBJECT => {
+            if let Some(o) = objects.last() {
+                let m = Material {
+                    density: p.physics.density,
+                    friction: p.physics.friction,
+                    restitution: p.physics.restitution,
+                };
+                if let Err(e) = ph.add_object(o, m) {
+                    let id = o.id;
+                    objects.retain(|o| o.id != id);
+                    return Some(e);
+                }
+            }
+        }
+        InjectFaultRequest::REMOVE_OBJECT => ph.remove_object(req.object_id),
+        _ => return None,
+    }
+    ph.settle(p.physics.settle_time);
+    sync_physics(w, None, "inject_fault");
+    None
+}
+
 fn inject_fault(shared: &Shared, req: &InjectFaultRequest) -> InjectFaultResponse {
     let Ok(mut w) = shared.world.lock() else {
         return InjectFaultResponse {
@@ -976,6 +1402,11 @@ fn inject_fault(shared: &Shared, req: &InjectFaultRequest) -> InjectFaultRespons
             format!("tactile noise {} must be a finite number >= 0", req.value),
         ),
         k => (false, format!("unknown fault kind {k}")),
+    };
+    let out = if out.0 {
+        physical_fault(&mut w, req, &shared.params).map_or(out, |e| (false, e))
+    } else {
+        out
     };
     drop(w);
     publish_truth(shared);

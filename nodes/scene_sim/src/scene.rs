@@ -15,7 +15,10 @@
 //!     lying: false              # true: the a3 axis lies horizontal (along yaw)
 //!     e1: 0.1                   # optional: overrides the shape's squareness
 //!     e2: 0.1
+//!     density: 700              # optional, kg/m^3; also friction, restitution
 //! ```
+//! `density`, `friction` and `restitution` at the top level set them for
+//! every object that gives none; else the simulator's `physics.*` apply.
 //! An upright object's centre is `a3` above the plane; a lying one's `a1`.
 
 use retrieval_geometry::Superquadric;
@@ -70,6 +73,15 @@ pub struct ObjectSpec {
     /// Squareness in x-y (overrides the shape's).
     #[serde(default)]
     pub e2: Option<f64>,
+    /// Density, kg/m^3 (overrides the scene's).
+    #[serde(default)]
+    pub density: Option<f64>,
+    /// Friction coefficient (overrides the scene's).
+    #[serde(default)]
+    pub friction: Option<f64>,
+    /// Restitution (overrides the scene's).
+    #[serde(default)]
+    pub restitution: Option<f64>,
 }
 
 fn default_shape() -> String {
@@ -86,6 +98,15 @@ pub struct SceneFile {
     /// Height of the support plane, metres.
     #[serde(default)]
     pub support_plane_z: f64,
+    /// Density of every object that gives none, kg/m^3 (default: the simulator's `physics.density`).
+    #[serde(default)]
+    pub density: Option<f64>,
+    /// Friction of every object that gives none (default: `physics.friction`).
+    #[serde(default)]
+    pub friction: Option<f64>,
+    /// Restitution of every object that gives none (default: `physics.restitution`).
+    #[serde(default)]
+    pub restitution: Option<f64>,
     /// The objects.
     pub objects: Vec<ObjectSpec>,
 }
@@ -163,6 +184,25 @@ impl ObjectSpec {
 }
 
 impl SceneFile {
+    /// Each object's material, in the order of [`Self::objects`]: its own,
+    /// else the scene's, else the simulator's defaults.
+    pub fn materials(
+        &self,
+        defaults: &crate::physics::PhysicsParams,
+    ) -> Vec<crate::physics::Material> {
+        self.objects
+            .iter()
+            .map(|o| crate::physics::Material {
+                density: o.density.or(self.density).unwrap_or(defaults.density),
+                friction: o.friction.or(self.friction).unwrap_or(defaults.friction),
+                restitution: o
+                    .restitution
+                    .or(self.restitution)
+                    .unwrap_or(defaults.restitution),
+            })
+            .collect()
+    }
+
     /// Parses a scene from YAML text.
     pub fn parse(text: &str, path: &str) -> Result<Self, SceneError> {
         yaml_serde::from_str(text).map_err(|e| SceneError::File {
@@ -190,6 +230,25 @@ impl SceneFile {
                     name: spec.name.clone(),
                     reason: "duplicate name".into(),
                 });
+            }
+            for (k, v) in [
+                ("density", spec.density.or(self.density)),
+                ("friction", spec.friction.or(self.friction)),
+                ("restitution", spec.restitution.or(self.restitution)),
+            ] {
+                if let Some(v) = v
+                    && !(v.is_finite()
+                        && v >= 0.0
+                        && (k != "density" || v > 0.0)
+                        && (k != "restitution" || v <= 1.0))
+                {
+                    return Err(SceneError::Object {
+                        name: spec.name.clone(),
+                        reason: format!(
+                            "{k} = {v} is out of range (density > 0, friction >= 0, restitution in [0, 1])"
+                        ),
+                    });
+                }
             }
             let sq = spec.to_superquadric(self.support_plane_z)?;
             #[allow(clippy::cast_possible_truncation)]

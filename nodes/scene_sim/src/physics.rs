@@ -1,0 +1,1083 @@
+//! Rigid-body physics of the scene and the hand, with `rapier3d-f64`.
+//!
+//! - The table is a fixed box whose top is the support plane and whose
+//!   footprint is the table's extent: an object pushed or released past its
+//!   edge falls.
+//! - Every object is a dynamic body: a convex hull of its superquadric's
+//!   surface sampled in (eta, omega) (the renderer draws the exact
+//!   superquadric at the body's pose), its mass from its density, its own
+//!   friction and restitution.
+//! - The hand: the palm and the wrist are one kinematic body that follows
+//!   the hand arm's tool pose; each finger is a dynamic body on a prismatic
+//!   joint to the palm along its closing direction, driven by a motor. Closing
+//!   is a velocity motor whose force is capped at the grip force, so a finger
+//!   stops where the object pushes back with that force, and what the object
+//!   feels is that force; open and preshaped fingers are held by a stiff
+//!   position motor.
+//! - The tactile sensors read the engine's contact impulses on each finger:
+//!   a contact whose normal points along the finger's inward direction
+//!   (within 45 degrees) is on the inner face, any other (the outer face, the
+//!   tip, the sides) is an outer contact.
+//!
+//! Units are SI; rapier's types (glam) are converted at this module's
+//! boundary, the rest of the crate speaks nalgebra.
+
+use rapier3d_f64::math::{Pose, Rotation, Vector};
+use rapier3d_f64::prelude::{
+    CoefficientCombineRule, ColliderBuilder, ColliderHandle, Group, ImpulseJointHandle,
+    InteractionGroups, InteractionTestMode, JointAxis, MotorModel, PhysicsWorld,
+    PrismaticJointBuilder, RigidBodyBuilder, RigidBodyHandle,
+};
+use retrieval_geometry::hand::HandModel;
+use retrieval_geometry::{Iso3, Vec3};
+use serde::{Deserialize, Serialize};
+
+use crate::hand_sim::{Finger, Layout, Touch, fingers};
+use crate::scene::WorldObject;
+
+/// Parameters of the physical world (`physics.*` of `config/scene_sim.yaml`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PhysicsParams {
+    /// Simulate rigid-body physics; false: the geometric hand of earlier
+    /// versions (a grasp holds when every finger touches the object).
+    pub enabled: bool,
+    /// Physics time step, seconds.
+    pub step: f64,
+    /// Density of an object the scene gives none, kg/m^3.
+    pub density: f64,
+    /// Friction coefficient of an object the scene gives none.
+    pub friction: f64,
+    /// Restitution of an object the scene gives none.
+    pub restitution: f64,
+    /// Friction of the finger pads; a pad-object contact takes the smaller of the two.
+    pub finger_friction: f64,
+    /// Mass of one finger, kg.
+    pub finger_mass: f64,
+    /// Largest force of a finger held open or preshaped, newtons.
+    pub finger_hold_force: f64,
+    /// Speed of a closing finger, m/s.
+    pub closing_speed: f64,
+    /// Longest time the scene is given to come to rest after it is loaded or
+    /// changed, seconds.
+    pub settle_time: f64,
+    /// Samples of a hull along each of the superquadric's two angles.
+    pub hull_samples: u32,
+    /// An object displaced further than this by a hand motion is logged as moved, metres.
+    pub moved_threshold: f64,
+    /// An object tilted further than this by a hand motion is logged as toppled, radians.
+    pub topple_angle: f64,
+    /// Largest acceleration of the hand arm's tool along a line, m/s^2.
+    pub hand_acceleration: f64,
+    /// Largest acceleration of the hand arm's joints in a free move, rad/s^2.
+    pub joint_acceleration: f64,
+    /// A contact between the robot (or the object it carries) and another
+    /// object above this force is a true collision, newtons.
+    pub collision_force: f64,
+    /// Angular damping of the objects, 1/s: the rolling resistance the
+    /// engine lacks (an ellipsoid or a lying cylinder would roll on forever).
+    pub angular_damping: f64,
+}
+
+impl Default for PhysicsParams {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            step: 0.004,
+            density: 700.0,
+            friction: 0.5,
+            restitution: 0.05,
+            finger_friction: 1.0,
+            finger_mass: 0.05,
+            finger_hold_force: 40.0,
+            closing_speed: 0.05,
+            settle_time: 2.0,
+            hull_samples: 24,
+            moved_threshold: 0.005,
+            topple_angle: 0.5,
+            hand_acceleration: 1.0,
+            joint_acceleration: 4.0,
+            collision_force: 0.3,
+            angular_damping: 0.5,
+        }
+    }
+}
+
+impl PhysicsParams {
+    /// Checks the values.
+    pub fn validate(&self) -> Result<(), String> {
+        let positive = [
+            ("physics.step", self.step),
+            ("physics.density", self.density),
+            ("physics.finger_mass", self.finger_mass),
+            ("physics.finger_hold_force", self.finger_hold_force),
+            ("physics.closing_speed", self.closing_speed),
+            ("physics.moved_threshold", self.moved_threshold),
+            ("physics.topple_angle", self.topple_angle),
+            ("physics.hand_acceleration", self.hand_acceleration),
+            ("physics.joint_acceleration", self.joint_acceleration),
+            ("physics.collision_force", self.collision_force),
+        ];
+        for (name, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("{name} = {v} must be a positive number"));
+            }
+        }
+        if self.step > 0.02 {
+            return Err(format!(
+                "physics.step = {} must be at most 0.02 s",
+                self.step
+            ));
+        }
+        for (name, v) in [
+            ("physics.friction", self.friction),
+            ("physics.finger_friction", self.finger_friction),
+            ("physics.restitution", self.restitution),
+            ("physics.settle_time", self.settle_time),
+            ("physics.angular_damping", self.angular_damping),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!("{name} = {v} must be a number >= 0"));
+            }
+        }
+        if self.restitution > 1.0 {
+            return Err(format!(
+                "physics.restitution = {} must lie in [0, 1]",
+                self.restitution
+            ));
+        }
+        if !(8..=96).contains(&self.hull_samples) {
+            return Err(format!(
+                "physics.hull_samples = {} must lie in [8, 96]",
+                self.hull_samples
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// An object's material.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Material {
+    /// kg/m^3.
+    pub density: f64,
+    /// Coulomb friction coefficient.
+    pub friction: f64,
+    /// Restitution.
+    pub restitution: f64,
+}
+
+const TABLE: Group = Group::GROUP_1;
+const OBJECTS: Group = Group::GROUP_2;
+const ROBOT: Group = Group::GROUP_3;
+
+fn groups(member: Group, filter: Group) -> InteractionGroups {
+    InteractionGroups::new(member, filter, InteractionTestMode::And)
+}
+
+fn to_vector(v: &Vec3) -> Vector {
+    Vector::new(v.x, v.y, v.z)
+}
+
+fn from_vector(v: Vector) -> Vec3 {
+    Vec3::new(v.x, v.y, v.z)
+}
+
+/// nalgebra isometry to rapier pose.
+pub fn to_pose(iso: &Iso3) -> Pose {
+    let q = iso.rotation.quaternion();
+    Pose::from_parts(
+        to_vector(&iso.translation.vector),
+        Rotation::from_xyzw(q.i, q.j, q.k, q.w).normalize(),
+    )
+}
+
+/// rapier pose to nalgebra isometry.
+pub fn from_pose(p: &Pose) -> Iso3 {
+    let r = p.rotation;
+    Iso3::from_parts(
+        nalgebra::Translation3::new(p.translation.x, p.translation.y, p.translation.z),
+        nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(r.w, r.x, r.y, r.z)),
+    )
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Body {
+    id: u32,
+    body: RigidBodyHandle,
+    collider: ColliderHandle,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct FingerBody {
+    finger: Finger,
+    body: RigidBodyHandle,
+    collider: ColliderHandle,
+    joint: ImpulseJointHandle,
+}
+
+/// What the robot touched during an [`Physics::advance`] and how the hand
+/// feels at its end.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Contacts {
+    /// The tactile readings at the end (0 = the table among the objects).
+    pub touch: Touch,
+    /// Peak contact force between any robot part (finger, palm, wrist) and
+    /// each object it touched, newtons; the table is object 0.
+    pub robot: Vec<(u32, f64)>,
+    /// Peak contact force between the carried object and each other object it touched, newtons.
+    pub carried: Vec<(u32, f64)>,
+    /// The held object, if it left the hand during the motion.
+    pub lost: Option<u32>,
+}
+
+/// The normal impulse the solver applied through a manifold's contacts, N s.
+fn manifold_impulse(m: &rapier3d_f64::geometry::ContactManifold) -> f64 {
+    m.points.iter().map(|p| p.data.impulse).sum()
+}
+
+fn raise(list: &mut Vec<(u32, f64)>, id: u32, f: f64) {
+    match list.iter_mut().find(|(i, _)| *i == id) {
+        Some(e) => e.1 = e.1.max(f),
+        None => list.push((id, f)),
+    }
+}
+
+/// The physical world.
+pub struct Physics {
+    world: PhysicsWorld,
+    params: PhysicsParams,
+    hand: HandModel,
+    plane_z: f64,
+    table: ColliderHandle,
+    objects: Vec<Body>,
+    palm: RigidBodyHandle,
+    palm_colliders: Vec<ColliderHandle>,
+    fingers: Vec<FingerBody>,
+    layout: Layout,
+    tool: Iso3,
+    held: Option<u32>,
+    grip: f64,
+}
+
+impl std::fmt::Debug for Physics {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Physics")
+            .field("objects", &self.objects.len())
+            .field("layout", &self.layout)
+            .field("held", &self.held)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Surface samples of a superquadric in its own frame, uniform in its two
+/// angles (the poles included).
+pub fn hull_points(o: &WorldObject, samples: u32) -> Vec<Vector> {
+    let n = samples.max(4);
+    let mut out = Vec::new();
+    for i in 0..=n {
+        let eta = -std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * f64::from(i) / f64::from(n);
+        for j in 0..(2 * n) {
+            let omega = -std::f64::consts::PI + std::f64::consts::PI * f64::from(j) / f64::from(n);
+            let p = retrieval_geometry::superquadric::surface_point_local(
+                o.sq.a, o.sq.e1, o.sq.e2, eta, omega,
+            );
+            out.push(to_vector(&p));
+        }
+    }
+    out
+}
+
+/// The collision shape of an object: a primitive when the superquadric is,
+/// to the scanner's resolution, one: a box (both squarenesses at most 0.2:
+/// the edges' rounding is under 4 % of the semi-axis), an upright circular
+/// cylinder, a sphere, or for squarenesses in (0.2, 0.6] a box with rounded
+/// edges whose rounding meets the superquadric on the diagonal; else the
+/// convex hull of its surface (the rounder shapes, which rest on a vertex or
+/// a small facet). A flat face of a hull has many vertices, and parry's
+/// contact manifolds take at most four of them, so a hull resting on such a
+/// face rocks and walks (measured: 9 mm in 10 s for a box of squareness
+/// 0.1); primitives rest still.
+fn object_shape(o: &WorldObject, samples: u32) -> Result<ColliderBuilder, String> {
+    let [a1, a2, a3] = o.sq.a;
+    let (e1, e2) = (o.sq.e1, o.sq.e2);
+    {
+        if e1 <= 0.2 && e2 <= 0.2 {
+            return Ok(ColliderBuilder::cuboid(a1, a2, a3));
+        }
+        if e1 <= 0.2 && (0.95..=1.05).contains(&e2) && (a1 - a2).abs() <= 1e-4 {
+            // parry's cylinder stands along its y axis; the object's is z.
+            return Ok(
+                ColliderBuilder::cylinder(a3, a1.max(a2)).rotation(Vector::new(
+                    std::f64::consts::FRAC_PI_2,
+                    0.0,
+                    0.0,
+                )),
+            );
+        }
+        if (0.95..=1.05).contains(&e1)
+            && (0.95..=1.05).contains(&e2)
+            && (a1 - a2).abs() <= 1e-4
+            && (a2 - a3).abs() <= 1e-4
+        {
+            return Ok(ColliderBuilder::ball(a1));
+        }
+        let e = e1.max(e2);
+        if e1 > 0.2 && e2 > 0.2 && e <= 0.6 {
+            // On the diagonal the superquadric reaches 2^(-e/2) of the box's
+            // corner; a rounded box of border b reaches 1 - b (1 - 1/sqrt 2).
+            let b = (1.0 - 2f64.powf(-e / 2.0)) / (1.0 - std::f64::consts::FRAC_1_SQRT_2)
+                * a1.min(a2).min(a3);
+            return Ok(ColliderBuilder::round_cuboid(a1 - b, a2 - b, a3 - b, b));
+        }
+    }
+    ColliderBuilder::convex_hull(&hull_points(o, samples))
+        .ok_or_else(|| format!("object {}: no convex hull of its surface", o.id))
+}
+
+impl Physics {
+    /// The world of `objects` on a table at `plane_z` spanning `extent`
+    /// `[x_min, x_max, y_min, y_max]`, the hand open at `tool`.
+    pub fn new(
+        objects: &[(WorldObject, Material)],
+        plane_z: f64,
+        extent: [f64; 4],
+        hand: HandModel,
+        tool: &Iso3,
+        params: PhysicsParams,
+    ) -> Result<Self, String> {
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vector::new(0.0, 0.0, -9.81);
+        world.integration_parameters.dt = params.step;
+        // Objects are centimetres across: tolerances scale with this.
+        world.integration_parameters.length_unit = 0.01;
+        world.integration_parameters.num_solver_iterations = 8;
+        // rapier's default contacts (30 Hz) are soft enough for a 5 N finger
+        // of 50 g to sink centimetres into what it squeezes; stiffen them.
+        world.integration_parameters.contact_softness =
+            rapier3d_f64::dynamics::SpringCoefficients::new(200.0, 5.0);
+        world.integration_parameters.static_contact_softness =
+            rapier3d_f64::dynamics::SpringCoefficients::new(400.0, 5.0);
+        let half = [
+            (extent[1] - extent[0]) / 2.0,
+            (extent[3] - extent[2]) / 2.0,
+            0.05,
+        ];
+        let table_body = world.insert_body(RigidBodyBuilder::fixed().translation(Vector::new(
+            (extent[0] + extent[1]) / 2.0,
+            (extent[2] + extent[3]) / 2.0,
+            plane_z - half[2],
+        )));
+        let table = world.insert_collider(
+            ColliderBuilder::cuboid(half[0], half[1], half[2])
+                .friction(params.friction)
+                .collision_groups(groups(TABLE, OBJECTS | ROBOT)),
+            Some(table_body),
+        );
+        let palm =
+            world.insert_body(RigidBodyBuilder::kinematic_position_based().pose(to_pose(tool)));
+        let mut palm_colliders = Vec::new();
+        let to_z = Rotation::from_rotation_x(std::f64::consts::FRAC_PI_2);
+        let palm_half = 0.01;
+        palm_colliders.push(
+            world.insert_collider(
+                ColliderBuilder::cylinder(palm_half, hand.palm_radius)
+                    .position(Pose::from_parts(
+                        Vector::new(0.0, 0.0, hand.palm_to_wrist - palm_half),
+                        to_z,
+                    ))
+                    .collision_groups(groups(ROBOT, OBJECTS | TABLE)),
+                Some(palm),
+            ),
+        );
+        let wrist_half = ((hand.palm_to_wrist - 2.0 * palm_half) / 2.0).max(0.005);
+        palm_colliders.push(
+            world.insert_collider(
+                ColliderBuilder::cylinder(wrist_half, 0.035)
+                    .position(Pose::from_parts(Vector::new(0.0, 0.0, wrist_half), to_z))
+                    .collision_groups(groups(ROBOT, OBJECTS | TABLE)),
+                Some(palm),
+            ),
+        );
+        let mut physics = Self {
+            world,
+            params,
+            hand,
+            plane_z,
+            table,
+            objects: Vec::new(),
+            palm,
+            palm_colliders,
+            fingers: Vec::new(),
+            layout: Layout::Cylindrical,
+            tool: *tool,
+            held: None,
+            grip: 0.0,
+        };
+        for (o, m) in objects {
+            physics.add_object(o, *m)?;
+        }
+        let open = physics.hand.max_aperture;
+        physics.set_layout(Layout::Cylindrical, open);
+        Ok(physics)
+    }
+
+    /// Adds an object as a dynamic body.
+    pub fn add_object(&mut self, o: &WorldObject, m: Material) -> Result<(), String> {
+        let hull = object_shape(o, self.params.hull_samples)?;
+        let body = self.world.insert_body(
+            RigidBodyBuilder::dynamic()
+                .pose(to_pose(&o.sq.world_from_object))
+                .angular_damping(self.params.angular_damping)
+                .ccd_enabled(true)
+                .user_data(u128::from(o.id)),
+        );
+        let collider = self.world.insert_collider(
+            hull.density(m.density)
+                .friction(m.friction)
+                .restitution(m.restitution)
+                .collision_groups(groups(OBJECTS, TABLE | OBJECTS | ROBOT))
+                .user_data(u128::from(o.id)),
+            Some(body),
+        );
+        self.objects.push(Body {
+            id: o.id,
+            body,
+            collider,
+        });
+        Ok(())
+    }
+
+    /// Removes an object (taken out of the scene).
+    pub fn remove_object(&mut self, id: u32) {
+        if let Some(i) = self.objects.iter().position(|b| b.id == id) {
+            let b = self.objects.remove(i);
+            self.world.remove_body(b.body);
+        }
+        if self.held == Some(id) {
+            self.held = None;
+        }
+    }
+
+    /// Puts an object at a pose, at rest.
+    pub fn place_object(&mut self, id: u32, pose: &Iso3) {
+        if let Some(b) = self.objects.iter().find(|b| b.id == id)
+            && let Some(body) = self.world.bodies.get_mut(b.body)
+        {
+            body.set_position(to_pose(pose), true);
+            body.set_linvel(Vector::ZERO, true);
+            body.set_angvel(Vector::ZERO, true);
+        }
+    }
+
+    /// Every object's pose.
+    pub fn poses(&self) -> Vec<(u32, Iso3)> {
+        self.objects
+            .iter()
+            .filter_map(|b| {
+                self.world
+                    .bodies
+                    .get(b.body)
+                    .map(|body| (b.id, from_pose(body.position())))
+            })
+            .collect()
+    }
+
+    /// The object's mass, kg.
+    pub fn mass(&self, id: u32) -> Option<f64> {
+        let b = self.objects.iter().find(|b| b.id == id)?;
+        self.world.bodies.get(b.body).map(|b| b.mass())
+    }
+
+    /// The held object.
+    pub fn held(&self) -> Option<u32> {
+        self.held
+    }
+
+    /// The finger layout.
+    pub fn layout(&self) -> Layout {
+        self.layout
+    }
+
+    /// Objects fallen below the table top by more than `depth` metres (off the table).
+    pub fn fallen(&self, depth: f64) -> Vec<u32> {
+        self.poses()
+            .into_iter()
+            .filter(|(_, p)| p.translation.z < self.plane_z - depth)
+            .map(|(id, _)| id)
+            .collect()
+    }
+
+    /// True when every object is asleep (at rest).
+    pub fn at_rest(&self) -> bool {
+        self.objects.iter().all(|b| {
+            self.world
+                .bodies
+                .get(b.body)
+                .is_none_or(|body| body.is_sleeping() || body.linvel().length() < 1e-4)
+        })
+    }
+
+    fn finger_rotation(f: &Finger) -> nalgebra::UnitQuaternion<f64> {
+        let out = Vec3::new(f.out.x, f.out.y, 0.0);
+        let perp = Vec3::new(-f.out.y, f.out.x, 0.0);
+        nalgebra::UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_basis_unchecked(
+            &[out, perp, Vec3::z()],
+        ))
+    }
+
+    /// The finger's joint anchor on the palm (the tool frame) and its closing axis (outward).
+    fn anchor(&self, f: &Finger) -> (Vec3, Vec3) {
+        let perp = Vec3::new(-f.out.y, f.out.x, 0.0);
+        (
+            perp * f.lateral
+                + Vec3::z() * (self.hand.palm_to_wrist + self.hand.finger_length / 2.0),
+            Vec3::new(f.out.x, f.out.y, 0.0),
+        )
+    }
+
+    /// The finger body's pose in the tool frame with its inner face `r` from the axis.
+    fn finger_local(&self, f: &Finger, r: f64) -> Iso3 {
+        let (anchor, axis) = self.anchor(f);
+        Iso3::from_parts(
+            nalgebra::Translation3::from(anchor + axis * (r + self.hand.finger_thickness / 2.0)),
+            nalgebra::UnitQuaternion::identity(),
+        )
+    }
+
+    /// Rebuilds the fingers in `layout`, their inner faces `aperture / 2` from the axis.
+    pub fn set_layout(&mut self, layout: Layout, aperture: f64) {
+        for f in std::mem::take(&mut self.fingers) {
+            self.world.remove_body(f.body);
+        }
+        self.layout = layout;
+        self.held = None;
+        let r = aperture / 2.0;
+        let t = self.hand.finger_thickness;
+        let max_r = self.hand.max_aperture / 2.0;
+        for finger in fingers(layout, &self.hand) {
+            let pose = self.tool * self.finger_local(&finger, r);
+            let body = self.world.insert_body(
+                RigidBodyBuilder::dynamic()
+                    .pose(to_pose(&pose))
+                    .can_sleep(false)
+                    .ccd_enabled(true),
+            );
+            let rot = Self::finger_rotation(&finger);
+            let collider = self.world.insert_collider(
+                ColliderBuilder::cuboid(
+                    t / 2.0,
+                    self.hand.finger_width / 2.0,
+                    self.hand.finger_length / 2.0,
+                )
+                .position(to_pose(&Iso3::from_parts(
+                    nalgebra::Translation3::identity(),
+                    rot,
+                )))
+                .mass(self.params.finger_mass)
+                .friction(self.params.finger_friction)
+                .friction_combine_rule(CoefficientCombineRule::Min)
+                .collision_groups(groups(ROBOT, OBJECTS | TABLE)),
+                Some(body),
+            );
+            let (anchor, axis) = self.anchor(&finger);
+            let joint = PrismaticJointBuilder::new(to_vector(&axis))
+                .local_anchor1(to_vector(&anchor))
+                .local_anchor2(Vector::ZERO)
+                .limits([t / 2.0, max_r + t / 2.0])
+                .motor_model(MotorModel::ForceBased)
+                .motor_position(r + t / 2.0, 4000.0, 100.0)
+                .motor_max_force(self.params.finger_hold_force)
+                .contacts_enabled(false);
+            let joint = self.world.insert_impulse_joint(self.palm, body, joint);
+            self.fingers.push(FingerBody {
+                finger,
+                body,
+                collider,
+                joint,
+            });
+        }
+    }
+
+    /// Each finger's inner face distance from the axis, metres.
+    pub fn finger_radii(&self) -> Vec<f64> {
+        self.fingers
+            .iter()
+            .map(|f| {
+                let (anchor, axis) = self.anchor(&f.finger);
+                let p = self
+                    .world
+                    .bodies
+                    .get(f.body)
+                    .map(|b| from_pose(b.position()).translation.vector)
+                    .unwrap_or_default();
+                let local = self.tool.inverse_transform_point(&p.into()).coords;
+                (local - anchor).dot(&axis) - self.hand.finger_thickness / 2.0
+            })
+            .collect()
+    }
+
+    /// The opening between the thumb's inner face and the opposing fingers'
+    /// (for three fingers at 120 degrees, twice their mean distance from the axis).
+    pub fn aperture(&self) -> f64 {
+        let r = self.finger_radii();
+        match self.layout {
+            Layout::Spherical => 2.0 * r.iter().sum::<f64>() / r.len().max(1) as f64,
+            _ => {
+                let others = &r[1.min(r.len())..];
+                r.first().copied().unwrap_or(0.0)
+                    + others.iter().sum::<f64>() / others.len().max(1) as f64
+            }
+        }
+    }
+
+    fn drive_fingers(&mut self, close: Option<f64>, radius: f64) {
+        let t = self.hand.finger_thickness;
+        // The thumb stands against the others: it pushes with their sum, so
+        // the object stays where it is (the spherical layout is balanced at 120 degrees).
+        let opposing = match self.layout {
+            Layout::Spherical => 1.0,
+            _ => (self.fingers.len().max(2) - 1) as f64,
+        };
+        for (k, f) in self.fingers.iter().enumerate() {
+            if let Some(j) = self.world.impulse_joints.get_mut(f.joint, true) {
+                match close {
+                    Some(force) => {
+                        let force = if k == 0 { force * opposing } else { force };
+                        j.data
+                            .set_motor_velocity(JointAxis::LinX, -self.params.closing_speed, 1000.0)
+                            .set_motor_max_force(JointAxis::LinX, force);
+                    }
+                    None => {
+                        j.data
+                            .set_motor(JointAxis::LinX, radius + t / 2.0, 0.0, 4000.0, 100.0)
+                            .set_motor_max_force(JointAxis::LinX, self.params.finger_hold_force);
+                    }
+                }
+            }
+        }
+    }
+
+    /// One physics step with the palm moving to `palm`; folds the contacts into `acc`.
+    fn step(&mut self, palm: &Iso3, acc: &mut Contacts) {
+        if let Some(b) = self.world.bodies.get_mut(self.palm) {
+            b.set_next_kinematic_position(to_pose(palm));
+        }
+        self.world.step();
+        self.tool = *palm;
+        let dt = self.params.step;
+        let carried = self.held;
+        let id_of = |c: ColliderHandle, s: &Self| -> Option<u32> {
+            if c == s.table {
+                return Some(0);
+            }
+            s.objects.iter().find(|b| b.collider == c).map(|b| b.id)
+        };
+        let robot: Vec<ColliderHandle> = self
+            .palm_colliders
+            .iter()
+            .copied()
+            .chain(self.fingers.iter().map(|f| f.collider))
+            .collect();
+        for c in &robot {
+            for pair in self.world.narrow_phase.contact_pairs_with(*c) {
+                let other = if pair.collider1 == *c {
+                    pair.collider2
+                } else {
+                    pair.collider1
+                };
+                let Some(id) = id_of(other, self) else {
+                    continue;
+                };
+                let f: f64 = pair
+                    .solver_manifolds()
+                    .iter()
+                    .map(manifold_impulse)
+                    .sum::<f64>()
+                    / dt;
+                if f > 0.0 && Some(id) != carried {
+                    raise(&mut acc.robot, id, f);
+                }
+            }
+        }
+        if let Some(h) = carried
+            && let Some(hb) = self.objects.iter().find(|b| b.id == h).copied()
+        {
+            for pair in self.world.narrow_phase.contact_pairs_with(hb.collider) {
+                let other = if pair.collider1 == hb.collider {
+                    pair.collider2
+                } else {
+                    pair.collider1
+                };
+                let Some(id) = id_of(other, self) else {
+                    continue;
+                };
+                if id == 0 {
+                    continue;
+                }
+                let f: f64 = pair
+                    .solver_manifolds()
+                    .iter()
+                    .map(manifold_impulse)
+                    .sum::<f64>()
+                    / dt;
+                if f > 0.0 {
+                    raise(&mut acc.carried, id, f);
+                }
+            }
+        }
+    }
+
+    /// The tactile readings now.
+    pub fn touch(&self) -> Touch {
+        let dt = self.params.step;
+        let mut t = Touch::default();
+        for f in &self.fingers {
+            let inward = self
+                .world
+                .bodies
+                .get(self.palm)
+                .map(|p| p.position().rotation * Vector::new(-f.finger.out.x, -f.finger.out.y, 0.0))
+                .unwrap_or(Vector::ZERO);
+            let (mut outer, mut inner) = (0.0f64, 0.0f64);
+            let mut inner_best: Option<(f64, u32)> = None;
+            for pair in self.world.narrow_phase.contact_pairs_with(f.collider) {
+                let (other, sign) = if pair.collider1 == f.collider {
+                    (pair.collider2, 1.0)
+                } else {
+                    (pair.collider1, -1.0)
+                };
+                let id = if other == self.table {
+                    0
+                } else if let Some(b) = self.objects.iter().find(|b| b.collider == other) {
+                    b.id
+                } else {
+                    continue;
+                };
+                for m in pair.solver_manifolds() {
+                    let force = manifold_impulse(m) / dt;
+                    if force <= 1e-6 {
+                        continue;
+                    }
+                    // The normal from the finger towards the other body.
+                    let n = m.data.normal * sign;
+                    if n.dot(inward) > 0.7 {
+                        inner += force;
+                        if inner_best.is_none_or(|(b, _)| force > b) {
+                            inner_best = Some((force, id));
+                        }
+                    } else {
+                        outer += force;
+                        if !t.outer_objects.contains(&id) {
+                            t.outer_objects.push(id);
+                        }
+                    }
+                }
+            }
+            t.outer.push(outer);
+            t.inner.push(inner);
+            t.inner_objects.push(inner_best.map(|(_, id)| id));
+        }
+        t
+    }
+
+    /// The object held between the thumb and an opposing finger, each pressing
+    /// it with at least half the grip force.
+    fn gripped(&self, t: &Touch) -> Option<u32> {
+        let min = 0.5 * self.grip;
+        let thumb = t.inner_objects.first().copied().flatten()?;
+        if thumb == 0 || t.inner.first().copied().unwrap_or(0.0) < min {
+            return None;
+        }
+        let opposed = t
+            .inner_objects
+            .iter()
+            .zip(&t.inner)
+            .skip(1)
+            .any(|(o, f)| *o == Some(thumb) && *f >= min);
+        opposed.then_some(thumb)
+    }
+
+    /// Moves the palm from where it is to `target` over `duration` seconds
+    /// (rotation slerped), stepping the world; returns what was touched.
+    pub fn advance(&mut self, target: &Iso3, duration: f64) -> Contacts {
+        let mut acc = Contacts::default();
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let n = ((duration / self.params.step).ceil() as usize).max(1);
+        let start = self.tool;
+        let mut lost_for = 0.0;
+        for k in 1..=n {
+            #[allow(clippy::cast_precision_loss)]
+            let s = k as f64 / n as f64;
+            let palm = start.lerp_slerp(target, s);
+            self.step(&palm, &mut acc);
+            if let Some(h) = self.held {
+                let t = self.touch();
+                let touching = t
+                    .inner_objects
+                    .iter()
+                    .zip(&t.inner)
+                    .filter(|(o, f)| **o == Some(h) && **f > 0.05)
+                    .count();
+                if touching >= 2 {
+                    lost_for = 0.0;
+                } else {
+                    lost_for += self.params.step;
+                    if lost_for >= 0.1 {
+                        acc.lost = Some(h);
+                        self.held = None;
+                    }
+                }
+            }
+        }
+        acc.touch = self.touch();
+        acc
+    }
+
+    /// Lets the world run with the palm still for up to `max_time` seconds,
+    /// until every object is at rest; returns the time it took.
+    pub fn settle(&mut self, max_time: f64) -> f64 {
+        let mut t = 0.0;
+        let tool = self.tool;
+        let mut acc = Contacts::default();
+        while t < max_time {
+            self.step(&tool, &mut acc);
+            t += self.params.step;
+            if t > 0.1 && self.at_rest() {
+                break;
+            }
+        }
+        t
+    }
+
+    /// Closes the fingers with `grip` newtons each until they stop (on an
+    /// object or shut), at most 2 s; the object gripped between the thumb
+    /// and an opposing finger is then held.
+    pub fn close(&mut self, grip: f64) -> Contacts {
+        self.grip = grip;
+        self.held = None;
+        self.drive_fingers(Some(grip), 0.0);
+        let tool = self.tool;
+        let mut acc = Contacts::default();
+        let mut last = self.finger_radii();
+        let mut still = 0.0;
+        let mut t = 0.0;
+        while t < 2.0 {
+            self.step(&tool, &mut acc);
+            t += self.params.step;
+            let r = self.finger_radii();
+            let moved = r
+                .iter()
+                .zip(&last)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            last = r;
+            if moved < 1e-6 {
+                still += self.params.step;
+            } else {
+                still = 0.0;
+            }
+            if still >= 0.05 {
+                break;
+            }
+        }
+        acc.touch = self.touch();
+        self.held = self.gripped(&acc.touch);
+        acc
+    }
+
+    /// Opens the fingers to `aperture` (releasing what they hold) and lets
+    /// the world settle, at most `settle_time`.
+    pub fn open(&mut self, aperture: f64) -> Contacts {
+        self.held = None;
+        self.grip = 0.0;
+        self.drive_fingers(None, aperture / 2.0);
+        let tool = self.tool;
+        let mut acc = Contacts::default();
+        let mut t = 0.0;
+        while t < 0.3 {
+            self.step(&tool, &mut acc);
+            t += self.params.step;
+        }
+        let rest = self.params.settle_time;
+        let mut s = 0.0;
+        while s < rest {
+            self.step(&tool, &mut acc);
+            s += self.params.step;
+            if self.at_rest() {
+                break;
+            }
+        }
+        acc.touch = self.touch();
+        acc
+    }
+
+    /// The palm's pose.
+    pub fn tool(&self) -> Iso3 {
+        self.tool
+    }
+
+    /// Moves the palm to `tool` at once (the hand far from everything).
+    pub fn teleport_hand(&mut self, tool: &Iso3) {
+        let radii = self.finger_radii();
+        self.tool = *tool;
+        if let Some(b) = self.world.bodies.get_mut(self.palm) {
+            b.set_position(to_pose(tool), true);
+        }
+        let local: Vec<Iso3> = self
+            .fingers
+            .iter()
+            .zip(&radii)
+            .map(|(f, r)| self.finger_local(&f.finger, *r))
+            .collect();
+        for (f, l) in self.fingers.iter().zip(local) {
+            if let Some(b) = self.world.bodies.get_mut(f.body) {
+                b.set_position(to_pose(&(tool * l)), true);
+                b.set_linvel(Vector::ZERO, true);
+                b.set_angvel(Vector::ZERO, true);
+            }
+        }
+    }
+
+    /// Contacts of the object's body now: (other object or 0 for the table, force).
+    pub fn object_contacts(&self, id: u32) -> Vec<(u32, f64)> {
+        let Some(b) = self.objects.iter().find(|b| b.id == id) else {
+            return Vec::new();
+        };
+        let mut out = Vec::new();
+        for pair in self.world.narrow_phase.contact_pairs_with(b.collider) {
+            let other = if pair.collider1 == b.collider {
+                pair.collider2
+            } else {
+                pair.collider1
+            };
+            let oid = if other == self.table {
+                0
+            } else if let Some(o) = self.objects.iter().find(|o| o.collider == other) {
+                o.id
+            } else {
+                continue;
+            };
+            let f: f64 = pair
+                .solver_manifolds()
+                .iter()
+                .map(manifold_impulse)
+                .sum::<f64>()
+                / self.params.step;
+            if f > 0.0 {
+                raise(&mut out, oid, f);
+            }
+        }
+        out
+    }
+
+    /// A point's world position from the palm frame (tests).
+    pub fn world_point(&self, local: &Vec3) -> Vec3 {
+        from_vector(to_vector(
+            &self.tool.transform_point(&(*local).into()).coords,
+        ))
+    }
+}
+
+/// Durations of the steps of a path under a trapezoidal speed profile: top
+/// speed `v`, acceleration `a`, from rest to rest; `lengths` are the steps'
+/// lengths (any unit, the same as `v` and `a`).
+pub fn trapezoid_durations(lengths: &[f64], v: f64, a: f64) -> Vec<f64> {
+    let total: f64 = lengths.iter().sum();
+    if total <= 0.0 || !(v > 0.0 && a > 0.0) {
+        return lengths
+            .iter()
+            .map(|l| if v > 0.0 { l / v } else { 0.0 })
+            .collect();
+    }
+    // Peak speed: v, or lower when the path is too short to reach it.
+    let vp = v.min((a * total).sqrt());
+    let d_acc = vp * vp / (2.0 * a);
+    let t_of = |s: f64| -> f64 {
+        if s <= d_acc {
+            (2.0 * s / a).sqrt()
+        } else if s <= total - d_acc {
+            vp / a + (s - d_acc) / vp
+        } else {
+            let cruise = (total - 2.0 * d_acc).max(0.0) / vp;
+            let rem = (total - s).max(0.0);
+            2.0 * vp / a + cruise - (2.0 * rem / a).sqrt()
+        }
+    };
+    let mut s = 0.0;
+    let mut prev = 0.0;
+    lengths
+        .iter()
+        .map(|l| {
+            s += l;
+            let t = t_of(s.min(total));
+            let d = (t - prev).max(0.0);
+            prev = t;
+            d
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::SceneFile;
+    use retrieval_geometry::puma560::tool_down;
+
+    fn far() -> Iso3 {
+        tool_down(Vec3::new(0.0, -0.25, 0.6), 0.0)
+    }
+
+    #[test]
+    fn trapezoid_starts_and_ends_slowly_and_keeps_the_top_speed() {
+        let d = trapezoid_durations(&[0.01; 100], 0.1, 1.0);
+        let total: f64 = d.iter().sum();
+        // 1 m at 0.1 m/s with 0.1 s ramps: 10 s + 0.1 s.
+        assert!((total - 10.1).abs() < 1e-6, "{total}");
+        assert!(d[0] > 0.1 && d[99] > 0.1);
+        assert!((d[50] - 0.1).abs() < 1e-9);
+        // Too short to reach the top speed: a triangle.
+        let short = trapezoid_durations(&[0.001; 4], 1.0, 1.0);
+        assert!((short.iter().sum::<f64>() - 2.0 * (0.004f64).sqrt()).abs() < 1e-9);
+    }
+
+    #[test]
+    fn every_shipped_scene_comes_to_rest_where_it_was_placed() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/scenes");
+        for entry in std::fs::read_dir(&dir).expect("scenes dir") {
+            let path = entry.expect("entry").path();
+            if path.extension().is_none_or(|e| e != "yaml") {
+                continue;
+            }
+            let scene = SceneFile::load(&path).expect("scene");
+            let objects = scene.objects().expect("objects");
+            let params = PhysicsParams::default();
+            let with: Vec<(WorldObject, Material)> = objects
+                .iter()
+                .cloned()
+                .zip(scene.materials(&params))
+                .collect();
+            let mut p = Physics::new(
+                &with,
+                scene.support_plane_z,
+                [-0.3, 0.3, -0.3, 0.3],
+                HandModel::default(),
+                &far(),
+                params,
+            )
+            .expect("world");
+            let _ = p.settle(2.0);
+            for (o, (_, pose)) in objects.iter().zip(p.poses()) {
+                let d =
+                    (pose.translation.vector - o.sq.world_from_object.translation.vector).norm();
+                assert!(
+                    d < 1e-3,
+                    "{}: {} moved {:.2} mm settling",
+                    path.display(),
+                    o.name,
+                    d * 1e3
+                );
+            }
+        }
+    }
+}
