@@ -16,8 +16,8 @@ use retrieval_geometry::{Iso3, Vec3};
 use serde::Serialize;
 
 use crate::hand_sim::Layout;
-use crate::physics::{Material, Physics, PhysicsParams, trapezoid_durations};
-use crate::scene::{SceneFile, WorldObject};
+use crate::physics::{Physics, PhysicsParams, trapezoid_durations};
+use crate::scene::SceneFile;
 
 /// One case's result.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -37,19 +37,13 @@ pub struct CaseResult {
 fn world(yaml: &str, tool: &Iso3) -> Result<Physics, String> {
     let scene = SceneFile::parse(yaml, "case").map_err(|e| e.to_string())?;
     let objects = scene.objects().map_err(|e| e.to_string())?;
-    let params = PhysicsParams::default();
-    let with: Vec<(WorldObject, Material)> = objects
-        .iter()
-        .cloned()
-        .zip(scene.materials(&params))
-        .collect();
-    Physics::new(
-        &with,
-        0.0,
+    Physics::for_scene(
+        &scene,
+        &objects,
         [-0.3, 0.3, -0.3, 0.3],
         HandModel::default(),
         tool,
-        params,
+        PhysicsParams::default(),
     )
 }
 
@@ -121,8 +115,8 @@ pub fn can_transport() -> Result<(bool, f64), String> {
 
 /// A pinch on a heavy, slippery brick (4 x 4 x 10 cm, 2500 kg/m^3, mu 0.1:
 /// 2 N of weight against 2 x 0.1 x 5 N of friction), the hand lifted 15 cm
-/// in 1.5 s. Returns how far the brick rose, metres.
-pub fn pinch_slip() -> Result<f64, String> {
+/// in 1.5 s. Returns how far the brick rose, metres, and its mass, kg.
+pub fn pinch_slip() -> Result<(f64, f64), String> {
     let mut p = world(
         "objects:\n  - {name: brick, shape: box, x: 0.0, y: 0.0, size: [0.02, 0.02, 0.05], density: 2500, friction: 0.1}\n",
         &far(),
@@ -133,7 +127,8 @@ pub fn pinch_slip() -> Result<f64, String> {
     let _ = p.close(5.0);
     let z0 = pose_of(&p, 1)?.translation.z;
     let _ = p.advance(&tool_down(Vec3::new(0.0, 0.0, 0.40), 0.0), 1.5);
-    Ok(pose_of(&p, 1)?.translation.z - z0)
+    let mass = p.mass(1).ok_or("no brick")?;
+    Ok((pose_of(&p, 1)?.translation.z - z0, mass))
 }
 
 /// A lateral push of a tall thin rod (r 1.2 cm, 18 cm tall): the closed
@@ -149,13 +144,7 @@ pub fn push_topple() -> Result<(f64, f64), String> {
     let _ = p.settle(0.3);
     let c = p.advance(&tool_down(Vec3::new(0.12, 0.0, 0.31), 0.0), 2.0);
     let _ = p.settle(2.0);
-    let force = c
-        .robot
-        .iter()
-        .filter(|(id, _)| *id == 1)
-        .map(|(_, f)| *f)
-        .fold(0.0, f64::max);
-    Ok((tilt(&pose_of(&p, 1)?), force))
+    Ok((tilt(&pose_of(&p, 1)?), c.peak_on(1)))
 }
 
 /// A finger opened 5 cm from the axis comes down 2 s onto the near edge of a
@@ -176,20 +165,14 @@ pub fn edge_landing() -> Result<(f64, f64), String> {
     let moved = (after.translation.vector - before.translation.vector)
         .norm()
         .max(tilt(&after) * 0.03);
-    let force = c
-        .robot
-        .iter()
-        .filter(|(id, _)| *id == 2)
-        .map(|(_, f)| *f)
-        .fold(0.0, f64::max);
-    Ok((moved, force))
+    Ok((moved, c.peak_on(2)))
 }
 
 /// Every case with its outcome.
 pub fn run_all() -> Result<Vec<CaseResult>, String> {
     let drift = rest_drift()?;
     let (held, can_z) = can_transport()?;
-    let rise = pinch_slip()?;
+    let (rise, _) = pinch_slip()?;
     let (rod_tilt, _) = push_topple()?;
     let (moved, _) = edge_landing()?;
     Ok(vec![
@@ -249,7 +232,9 @@ mod tests {
 
     #[test]
     fn a_pinch_on_a_heavy_slippery_box_slips() {
-        let rise = pinch_slip().expect("case");
+        let (rise, mass) = pinch_slip().expect("case");
+        // 2.5 kg/m^3 x 4 x 4 x 10 cm: the weight the case is about.
+        assert!(mass > 0.19, "the brick weighs {mass} kg");
         assert!(rise < 0.02, "the brick rose {rise} m with the hand");
     }
 

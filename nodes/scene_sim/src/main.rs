@@ -225,20 +225,15 @@ fn load_world(p: &Params) -> Result<World, String> {
     #[allow(clippy::cast_possible_truncation)]
     let next_id = objects.len() as u32 + 1;
     let physics = if p.physics.enabled {
-        let with: Vec<(WorldObject, Material)> = objects
-            .iter()
-            .cloned()
-            .zip(scene.materials(&p.physics))
-            .collect();
         let ext = [
             p.table_extent[0],
             p.table_extent[1],
             p.table_extent[2],
             p.table_extent[3],
         ];
-        let mut physics = Physics::new(
-            &with,
-            scene.support_plane_z,
+        let mut physics = Physics::for_scene(
+            &scene,
+            &objects,
             ext,
             p.hand.clone(),
             &hand_arm.tool_pose(),
@@ -268,19 +263,18 @@ fn load_world(p: &Params) -> Result<World, String> {
 /// them there (`released`), else logged as fallen off.
 fn sync_physics(w: &mut World, released: Option<u32>, during: &str) {
     let Some(ph) = w.physics.as_mut() else { return };
-    for id in ph.fallen(0.2) {
-        ph.remove_object(id);
-        if released == Some(id) {
-            w.log.removed.push(id);
-        } else {
-            w.log.fell_off.push((id, during.to_string()));
-        }
-        w.objects.retain(|o| o.id != id);
-    }
-    let poses = ph.poses();
-    for o in &mut w.objects {
-        if let Some((_, pose)) = poses.iter().find(|(id, _)| *id == o.id) {
-            o.sq.world_from_object = *pose;
+    for (id, pose) in ph.poses() {
+        // 0.2 m below the table top: off the table, falling.
+        if pose.translation.z < w.plane_z - 0.2 {
+            ph.remove_object(id);
+            if released == Some(id) {
+                w.log.removed.push(id);
+            } else {
+                w.log.fell_off.push((id, during.to_string()));
+            }
+            w.objects.retain(|o| o.id != id);
+        } else if let Some(o) = w.objects.iter_mut().find(|o| o.id == id) {
+            o.sq.world_from_object = pose;
         }
     }
 }
@@ -705,8 +699,22 @@ fn physical_hand_step(
             hits.push((*id, format!("{during}, by the carried object")));
         }
     }
+    log_contacts(w, tool, hits, |id| {
+        held_before == Some(id) || held == Some(id)
+    });
+    c.touch
+}
+
+/// Logs each `(object, during)` the robot pressed once: a contact with the
+/// target (`is_target`, or the object on the hand's axis), else a true collision.
+fn log_contacts(
+    w: &mut World,
+    tool: &Iso3,
+    hits: Vec<(u32, String)>,
+    is_target: impl Fn(u32) -> bool,
+) {
     for (id, d) in hits {
-        let target = held_before == Some(id) || held == Some(id) || on_axis(w, tool, id);
+        let target = is_target(id) || on_axis(w, tool, id);
         let log = if target {
             &mut w.log.target_contacts
         } else {
@@ -716,7 +724,6 @@ fn physical_hand_step(
             log.push((id, d));
         }
     }
-    c.touch
 }
 
 /// The interlock: `which` may leave its safe position only while the other arm is at its own.
@@ -805,34 +812,26 @@ async fn execute(
         .lock()
         .is_ok_and(|w| w.physics.is_some() && which == Which::Hand);
     let free_move = |target: retrieval_geometry::puma560::Joints| {
-        let (path, before) = shared
+        let (from, path, before) = shared
             .world
             .lock()
-            .map(|mut w| (w.arm(which).joint_path(&target, 0.05), snapshot(&w)))
+            .map(|mut w| {
+                let arm = w.arm(which);
+                (arm.joints, arm.joint_path(&target, 0.05), snapshot(&w))
+            })
             .unwrap_or_default();
         // Simulated seconds per step: 1 rad/s, and with physics a
         // trapezoidal profile (the hand carries what it holds smoothly).
-        let step_len = {
-            let from = shared
-                .world
-                .lock()
-                .map(|mut w| w.arm(which).joints)
-                .unwrap_or_default();
+        let durations = if physical {
+            // The path's equal steps, each the largest joint's share.
             let d = from
                 .iter()
                 .zip(&target)
                 .map(|(a, b)| (b - a).abs())
                 .fold(0.0, f64::max);
             #[allow(clippy::cast_precision_loss)]
-            let n = path.len().max(1) as f64;
-            d / n
-        };
-        let durations = if physical {
-            trapezoid_durations(
-                &vec![step_len; path.len()],
-                1.0,
-                p.physics.joint_acceleration,
-            )
+            let step = d / path.len().max(1) as f64;
+            trapezoid_durations(&vec![step; path.len()], 1.0, p.physics.joint_acceleration)
         } else {
             vec![0.05; path.len()]
         };
@@ -1148,8 +1147,20 @@ fn hand_command(shared: &Shared, req: &HandCommandRequest) -> HandCommandRespons
     if w.hand.held.is_some() {
         touch.inner = vec![p.grip_force; touch.inner.len()];
     }
+    hand_response(shared, w, &touch, success, message)
+}
+
+/// The answer to a hand command: the tactile reading `touch` (published,
+/// and in the answer) and the hand's opening; the truth is published.
+fn hand_response(
+    shared: &Shared,
+    mut w: std::sync::MutexGuard<'_, World>,
+    touch: &Touch,
+    success: bool,
+    message: String,
+) -> HandCommandResponse {
     let noise = w.tactile_noise;
-    let tactile = tactile_message(&touch, noise, &mut w.rng);
+    let tactile = tactile_message(touch, noise, &mut w.rng);
     let closed_width = w.hand.aperture;
     drop(w);
     let _ = shared.tactile.publish(tactile.clone());
@@ -1175,10 +1186,10 @@ fn physical_hand_command(
     let before = snapshot(&w);
     let mut during = "";
     let mut released = None;
+    // What the fingers pressed while closing (the held object aside).
+    let mut closing: Vec<(u32, String)> = Vec::new();
     let (success, message, touch) = {
-        let World {
-            physics, hand, log, ..
-        } = &mut *w;
+        let World { physics, hand, .. } = &mut *w;
         let Some(ph) = physics.as_mut() else {
             return HandCommandResponse {
                 success: false,
@@ -1225,14 +1236,14 @@ fn physical_hand_command(
                     Some(id) => format!("holding object {id} at {:.1} mm", hand.aperture * 1e3),
                     None => format!("closed at {:.1} mm, holding nothing", hand.aperture * 1e3),
                 };
-                for (id, f) in &c.robot {
-                    if *id != 0 && *f >= p.physics.collision_force && Some(*id) != ph.held() {
-                        let e = (*id, "close".to_string());
-                        if !log.collisions.contains(&e) && !log.target_contacts.contains(&e) {
-                            log.target_contacts.push(e);
-                        }
-                    }
-                }
+                closing = c
+                    .robot
+                    .iter()
+                    .filter(|(id, f)| {
+                        *id != 0 && *f >= p.physics.collision_force && Some(*id) != ph.held()
+                    })
+                    .map(|(id, _)| (*id, "close".to_string()))
+                    .collect();
                 (true, m, c.touch)
             }
             HandCommandRequest::OPEN => {
@@ -1270,18 +1281,8 @@ fn physical_hand_command(
         }
         note_motion(&mut w, &before, during, p);
     }
-    let noise = w.tactile_noise;
-    let tactile = tactile_message(&touch, noise, &mut w.rng);
-    let closed_width = w.hand.aperture;
-    drop(w);
-    let _ = shared.tactile.publish(tactile.clone());
-    publish_truth(shared);
-    HandCommandResponse {
-        success,
-        message,
-        closed_width,
-        tactile,
-    }
+    log_contacts(&mut w, &tool, closing, |_| true);
+    hand_response(shared, w, &touch, success, message)
 }
 
 /// The fault's change carried into the physical world, which then comes to rest.

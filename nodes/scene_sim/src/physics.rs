@@ -33,7 +33,7 @@ use retrieval_geometry::{Iso3, Vec3};
 use serde::{Deserialize, Serialize};
 
 use crate::hand_sim::{Finger, Layout, Touch, fingers};
-use crate::scene::WorldObject;
+use crate::scene::{SceneFile, WorldObject};
 
 /// Parameters of the physical world (`physics.*` of `config/scene_sim.yaml`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -179,10 +179,6 @@ fn to_vector(v: &Vec3) -> Vector {
     Vector::new(v.x, v.y, v.z)
 }
 
-fn from_vector(v: Vector) -> Vec3 {
-    Vec3::new(v.x, v.y, v.z)
-}
-
 /// nalgebra isometry to rapier pose.
 pub fn to_pose(iso: &Iso3) -> Pose {
     let q = iso.rotation.quaternion();
@@ -236,6 +232,17 @@ fn manifold_impulse(m: &rapier3d_f64::geometry::ContactManifold) -> f64 {
     m.points.iter().map(|p| p.data.impulse).sum()
 }
 
+impl Contacts {
+    /// The peak force of the robot on object `id` (0 if it never touched it), newtons.
+    pub fn peak_on(&self, id: u32) -> f64 {
+        self.robot
+            .iter()
+            .filter(|(i, _)| *i == id)
+            .map(|(_, f)| *f)
+            .fold(0.0, f64::max)
+    }
+}
+
 fn raise(list: &mut Vec<(u32, f64)>, id: u32, f: f64) {
     match list.iter_mut().find(|(i, _)| *i == id) {
         Some(e) => e.1 = e.1.max(f),
@@ -248,7 +255,6 @@ pub struct Physics {
     world: PhysicsWorld,
     params: PhysicsParams,
     hand: HandModel,
-    plane_z: f64,
     table: ColliderHandle,
     objects: Vec<Body>,
     palm: RigidBodyHandle,
@@ -336,6 +342,24 @@ fn object_shape(o: &WorldObject, samples: u32) -> Result<ColliderBuilder, String
 }
 
 impl Physics {
+    /// The world of a scene file's `objects` (as [`SceneFile::objects`]
+    /// gives them), each with its material from the file.
+    pub fn for_scene(
+        scene: &SceneFile,
+        objects: &[WorldObject],
+        extent: [f64; 4],
+        hand: HandModel,
+        tool: &Iso3,
+        params: PhysicsParams,
+    ) -> Result<Self, String> {
+        let with: Vec<(WorldObject, Material)> = objects
+            .iter()
+            .cloned()
+            .zip(scene.materials(&params))
+            .collect();
+        Self::new(&with, scene.support_plane_z, extent, hand, tool, params)
+    }
+
     /// The world of `objects` on a table at `plane_z` spanning `extent`
     /// `[x_min, x_max, y_min, y_max]`, the hand open at `tool`.
     pub fn new(
@@ -403,7 +427,6 @@ impl Physics {
             world,
             params,
             hand,
-            plane_z,
             table,
             objects: Vec::new(),
             palm,
@@ -492,20 +515,6 @@ impl Physics {
     /// The held object.
     pub fn held(&self) -> Option<u32> {
         self.held
-    }
-
-    /// The finger layout.
-    pub fn layout(&self) -> Layout {
-        self.layout
-    }
-
-    /// Objects fallen below the table top by more than `depth` metres (off the table).
-    pub fn fallen(&self, depth: f64) -> Vec<u32> {
-        self.poses()
-            .into_iter()
-            .filter(|(_, p)| p.translation.z < self.plane_z - depth)
-            .map(|(id, _)| id)
-            .collect()
     }
 
     /// True when every object is asleep (at rest).
@@ -665,67 +674,60 @@ impl Physics {
         }
         self.world.step();
         self.tool = *palm;
-        let dt = self.params.step;
         let carried = self.held;
-        let id_of = |c: ColliderHandle, s: &Self| -> Option<u32> {
-            if c == s.table {
-                return Some(0);
-            }
-            s.objects.iter().find(|b| b.collider == c).map(|b| b.id)
-        };
         let robot: Vec<ColliderHandle> = self
             .palm_colliders
             .iter()
             .copied()
             .chain(self.fingers.iter().map(|f| f.collider))
             .collect();
-        for c in &robot {
-            for pair in self.world.narrow_phase.contact_pairs_with(*c) {
-                let other = if pair.collider1 == *c {
-                    pair.collider2
-                } else {
-                    pair.collider1
-                };
-                let Some(id) = id_of(other, self) else {
-                    continue;
-                };
-                let f: f64 = pair
-                    .solver_manifolds()
-                    .iter()
-                    .map(manifold_impulse)
-                    .sum::<f64>()
-                    / dt;
-                if f > 0.0 && Some(id) != carried {
+        for c in robot {
+            for (id, f) in self.pair_forces(c) {
+                if Some(id) != carried {
                     raise(&mut acc.robot, id, f);
                 }
             }
         }
-        if let Some(h) = carried
-            && let Some(hb) = self.objects.iter().find(|b| b.id == h).copied()
-        {
-            for pair in self.world.narrow_phase.contact_pairs_with(hb.collider) {
-                let other = if pair.collider1 == hb.collider {
+        if let Some(hb) = carried.and_then(|h| self.objects.iter().find(|b| b.id == h)) {
+            for (id, f) in self.pair_forces(hb.collider) {
+                if id != 0 {
+                    raise(&mut acc.carried, id, f);
+                }
+            }
+        }
+    }
+
+    /// The object a collider belongs to; 0 for the table, `None` for the robot.
+    fn body_id(&self, c: ColliderHandle) -> Option<u32> {
+        if c == self.table {
+            return Some(0);
+        }
+        self.objects.iter().find(|b| b.collider == c).map(|b| b.id)
+    }
+
+    /// The normal force of every contact pair of collider `c` with the table
+    /// or an object, newtons (pairs pressing with none left out).
+    fn pair_forces(&self, c: ColliderHandle) -> Vec<(u32, f64)> {
+        let dt = self.params.step;
+        self.world
+            .narrow_phase
+            .contact_pairs_with(c)
+            .filter_map(|pair| {
+                let other = if pair.collider1 == c {
                     pair.collider2
                 } else {
                     pair.collider1
                 };
-                let Some(id) = id_of(other, self) else {
-                    continue;
-                };
-                if id == 0 {
-                    continue;
-                }
-                let f: f64 = pair
+                let id = self.body_id(other)?;
+                let f = pair
                     .solver_manifolds()
                     .iter()
                     .map(manifold_impulse)
                     .sum::<f64>()
                     / dt;
-                if f > 0.0 {
-                    raise(&mut acc.carried, id, f);
-                }
-            }
-        }
+                (f > 0.0).then_some((id, f))
+            })
+            .collect()
     }
 
     /// The tactile readings now.
@@ -747,11 +749,7 @@ impl Physics {
                 } else {
                     (pair.collider1, -1.0)
                 };
-                let id = if other == self.table {
-                    0
-                } else if let Some(b) = self.objects.iter().find(|b| b.collider == other) {
-                    b.id
-                } else {
+                let Some(id) = self.body_id(other) else {
                     continue;
                 };
                 for m in pair.solver_manifolds() {
@@ -938,45 +936,6 @@ impl Physics {
             }
         }
     }
-
-    /// Contacts of the object's body now: (other object or 0 for the table, force).
-    pub fn object_contacts(&self, id: u32) -> Vec<(u32, f64)> {
-        let Some(b) = self.objects.iter().find(|b| b.id == id) else {
-            return Vec::new();
-        };
-        let mut out = Vec::new();
-        for pair in self.world.narrow_phase.contact_pairs_with(b.collider) {
-            let other = if pair.collider1 == b.collider {
-                pair.collider2
-            } else {
-                pair.collider1
-            };
-            let oid = if other == self.table {
-                0
-            } else if let Some(o) = self.objects.iter().find(|o| o.collider == other) {
-                o.id
-            } else {
-                continue;
-            };
-            let f: f64 = pair
-                .solver_manifolds()
-                .iter()
-                .map(manifold_impulse)
-                .sum::<f64>()
-                / self.params.step;
-            if f > 0.0 {
-                raise(&mut out, oid, f);
-            }
-        }
-        out
-    }
-
-    /// A point's world position from the palm frame (tests).
-    pub fn world_point(&self, local: &Vec3) -> Vec3 {
-        from_vector(to_vector(
-            &self.tool.transform_point(&(*local).into()).coords,
-        ))
-    }
 }
 
 /// Durations of the steps of a path under a trapezoidal speed profile: top
@@ -1021,7 +980,6 @@ pub fn trapezoid_durations(lengths: &[f64], v: f64, a: f64) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::SceneFile;
     use retrieval_geometry::puma560::tool_down;
 
     fn far() -> Iso3 {
@@ -1051,19 +1009,13 @@ mod tests {
             }
             let scene = SceneFile::load(&path).expect("scene");
             let objects = scene.objects().expect("objects");
-            let params = PhysicsParams::default();
-            let with: Vec<(WorldObject, Material)> = objects
-                .iter()
-                .cloned()
-                .zip(scene.materials(&params))
-                .collect();
-            let mut p = Physics::new(
-                &with,
-                scene.support_plane_z,
+            let mut p = Physics::for_scene(
+                &scene,
+                &objects,
                 [-0.3, 0.3, -0.3, 0.3],
                 HandModel::default(),
                 &far(),
-                params,
+                PhysicsParams::default(),
             )
             .expect("world");
             let _ = p.settle(2.0);
