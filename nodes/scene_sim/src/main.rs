@@ -1186,8 +1186,19 @@ fn physical_hand_command(
     let before = snapshot(&w);
     let mut during = "";
     let mut released = None;
-    // What the fingers pressed while closing (the held object aside).
+    // What the fingers pressed while closing (the held object aside): the
+    // object on the hand's axis before the close is the target (closing may
+    // squeeze it off the axis), a neighbour a true collision.
     let mut closing: Vec<(u32, String)> = Vec::new();
+    let targets: Vec<u32> = if req.command == HandCommandRequest::CLOSE {
+        w.objects
+            .iter()
+            .filter(|o| on_axis(&w, &tool, o.id))
+            .map(|o| o.id)
+            .collect()
+    } else {
+        Vec::new()
+    };
     let (success, message, touch) = {
         let World { physics, hand, .. } = &mut *w;
         let Some(ph) = physics.as_mut() else {
@@ -1281,7 +1292,7 @@ fn physical_hand_command(
         }
         note_motion(&mut w, &before, during, p);
     }
-    log_contacts(&mut w, &tool, closing, |_| true);
+    log_contacts(&mut w, &tool, closing, |id| targets.contains(&id));
     hand_response(shared, w, &touch, success, message)
 }
 
