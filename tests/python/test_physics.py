@@ -17,12 +17,9 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
-
 sys.path.insert(0, str(Path(__file__).parent))
 
-mujoco = pytest.importorskip("mujoco")
-import mujoco_cases  # noqa: E402
+import mujoco_cases  # noqa: E402  (needs PyPI mujoco: setup_ros_env.sh installs it)
 
 BIN = Path(os.environ.get("RETRIEVAL_BIN_DIR", Path(__file__).resolve().parents[2] / "target" / "release"))
 
