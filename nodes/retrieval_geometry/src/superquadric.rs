@@ -247,6 +247,28 @@ pub fn volume(a: [f64; 3], e1: f64, e2: f64) -> f64 {
     2.0 * a[0] * a[1] * a[2] * e1 * e2 * beta(e1 / 2.0 + 1.0, e1) * beta(e2 / 2.0, e2 / 2.0)
 }
 
+/// Mass and principal moments of inertia about the centre, along the
+/// object's axes, of a solid superquadric of `density` (Jaklič, Leonardis &
+/// Solina, *Segmentation and Recovery of Superquadrics*, 2000, §2.3):
+/// with `k = density a1 a2 a3 e1 e2 / 2`, `P = B(3 e2/2, e2/2) B(e1/2, 2 e1 + 1)`
+/// and `Q = 4 B(e2/2, e2/2 + 1) B(3 e1/2, e1 + 1)`,
+/// `Ixx = k (a2² P + a3² Q)`, `Iyy = k (a1² P + a3² Q)`, `Izz = k (a1² + a2²) P`.
+pub fn mass_properties(a: [f64; 3], e1: f64, e2: f64, density: f64) -> (f64, [f64; 3]) {
+    let mass = density * volume(a, e1, e2);
+    let k = density * a[0] * a[1] * a[2] * e1 * e2 / 2.0;
+    let p = beta(1.5 * e2, e2 / 2.0) * beta(e1 / 2.0, 2.0 * e1 + 1.0);
+    let q = 4.0 * beta(e2 / 2.0, e2 / 2.0 + 1.0) * beta(1.5 * e1, e1 + 1.0);
+    let sq = |v: f64| v * v;
+    (
+        mass,
+        [
+            k * (sq(a[1]) * p + sq(a[2]) * q),
+            k * (sq(a[0]) * p + sq(a[2]) * q),
+            k * (sq(a[0]) + sq(a[1])) * p,
+        ],
+    )
+}
+
 fn beta(x: f64, y: f64) -> f64 {
     (ln_gamma(x) + ln_gamma(y) - ln_gamma(x + y)).exp()
 }
@@ -282,6 +304,42 @@ fn ln_gamma(x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn mass_properties_match_the_ellipsoid_and_the_box() {
+        let (a, rho) = ([0.03, 0.02, 0.05], 700.0);
+        let (m, i) = mass_properties(a, 1.0, 1.0, rho);
+        let m_e = rho * 4.0 / 3.0 * std::f64::consts::PI * a[0] * a[1] * a[2];
+        assert!((m - m_e).abs() < 1e-9 * m_e, "{m} {m_e}");
+        let want = [
+            m_e * (a[1] * a[1] + a[2] * a[2]) / 5.0,
+            m_e * (a[0] * a[0] + a[2] * a[2]) / 5.0,
+            m_e * (a[0] * a[0] + a[1] * a[1]) / 5.0,
+        ];
+        for (g, w) in i.iter().zip(want) {
+            assert!((g - w).abs() < 1e-9 * w, "{g} {w}");
+        }
+        // Squareness towards 0: the box's 8 a1 a2 a3 and m (b^2 + c^2) / 3,
+        // within the squareness's own rounding (about 1 % at 0.005).
+        let (m, i) = mass_properties(a, 0.005, 0.005, rho);
+        let m_b = rho * 8.0 * a[0] * a[1] * a[2];
+        assert!((m - m_b).abs() < 0.01 * m_b, "{m} {m_b}");
+        let want = [
+            m_b * (a[1] * a[1] + a[2] * a[2]) / 3.0,
+            m_b * (a[0] * a[0] + a[2] * a[2]) / 3.0,
+            m_b * (a[0] * a[0] + a[1] * a[1]) / 3.0,
+        ];
+        for (g, w) in i.iter().zip(want) {
+            assert!((g - w).abs() < 0.02 * w, "{g} {w}");
+        }
+        // A circular cylinder (e1 -> 0, e2 = 1): pi r^2 h, m (3 r^2 + h^2) / 12, m r^2 / 2.
+        let (r, h) = (0.03, 0.1);
+        let (m, i) = mass_properties([r, r, h / 2.0], 0.005, 1.0, rho);
+        let m_c = rho * std::f64::consts::PI * r * r * h;
+        assert!((m - m_c).abs() < 0.01 * m_c, "{m} {m_c}");
+        assert!((i[0] - m_c * (3.0 * r * r + h * h) / 12.0).abs() < 0.02 * i[0]);
+        assert!((i[2] - m_c * r * r / 2.0).abs() < 0.02 * i[2]);
+    }
 
     fn unit_box() -> Superquadric {
         Superquadric::from_params(&[0.0, 0.0, 0.05, 0.3, 0.0, 0.0, 0.02, 0.03, 0.05, 0.1, 0.1])

@@ -202,7 +202,6 @@ pub fn finger_boxes(
 ) -> Vec<Box2> {
     let (tx, ty) = plane_axes(rot);
     let c = Vec2::new(f.centre.x, f.centre.y);
-    let major = f.horizontal.1;
     // The widths across and along the closing direction (minor and major
     // when the hand closes across the narrow side).
     let minor = half_width_along(f, ty);
@@ -224,7 +223,7 @@ pub fn finger_boxes(
     let mut out = Vec::new();
     match t {
         GraspType::Spherical => {
-            let r = major;
+            let r = f.footprint_radius;
             for k in 0..3 {
                 let a = f64::from(k) * 2.0 * std::f64::consts::PI / 3.0;
                 let dir = tx * a.sin() + ty * (-a.cos());

@@ -76,7 +76,9 @@ pub fn grasp_types(f: &ObjectFrame, hand: &HandModel) -> Result<Vec<GraspType>, 
     }
     let mut out = Vec::new();
     if width >= hand.min_enclosure_width {
-        if major / minor <= hand.spherical_aspect && 2.0 * major <= open {
+        // Three fingers at 120 degrees open past the footprint's farthest
+        // reach (a box's corners), not just its major semi-axis.
+        if major / minor <= hand.spherical_aspect && 2.0 * f.footprint_radius <= open {
             out.push(GraspType::Spherical);
         }
         out.push(GraspType::Cylindrical);
@@ -153,6 +155,28 @@ pub fn plane_axes(r: &Rot3) -> (Vec2, Vec2) {
 mod tests {
     use super::*;
     use crate::object_frame::object_frame;
+
+    #[test]
+    fn a_spherical_grasp_must_open_past_a_boxs_corners() {
+        let hand = HandModel::default();
+        // A square-ish box 10 x 9.6 cm across: its major side fits the
+        // 11 cm opening, its corners (13.4 cm apart) do not.
+        let boxy = object_frame(
+            &[0.0, 0.0, 0.03, 0.0, 0.0, 0.0, 0.05, 0.048, 0.03, 0.1, 0.1],
+            0.05,
+        )
+        .expect("upright");
+        let t = grasp_types(&boxy, &hand).expect("graspable");
+        assert_eq!(t, vec![GraspType::Cylindrical, GraspType::Pinch]);
+        // The cylinder of the same size takes it.
+        let round = object_frame(
+            &[0.0, 0.0, 0.03, 0.0, 0.0, 0.0, 0.05, 0.05, 0.03, 0.1, 1.0],
+            0.05,
+        )
+        .expect("upright");
+        let t = grasp_types(&round, &hand).expect("graspable");
+        assert_eq!(t[0], GraspType::Spherical);
+    }
 
     #[test]
     fn r_up_matrices_are_rotations_that_point_the_tool_down() {

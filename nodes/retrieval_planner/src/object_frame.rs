@@ -42,6 +42,10 @@ pub struct ObjectFrame {
     pub a_vertical: f64,
     /// Horizontal semi-axes (minor, major) and the unit world direction of the major one.
     pub horizontal: (f64, f64, Vec2),
+    /// The farthest the footprint (the horizontal mid-section) reaches from
+    /// the vertical axis: the major semi-axis for a round section, up to
+    /// the half-diagonal for a square one, where a box's corners stand.
+    pub footprint_radius: f64,
 }
 
 impl ObjectFrame {
@@ -89,6 +93,10 @@ pub fn object_frame(p: &[f64; 11], eps: f64) -> Option<ObjectFrame> {
     };
     let mut sorted = a;
     sorted.sort_by(f64::total_cmp);
+    // The mid-section across the vertical axis k: the xy section (k = 2)
+    // is a superellipse of squareness e2, a section through z (a lying
+    // object) one of squareness e1.
+    let e = if k == 2 { p[10] } else { p[9] };
     Some(ObjectFrame {
         world_rot,
         centre: Vec3::new(p[0], p[1], p[2]),
@@ -98,12 +106,72 @@ pub fn object_frame(p: &[f64; 11], eps: f64) -> Option<ObjectFrame> {
         a_sorted: sorted,
         a_vertical: a[k],
         horizontal: (minor, major, dir),
+        footprint_radius: superellipse_radius(a[h1], a[h2], e),
     })
+}
+
+/// The largest distance from the centre of the superellipse
+/// `|x/a|^(2/e) + |y/b|^(2/e) = 1` (sampled on its parametrisation, 1/4 degree
+/// apart in the parameter, never below the larger semi-axis).
+pub fn superellipse_radius(a: f64, b: f64, e: f64) -> f64 {
+    let e = e.clamp(1e-3, 2.0);
+    (0..=360)
+        .map(|k| {
+            let t = f64::from(k) / 360.0 * std::f64::consts::FRAC_PI_2;
+            let (x, y) = (a * t.cos().powf(e), b * t.sin().powf(e));
+            x.hypot(y)
+        })
+        .fold(a.max(b), f64::max)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_footprint_reaches_a_boxs_corners_and_a_cylinders_side() {
+        // An upright box (e2 = 0.1): nearly the half-diagonal.
+        let f = object_frame(
+            &[
+                0.0, 0.0, 0.04, 0.3, 0.0, 0.0, 0.0293, 0.0279, 0.0411, 0.1, 0.1,
+            ],
+            0.05,
+        )
+        .expect("upright");
+        let diagonal = 0.0293f64.hypot(0.0279);
+        assert!(f.footprint_radius > 0.95 * diagonal && f.footprint_radius <= diagonal);
+        // An upright circular cylinder: its radius.
+        let f = object_frame(
+            &[0.0, 0.0, 0.04, 0.0, 0.0, 0.0, 0.03, 0.03, 0.04, 0.1, 1.0],
+            0.05,
+        )
+        .expect("upright");
+        assert!((f.footprint_radius - 0.03).abs() < 1e-9);
+        // A cylinder lying along x (e1 = 0.1 squares the x-z section, the
+        // horizontal one): the corner of its 2 a3 by 2 r side view.
+        let f = object_frame(
+            &[
+                0.0,
+                0.0,
+                0.03,
+                0.0,
+                std::f64::consts::FRAC_PI_2,
+                0.0,
+                0.03,
+                0.03,
+                0.08,
+                0.1,
+                1.0,
+            ],
+            0.05,
+        )
+        .expect("lying");
+        assert!(
+            f.footprint_radius > 0.95 * 0.03f64.hypot(0.08),
+            "{}",
+            f.footprint_radius
+        );
+    }
 
     #[test]
     fn upright_lying_and_upside_down_frames() {

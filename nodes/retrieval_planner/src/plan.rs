@@ -579,7 +579,9 @@ fn plan_pass(
                 let (pre, g) = (top_pre, top_grasp);
                 let lift = Vec3::new(g.x, g.y, transport_height);
                 let aperture = match t {
-                    GraspType::Spherical => 2.0 * f.horizontal.1,
+                    // The three fingers at 120 degrees may stand where the
+                    // footprint reaches farthest (a box's corners).
+                    GraspType::Spherical => 2.0 * f.footprint_radius,
                     _ => 2.0 * crate::collision::closing_half_width(&f, &rot),
                 } + 2.0 * opening;
                 let closing = aperture - 2.0 * opening;

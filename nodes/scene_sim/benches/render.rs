@@ -3,21 +3,83 @@
 //! rays meet an object), and over an empty table. A subscan of the paper's
 //! 15 cm at 4 cm/s is 225 frames; at time scale 16 the simulator has about
 //! 1 ms per frame.
+//!
+//! The physical world's speed (`physics.enabled`): one 4 ms step of the
+//! cluster scene with every object at rest and the hand far away, one step
+//! with the hand's fingers pressing a can (contacts and joints active), and
+//! the whole canonical can transport (1.4 s down, a close, a 20 cm lift and
+//! a 40 cm carry: about 1,200 steps).
 
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
 use nalgebra::{Translation3, UnitQuaternion};
+use retrieval_geometry::hand::HandModel;
+use retrieval_geometry::puma560::tool_down;
 use retrieval_geometry::scanner_head::ScannerHead;
 use retrieval_geometry::{Iso3, SplitMix64, Vec3};
+use scene_sim::canonical;
+use scene_sim::hand_sim::Layout;
+use scene_sim::physics::{Physics, PhysicsParams};
 use scene_sim::scene::{SceneFile, WorldObject};
 use scene_sim::stripe_render::{SensorNoise, StripeRenderer};
 
-fn scene(name: &str) -> Vec<WorldObject> {
+fn scene_file(name: &str) -> SceneFile {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join(format!("../../config/scenes/{name}.yaml"));
-    SceneFile::load(&path)
-        .expect("scene")
-        .objects()
-        .expect("objects")
+    SceneFile::load(&path).expect("scene")
+}
+
+fn scene(name: &str) -> Vec<WorldObject> {
+    scene_file(name).objects().expect("objects")
+}
+
+fn physics(c: &mut Criterion) {
+    let params = PhysicsParams::default();
+    let step = params.step;
+    let mut group = c.benchmark_group("physics");
+    let file = scene_file("cluster");
+    let objects = file.objects().expect("objects");
+    let far = tool_down(Vec3::new(0.0, -0.25, 0.6), 0.0);
+    let mut world = Physics::for_scene(
+        &file,
+        &objects,
+        [-0.3, 0.3, -0.3, 0.3],
+        HandModel::default(),
+        &far,
+        params.clone(),
+    )
+    .expect("world");
+    world.settle(2.0);
+    group.bench_function("step_cluster_at_rest", |b| {
+        b.iter(|| black_box(world.advance(&far, step)));
+    });
+    let can = SceneFile::parse(
+        "objects:\n  - {name: can, shape: cylinder, x: 0.0, y: 0.0, size: [0.03, 0.03, 0.06]}\n",
+        "can",
+    )
+    .expect("can");
+    let can_objects = can.objects().expect("objects");
+    let mut gripping = Physics::for_scene(
+        &can,
+        &can_objects,
+        [-0.3, 0.3, -0.3, 0.3],
+        HandModel::default(),
+        &far,
+        params,
+    )
+    .expect("world");
+    let at = tool_down(Vec3::new(0.0, 0.0, 0.235), 0.0);
+    gripping.teleport_hand(&at);
+    gripping.set_layout(Layout::Cylindrical, 0.10);
+    let _ = gripping.close(5.0);
+    assert_eq!(gripping.held(), Some(1), "the can is not held");
+    group.bench_function("step_gripping_can", |b| {
+        b.iter(|| black_box(gripping.advance(&at, step)));
+    });
+    group.sample_size(10);
+    group.bench_function("can_transport", |b| {
+        b.iter(|| black_box(canonical::can_transport().expect("case")));
+    });
+    group.finish();
 }
 
 fn bench(c: &mut Criterion) {
@@ -44,5 +106,5 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
+criterion_group!(benches, bench, physics);
 criterion_main!(benches);

@@ -25,10 +25,11 @@
 use rapier3d_f64::math::{Pose, Rotation, Vector};
 use rapier3d_f64::prelude::{
     CoefficientCombineRule, ColliderBuilder, ColliderHandle, Group, ImpulseJointHandle,
-    InteractionGroups, InteractionTestMode, JointAxis, MotorModel, PhysicsWorld,
+    InteractionGroups, InteractionTestMode, JointAxis, MassProperties, MotorModel, PhysicsWorld,
     PrismaticJointBuilder, RigidBodyBuilder, RigidBodyHandle,
 };
 use retrieval_geometry::hand::HandModel;
+use retrieval_geometry::superquadric::mass_properties;
 use retrieval_geometry::{Iso3, Vec3};
 use serde::{Deserialize, Serialize};
 
@@ -448,15 +449,27 @@ impl Physics {
     /// Adds an object as a dynamic body.
     pub fn add_object(&mut self, o: &WorldObject, m: Material) -> Result<(), String> {
         let hull = object_shape(o, self.params.hull_samples)?;
+        // The body's mass and inertia are the superquadric's own, exactly,
+        // not the collision shape's: a hull of a few hundred points is
+        // smaller than the surface it samples, and parry gives a rounded
+        // box the mass of its inner box (dimforge/parry#138: the block of
+        // isolated seed 0 weighed 12 g instead of 53 g, and fingers of 50 g
+        // sank through it while closing).
+        let (mass, inertia) = mass_properties(o.sq.a, o.sq.e1, o.sq.e2, m.density);
         let body = self.world.insert_body(
             RigidBodyBuilder::dynamic()
                 .pose(to_pose(&o.sq.world_from_object))
                 .angular_damping(self.params.angular_damping)
+                .additional_mass_properties(MassProperties::new(
+                    Vector::ZERO,
+                    mass,
+                    Vector::new(inertia[0], inertia[1], inertia[2]),
+                ))
                 .ccd_enabled(true)
                 .user_data(u128::from(o.id)),
         );
         let collider = self.world.insert_collider(
-            hull.density(m.density)
+            hull.density(0.0)
                 .friction(m.friction)
                 .restitution(m.restitution)
                 .collision_groups(groups(OBJECTS, TABLE | OBJECTS | ROBOT))
@@ -1030,6 +1043,75 @@ mod tests {
                     d * 1e3
                 );
             }
+        }
+    }
+
+    /// Every shape's body weighs what its superquadric does, whatever the
+    /// collision shape (parry gives a rounded box its inner box's mass).
+    #[test]
+    fn every_body_has_its_superquadrics_mass() {
+        let scene = SceneFile::parse(
+            "objects:\n  - {name: a, shape: rounded_block, x: -0.1, y: 0.0, size: [0.0279, 0.0183, 0.0186]}\n  - {name: b, shape: box, x: 0.0, y: 0.1, size: [0.02, 0.03, 0.04]}\n  - {name: c, shape: cylinder, x: 0.1, y: 0.0, size: [0.03, 0.03, 0.05]}\n  - {name: d, shape: ellipsoid, x: 0.0, y: -0.1, size: [0.03, 0.02, 0.025]}\n",
+            "masses",
+        )
+        .expect("scene");
+        let objects = scene.objects().expect("objects");
+        let mut p = Physics::for_scene(
+            &scene,
+            &objects,
+            [-0.3, 0.3, -0.3, 0.3],
+            HandModel::default(),
+            &far(),
+            PhysicsParams::default(),
+        )
+        .expect("world");
+        // rapier folds the mass properties in at the first step.
+        let _ = p.settle(0.01);
+        for o in &objects {
+            let want = mass_properties(o.sq.a, o.sq.e1, o.sq.e2, 700.0).0;
+            let got = p.mass(o.id).expect("body");
+            assert!(
+                (got - want).abs() < 1e-9,
+                "{}: {got} kg, want {want}",
+                o.name
+            );
+        }
+    }
+
+    /// Isolated seed 0: a cylindrical grasp across a rounded block (5.6 x 3.7
+    /// x 3.7 cm, squareness 0.4), the two coupled fingers near its ends.
+    /// With the inner box's mass (12 g of 53) the fingers sank through it
+    /// and it was squeezed 26 mm out of the hand.
+    #[test]
+    fn a_cylindrical_grasp_holds_a_rounded_block_at_its_width() {
+        let scene = SceneFile::parse(
+            "objects:\n  - {name: b, shape: rounded_block, size: [0.0279, 0.0183, 0.0186], x: -0.0344, y: 0.0416, yaw: -1.8803}\n",
+            "block",
+        )
+        .expect("scene");
+        let objects = scene.objects().expect("objects");
+        for yaw in [-1.8803, -1.8803 + std::f64::consts::PI] {
+            let mut p = Physics::for_scene(
+                &scene,
+                &objects,
+                [-0.3, 0.3, -0.3, 0.3],
+                HandModel::default(),
+                &far(),
+                PhysicsParams::default(),
+            )
+            .expect("world");
+            let c = Vec3::new(-0.0344, 0.0416, 0.0);
+            p.teleport_hand(&tool_down(c + Vec3::new(0.0, 0.0, 0.30), yaw));
+            p.set_layout(Layout::Cylindrical, 0.0366 + 0.02);
+            let _ = p.advance(&tool_down(c + Vec3::new(0.0, 0.0, 0.2), yaw), 1.0);
+            let before = p.poses()[0].1.translation.vector;
+            let _ = p.close(5.0);
+            let moved = (p.poses()[0].1.translation.vector - before).norm();
+            assert_eq!(p.held(), Some(1), "yaw {yaw}: not held");
+            for r in p.finger_radii() {
+                assert!((r - 0.0183).abs() < 1e-3, "yaw {yaw}: a finger at {r} m");
+            }
+            assert!(moved < 1e-3, "yaw {yaw}: squeezed {moved} m");
         }
     }
 }
