@@ -100,3 +100,25 @@ def test_one_benchmark_round_through_the_node_graph_writes_the_report(tmp_path, 
     assert "| full | isolated | 1 |" in text and "100.0 %" in text
     for png in ("rates.png", "stages.png", "time_vs_objects.png"):
         assert (out / png).stat().st_size > 5000
+
+
+def test_one_round_in_the_physical_world_clears_the_isolated_scene(tmp_path, domain_id):
+    """`--world physical`: the same round with rigid-body physics. Isolated seed 0 holds a rounded
+    block (a cylindrical grasp once squeezed it out of the hand: its body had the mass of its inner
+    box) and boxes under spherical grasps (a fingertip once landed on a corner)."""
+    out = tmp_path / "bench"
+    r = subprocess.run([sys.executable, "-m", "retrieval_tools.clutter", "--world", "physical", "--families",
+                        "isolated", "--ablations", "full", "--scenes", "1", "-o", str(out), "--domain-base",
+                        str(domain_id), "--bin-dir",
+                        os.environ.get("RETRIEVAL_BIN_DIR", str(REPO / "target" / "release"))],
+                       env=dict(os.environ), capture_output=True, text=True, timeout=540)
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-3000:]
+    (rnd,) = json.loads((out / "rounds.json").read_text())
+    assert rnd["error"] == ""
+    assert rnd["placed"] >= 4 and rnd["removed"] == rnd["placed"], rnd
+    assert rnd["successes"] == rnd["removed"] and rnd["collisions"] == 0, rnd
+    assert rnd["dropped"] == 0 and rnd["fell_off"] == 0, rnd
+    text = (out / "report.md").read_text()
+    assert "world physical" in text and "## Physical events" in text
+    # The simulator ran the physical world (only it lets the scene settle under gravity).
+    assert "settled under gravity" in next((out / "rounds").rglob("scene_sim.log")).read_text()

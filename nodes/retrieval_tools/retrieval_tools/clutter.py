@@ -51,6 +51,8 @@ ABLATIONS = {
     # drop as the engine says (the default world is geometric).
     "physical_world": ["scene_sim:physics.enabled:=true"],
 }
+# `--world physical` runs every ablation in the physical world.
+WORLDS = {"geometric": [], "physical": ["scene_sim:physics.enabled:=true"]}
 STAGES = ("scanning", "gus", "segmentation", "fitting", "planning", "motion")
 
 
@@ -115,7 +117,8 @@ def round_dir(out: Path, ablation: str, family: str, seed: int) -> Path:
     return out / "rounds" / ablation / f"{family}-{seed:03d}"
 
 
-def run_round(ablation, family, seed, out: Path, time_scale: float, domain: int, timeout: float, bin_dir: Path) -> Round:
+def run_round(ablation, family, seed, out: Path, time_scale: float, domain: int, timeout: float, bin_dir: Path,
+              world: str = "geometric") -> Round:
     scene = generate(family, seed)
     d = round_dir(out, ablation, family, seed)
     d.mkdir(parents=True, exist_ok=True)
@@ -126,7 +129,7 @@ def run_round(ablation, family, seed, out: Path, time_scale: float, domain: int,
     cmd = [str(bin_dir / "retrieval_launch"), "--retrieve", "--scene", str(scene_file), "--out", str(d),
            "--time-scale", str(time_scale), "--param", "motion_coordinator:stop_after_failures:=2",
            "--param", f"scene_sim:truth_file:={truth}"]
-    for p in ABLATIONS[ablation]:
+    for p in WORLDS[world] + [p for p in ABLATIONS[ablation] if p not in WORLDS[world]]:
         cmd += ["--param", p]
     if ablation.startswith("random"):
         cmd += ["--param", f"retrieval_planner:order_seed:={seed}"]
@@ -343,7 +346,7 @@ def report(rounds, out: Path, settings: str) -> Path:
         t = phys.setdefault((r.ablation, r.family), [0] * 4)
         for k, v in enumerate((r.dropped, r.moved, r.toppled, r.fell_off)):
             t[k] += v
-    if any(ab == "physical_world" for ab, _ in phys):
+    if any(ab == "physical_world" for ab, _ in phys) or "world physical" in settings:
         lines += ["", "## Physical events (the simulator's truth)", "",
                   "Dropped: a held object that left the hand before it opened. Moved / toppled: an object other "
                   "than the held one that a hand motion displaced by more than 5 mm / tilted by more than 0.5 rad. "
@@ -430,6 +433,9 @@ def main(argv=None) -> int:
     ap.add_argument("--ablations", nargs="*", default=list(ABLATIONS), choices=list(ABLATIONS))
     ap.add_argument("--scenes", type=int, default=None, help="scenes per family (overrides the mode)")
     ap.add_argument("--first-seed", type=int, default=0)
+    ap.add_argument("--world", choices=list(WORLDS), default="geometric",
+                    help="the simulator's world for every round: geometric (the default) or physical "
+                         "(rigid-body physics, scene_sim physics.enabled)")
     ap.add_argument("--time-scale", type=float, default=10.0,
                     help="simulated seconds per second (default 10: about what 2 cores carry of the camera's "
                          "stream without GUS losing frames)")
@@ -451,7 +457,7 @@ def main(argv=None) -> int:
         for fam in args.families:
             plan += [(ab, fam, args.first_seed + s) for s in range(n)]
     settings = (f"{len(plan)} rounds: {', '.join(args.ablations)} on {', '.join(args.families)}; "
-                f"seeds from {args.first_seed}; time scale {args.time_scale}; "
+                f"seeds from {args.first_seed}; world {args.world}; time scale {args.time_scale}; "
                 f"`{' '.join(['retrieval-clutter-bench', *(argv if argv is not None else sys.argv[1:])])}`")
     rounds = []
     bar = tqdm(plan, unit="round", dynamic_ncols=True)
@@ -462,7 +468,7 @@ def main(argv=None) -> int:
             r = Round(**json.loads(kept.read_text()))
         else:
             r = run_round(ab, fam, seed, out, args.time_scale, args.domain_base + i % 60, args.round_timeout,
-                          args.bin_dir)
+                          args.bin_dir, args.world)
             kept.write_text(json.dumps(asdict(r), indent=1))
         rounds.append(r)
         if args.report_every and len(rounds) % args.report_every == 0 and len(rounds) < len(plan):

@@ -239,6 +239,7 @@ fn load_world(p: &Params) -> Result<World, String> {
             &hand_arm.tool_pose(),
             p.physics.clone(),
         )?;
+        physics.attach_arm(&hand_arm.arm.link_poses(&hand_arm.joints));
         physics.settle(p.physics.settle_time);
         Some(physics)
     } else {
@@ -681,6 +682,7 @@ fn physical_hand_step(
         return Touch::default();
     };
     let held_before = ph.held();
+    ph.move_arm(&w.hand_arm.arm.link_poses(&w.hand_arm.joints));
     let c = ph.advance(tool, duration);
     let held = ph.held();
     if let Some(lost) = c.lost {
@@ -692,6 +694,11 @@ fn physical_hand_step(
     for (id, f) in &c.robot {
         if *id != 0 && *f >= threshold {
             hits.push((*id, during.to_string()));
+        }
+    }
+    for (id, f) in &c.arm {
+        if *id != 0 && *f >= threshold {
+            hits.push((*id, format!("{during}, by the arm")));
         }
     }
     for (id, f) in &c.carried {

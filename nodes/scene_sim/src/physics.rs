@@ -222,6 +222,8 @@ pub struct Contacts {
     /// Peak contact force between any robot part (finger, palm, wrist) and
     /// each object it touched, newtons; the table is object 0.
     pub robot: Vec<(u32, f64)>,
+    /// Peak contact force between the arm's links and each object they touched, newtons.
+    pub arm: Vec<(u32, f64)>,
     /// Peak contact force between the carried object and each other object it touched, newtons.
     pub carried: Vec<(u32, f64)>,
     /// The held object, if it left the hand during the motion.
@@ -251,6 +253,20 @@ fn raise(list: &mut Vec<(u32, f64)>, id: u32, f: f64) {
     }
 }
 
+/// Radii of the capsules that stand for the hand arm's upper arm, its
+/// shoulder-to-elbow offset and its forearm, metres (the PUMA 560's links
+/// are castings about 14, 12 and 9 cm across).
+pub const ARM_LINK_RADII: [f64; 3] = [0.07, 0.06, 0.045];
+
+/// One of the arm's links: a kinematic capsule riding a link frame.
+#[derive(Debug, Clone)]
+struct ArmLink {
+    body: RigidBodyHandle,
+    collider: ColliderHandle,
+    /// Where the next step's motion ends (the link frame's pose).
+    target: Iso3,
+}
+
 /// The physical world.
 pub struct Physics {
     world: PhysicsWorld,
@@ -261,6 +277,7 @@ pub struct Physics {
     palm: RigidBodyHandle,
     palm_colliders: Vec<ColliderHandle>,
     fingers: Vec<FingerBody>,
+    arm: Vec<ArmLink>,
     layout: Layout,
     tool: Iso3,
     held: Option<u32>,
@@ -433,6 +450,7 @@ impl Physics {
             palm,
             palm_colliders,
             fingers: Vec::new(),
+            arm: Vec::new(),
             layout: Layout::Cylindrical,
             tool: *tool,
             held: None,
@@ -685,7 +703,17 @@ impl Physics {
         if let Some(b) = self.world.bodies.get_mut(self.palm) {
             b.set_next_kinematic_position(to_pose(palm));
         }
+        for l in &self.arm {
+            if let Some(b) = self.world.bodies.get_mut(l.body) {
+                b.set_next_kinematic_position(to_pose(&l.target));
+            }
+        }
         self.world.step();
+        for l in &self.arm {
+            for (id, f) in self.pair_forces(l.collider) {
+                raise(&mut acc.arm, id, f);
+            }
+        }
         self.tool = *palm;
         let carried = self.held;
         let robot: Vec<ColliderHandle> = self
@@ -816,11 +844,16 @@ impl Physics {
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
         let n = ((duration / self.params.step).ceil() as usize).max(1);
         let start = self.tool;
+        let arm_from: Vec<Iso3> = self.arm_poses();
+        let arm_to: Vec<Iso3> = self.arm.iter().map(|l| l.target).collect();
         let mut lost_for = 0.0;
         for k in 1..=n {
             #[allow(clippy::cast_precision_loss)]
             let s = k as f64 / n as f64;
             let palm = start.lerp_slerp(target, s);
+            for ((l, a), b) in self.arm.iter_mut().zip(&arm_from).zip(&arm_to) {
+                l.target = a.lerp_slerp(b, s);
+            }
             self.step(&palm, &mut acc);
             if let Some(h) = self.held {
                 let t = self.touch();
@@ -923,6 +956,63 @@ impl Physics {
         acc
     }
 
+    /// Gives the hand arm its links: a kinematic capsule from each of
+    /// `frames[0..=3]`'s origins (the PUMA's link frames 1 to 4: shoulder,
+    /// elbow, the forearm's root, the wrist centre) to the next, riding the
+    /// later frame (in which the segment is fixed whatever the joint angles).
+    /// What they press is [`Contacts::arm`]; they do not touch the table.
+    pub fn attach_arm(&mut self, frames: &[Iso3]) {
+        for l in std::mem::take(&mut self.arm) {
+            self.world.remove_body(l.body);
+        }
+        for (k, pair) in frames.windows(2).take(ARM_LINK_RADII.len()).enumerate() {
+            let (from, to) = (pair[0], pair[1]);
+            let start = to
+                .inverse_transform_point(&from.translation.vector.into())
+                .coords;
+            if start.norm() < 1e-6 {
+                continue;
+            }
+            let body = self
+                .world
+                .insert_body(RigidBodyBuilder::kinematic_position_based().pose(to_pose(&to)));
+            let collider = self.world.insert_collider(
+                ColliderBuilder::capsule_from_endpoints(
+                    to_vector(&start),
+                    Vector::ZERO,
+                    ARM_LINK_RADII[k],
+                )
+                .collision_groups(groups(ROBOT, OBJECTS)),
+                Some(body),
+            );
+            self.arm.push(ArmLink {
+                body,
+                collider,
+                target: to,
+            });
+        }
+    }
+
+    /// Where the arm's links go during the next motion: its link frames
+    /// there, as for [`Self::attach_arm`] (the links move linearly to them).
+    pub fn move_arm(&mut self, frames: &[Iso3]) {
+        for (l, f) in self.arm.iter_mut().zip(frames.iter().skip(1)) {
+            l.target = *f;
+        }
+    }
+
+    fn arm_poses(&self) -> Vec<Iso3> {
+        self.arm
+            .iter()
+            .map(|l| {
+                self.world
+                    .bodies
+                    .get(l.body)
+                    .map_or(l.target, |b| from_pose(b.position()))
+            })
+            .collect()
+    }
+
     /// The palm's pose.
     pub fn tool(&self) -> Iso3 {
         self.tool
@@ -930,6 +1020,11 @@ impl Physics {
 
     /// Moves the palm to `tool` at once (the hand far from everything).
     pub fn teleport_hand(&mut self, tool: &Iso3) {
+        for l in &self.arm {
+            if let Some(b) = self.world.bodies.get_mut(l.body) {
+                b.set_position(to_pose(&l.target), true);
+            }
+        }
         let radii = self.finger_radii();
         self.tool = *tool;
         if let Some(b) = self.world.bodies.get_mut(self.palm) {
@@ -1113,5 +1208,47 @@ mod tests {
             }
             assert!(moved < 1e-3, "yaw {yaw}: squeezed {moved} m");
         }
+    }
+
+    /// A link of the arm swept through a box: the contact is the arm's
+    /// (not the hand's), and the box is pushed.
+    #[test]
+    fn an_arm_link_sweeping_through_a_box_presses_it() {
+        let scene = SceneFile::parse(
+            "objects:\n  - {name: b, shape: box, x: 0.0, y: 0.0, size: [0.03, 0.03, 0.04]}\n",
+            "arm",
+        )
+        .expect("scene");
+        let objects = scene.objects().expect("objects");
+        let mut p = Physics::for_scene(
+            &scene,
+            &objects,
+            [-0.3, 0.3, -0.3, 0.3],
+            HandModel::default(),
+            &far(),
+            PhysicsParams::default(),
+        )
+        .expect("world");
+        let link = |y: f64| {
+            [
+                Iso3::translation(-0.2, y, 0.05),
+                Iso3::translation(0.2, y, 0.05),
+            ]
+        };
+        p.attach_arm(&link(0.25));
+        let tool = p.tool();
+        let still = p.advance(&tool, 0.5);
+        assert!(still.arm.is_empty(), "{:?}", still.arm);
+        p.move_arm(&link(0.0));
+        let c = p.advance(&tool, 1.0);
+        assert!(c.robot.is_empty(), "the hand touched {:?}", c.robot);
+        assert!(
+            c.arm.iter().any(|(id, f)| *id == 1 && *f > 0.3),
+            "{:?}",
+            c.arm
+        );
+        let moved =
+            p.poses()[0].1.translation.vector - objects[0].sq.world_from_object.translation.vector;
+        assert!(moved.y < -0.05, "the box moved {moved:?}");
     }
 }
