@@ -34,6 +34,28 @@ def test_boxed_in_means_no_pair_of_opposite_sides_a_finger_reaches():
     assert not boxed_in(target, [round_one])
 
 
+def test_objects_not_removed_are_put_down_to_the_first_physical_event_that_explains_them(tmp_path):
+    import yaml
+
+    from retrieval_tools.clutter import lost_by_event
+
+    def box(name, x, y):
+        return {"name": name, "shape": "box", "x": x, "y": y, "yaw": 0.0, "size": [0.02, 0.02, 0.03]}
+
+    # o1 removed; o2 fell off after being pushed; o3 dropped; o4 pushed and still there; o5, o6 and o7
+    # still there, o5 boxed in by o6 (on +x) and o7 (on +y); o6 and o7 are not.
+    objects = [box("o1", -0.2, -0.2), box("o2", 0.2, -0.2), box("o3", -0.2, 0.2), box("o4", 0.2, 0.2),
+               box("o5", 0.0, 0.0), box("o6", 0.0405, 0.0), box("o7", 0.0, 0.0405)]
+    (tmp_path / "scene.yaml").write_text(yaml.safe_dump({"objects": objects}))
+    truth = {"objects": [{"name": n} for n in ("o4", "o5", "o6", "o7")], "removed": [1],
+             "fell_off": [{"object": 2, "during": "move"}], "moved": [{"object": 2, "during": "move"},
+                                                                    {"object": 4, "during": "move"}],
+             "dropped": [{"object": 3, "during": "move"}], "toppled": []}
+    (tmp_path / "truth.json").write_text(json.dumps(truth))
+    assert lost_by_event(tmp_path) == {"fell off": 1, "dropped": 1, "pushed": 1, "boxed in": 1, "other": 2}
+    assert lost_by_event(tmp_path / "missing") == {}
+
+
 def test_generated_scenes_are_seeded_and_follow_their_family():
     from retrieval_tools.scenes import FAMILIES, HALF_REGION, HALF_SQUARE, HALF_TABLE, _corners, _overlap, cut_by_region, generate
 

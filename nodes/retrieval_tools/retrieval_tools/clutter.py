@@ -238,6 +238,44 @@ def boxed_in_left(d: Path):
     return len(left), sum(boxed_in(o, [q for q in left if q is not o]) for o in left)
 
 
+LOST_EVENTS = ("fell off", "dropped", "toppled", "pushed", "boxed in", "other")
+
+
+def lost_by_event(d: Path) -> dict:
+    """Each object of a round that was not removed, counted under the first physical event of the truth that
+    explains it: it fell off the table, was dropped from the hand, toppled, was pushed (moved by a hand motion),
+    is boxed in by the objects left, or none of these ("other": the coordinator's reason is in the report)."""
+    try:
+        scene = yaml.safe_load((d / "scene.yaml").read_text())
+        tl = json.loads((d / "truth.json").read_text())
+    except (OSError, ValueError, yaml.YAMLError):
+        return {}
+    objects = {i + 1: o for i, o in enumerate(scene["objects"])}
+    removed = set(tl.get("removed", []))
+    on_table = {o["name"] for o in tl.get("objects", [])}
+    left = [o for o in scene["objects"] if o["name"] in on_table]
+    ids = lambda key: {e["object"] for e in tl.get(key, [])}
+    fell, dropped, toppled, moved = ids("fell_off"), ids("dropped"), ids("toppled"), ids("moved")
+    out = {}
+    for i, o in objects.items():
+        if i in removed:
+            continue
+        if i in fell:
+            k = "fell off"
+        elif i in dropped:
+            k = "dropped"
+        elif i in toppled:
+            k = "toppled"
+        elif i in moved:
+            k = "pushed"
+        elif o["name"] in on_table and boxed_in(o, [q for q in left if q is not o]):
+            k = "boxed in"
+        else:
+            k = "other"
+        out[k] = out.get(k, 0) + 1
+    return out
+
+
 def pct(v, q):
     if not v:
         return float("nan")
@@ -355,6 +393,18 @@ def report(rounds, out: Path, settings: str) -> Path:
                   "| ablation | family | dropped | moved | toppled | fell off |", "|---|---|---|---|---|---|"]
         for (ab, fam), t in sorted(phys.items(), key=lambda kv: (list(ABLATIONS).index(kv[0][0]), kv[0][1])):
             lines.append(f"| {ab} | {fam} | " + " | ".join(str(v) for v in t) + " |")
+        lost = {}
+        for r in ok:
+            t = lost.setdefault((r.ablation, r.family), dict.fromkeys(LOST_EVENTS, 0))
+            for k, v in lost_by_event(round_dir(out, r.ablation, r.family, r.seed)).items():
+                t[k] += v
+        lines += ["", "Objects not removed, each under the first of these that happened to it: fell off the table, "
+                  "dropped from the hand, toppled, pushed by a hand motion, boxed in by the objects left (as above), "
+                  "or none of them (other: the coordinator's reason is under *objects left, by reason*).", "",
+                  "| ablation | family | not removed | " + " | ".join(LOST_EVENTS) + " |",
+                  "|---|---|---|" + "---|" * len(LOST_EVENTS)]
+        for (ab, fam), t in sorted(lost.items(), key=lambda kv: (list(ABLATIONS).index(kv[0][0]), kv[0][1])):
+            lines.append(f"| {ab} | {fam} | {sum(t.values())} | " + " | ".join(str(t[k]) for k in LOST_EVENTS) + " |")
     errors = [r for r in rounds if r.error]
     if errors:
         lines += ["", "## Rounds that did not finish", ""] + [f"- {r.ablation} {r.family} seed {r.seed}: {r.error}" for r in errors]

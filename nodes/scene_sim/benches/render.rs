@@ -8,7 +8,7 @@
 //! cluster scene with every object at rest and the hand far away, one step
 //! with the hand's fingers pressing a can (contacts and joints active), and
 //! the whole canonical can transport (1.4 s down, a close, a 20 cm lift and
-//! a 40 cm carry: about 1,200 steps).
+//! a 40 cm carry: about 1,300 steps, 5 simulated seconds).
 
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
 use nalgebra::{Translation3, UnitQuaternion};
