@@ -56,6 +56,16 @@ def test_objects_not_removed_are_put_down_to_the_first_physical_event_that_expla
     assert lost_by_event(tmp_path / "missing") == {}
 
 
+def test_a_rounds_world_is_its_own_unless_the_ablation_names_one():
+    from retrieval_tools.clutter import round_params
+
+    assert round_params("geometric", "full") == ["scene_sim:physics.enabled:=false"]
+    assert round_params("physical", "no_lateral") == ["scene_sim:physics.enabled:=true",
+                                                      "retrieval_planner:lateral_approaches:=false"]
+    # The physical_world ablation is the physical world whatever the run's world.
+    assert round_params("geometric", "physical_world") == ["scene_sim:physics.enabled:=true"]
+
+
 def test_generated_scenes_are_seeded_and_follow_their_family():
     from retrieval_tools.scenes import FAMILIES, HALF_REGION, HALF_SQUARE, HALF_TABLE, _corners, _overlap, cut_by_region, generate
 
@@ -106,8 +116,8 @@ def test_generated_scenes_are_seeded_and_follow_their_family():
 def test_one_benchmark_round_through_the_node_graph_writes_the_report(tmp_path, domain_id):
     out = tmp_path / "bench"
     env = dict(os.environ)
-    r = subprocess.run([sys.executable, "-m", "retrieval_tools.clutter", "--families", "isolated",
-                        "--ablations", "full", "--scenes", "1", "-o", str(out), "--domain-base", str(domain_id),
+    r = subprocess.run([sys.executable, "-m", "retrieval_tools.clutter", "--world", "geometric", "--families",
+                        "isolated", "--ablations", "full", "--scenes", "1", "-o", str(out), "--domain-base", str(domain_id),
                         "--bin-dir", os.environ.get("RETRIEVAL_BIN_DIR", str(REPO / "target" / "release"))],
                        env=env, capture_output=True, text=True, timeout=540)
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-3000:]
@@ -125,7 +135,7 @@ def test_one_benchmark_round_through_the_node_graph_writes_the_report(tmp_path, 
 
 
 def test_one_round_in_the_physical_world_clears_the_isolated_scene(tmp_path, domain_id):
-    """`--world physical`: the same round with rigid-body physics. Isolated seed 0 holds a rounded
+    """`--world physical` (the default): the same round with rigid-body physics. Isolated seed 0 holds a rounded
     block (a cylindrical grasp once squeezed it out of the hand: its body had the mass of its inner
     box) and boxes under spherical grasps (a fingertip once landed on a corner)."""
     out = tmp_path / "bench"

@@ -26,9 +26,11 @@ BIN = Path(os.environ.get("RETRIEVAL_BIN_DIR", Path(__file__).resolve().parents[
 # Case -> how the engines disagree (measured with this test's table).
 KNOWN_DISAGREEMENTS = {
     "can_cylindrical_transport": (
-        "MuJoCo's box-cylinder contacts let the coupled fingers slide past the can's curved side "
-        "(5 mm deep, 42 N where the motor pushes 5 N): the can stays on the table while the hand "
-        "rises. Ours holds it through the lift and the carry."
+        "At the coupled fingers' inner edges MuJoCo's box-cylinder contact takes its normal sideways "
+        "(along the finger's width, where the finger is rigid, not along its closing slide), so the two "
+        "fingers slide 5 mm into the can's curved side while pinching it sideways with 42 N each, and the "
+        "can stays on the table while the hand rises (a convex mesh for the can, or stiffer contacts, keep "
+        "the outcome). Ours holds it through the lift and the carry."
     ),
 }
 

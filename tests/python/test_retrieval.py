@@ -15,8 +15,8 @@ pytestmark = pytest.mark.timeout(600)
 FAST = "8.0"
 
 
-def start_all(procs, scene, tmp_path=None, extra_mc=()):
-    procs.start("scene_sim", "--ros-args", "-p", f"scene_file:={scene}", "-p", f"time_scale:={FAST}")
+def start_all(procs, scene, tmp_path=None, extra_mc=(), extra_sim=()):
+    procs.start("scene_sim", "--ros-args", "-p", f"scene_file:={scene}", "-p", f"time_scale:={FAST}", *extra_sim)
     procs.start("gus")
     procs.start("image_coordinator", "--ros-args", "-p", f"time_scale:={FAST}")
     procs.start("segmentation")
@@ -47,9 +47,10 @@ def truth_log(ros):
     return logs
 
 
+@pytest.mark.parametrize("world", ["physical", "geometric"])
 @pytest.mark.parametrize("scene,count", [("single", 1), ("three_separated", 3), ("tall_thin", 2)])
-def test_scenes_are_cleared_without_true_collisions(procs, ros, tmp_path, scene, count):
-    start_all(procs, scene, tmp_path)
+def test_scenes_are_cleared_without_true_collisions(procs, ros, tmp_path, scene, count, world):
+    start_all(procs, scene, tmp_path, extra_sim=("-p", f"physics.enabled:={str(world == 'physical').lower()}"))
     logs = truth_log(ros)
     stages = []
     r = retrieve(ros, feedback=lambda f: stages.append(f.feedback.stage))

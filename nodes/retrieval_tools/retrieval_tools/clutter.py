@@ -47,12 +47,19 @@ ABLATIONS = {
     "no_collision_screening": ["retrieval_planner:collision_screening:=false"],
     "no_lateral": ["retrieval_planner:lateral_approaches:=false"],
     "no_split": ["segmentation:split_touching:=false"],
-    # The simulator with rigid-body physics (rapier): grasps hold, slip or
-    # drop as the engine says (the default world is geometric).
+    # The full system in the physical world whatever the run's `--world`:
+    # with `--world geometric`, the two worlds side by side in one run.
     "physical_world": ["scene_sim:physics.enabled:=true"],
 }
-# `--world physical` runs every ablation in the physical world.
-WORLDS = {"geometric": [], "physical": ["scene_sim:physics.enabled:=true"]}
+# The simulator's world of every round (`--world`); an ablation that names
+# the world itself (`physical_world`) overrides it.
+WORLDS = {"geometric": ["scene_sim:physics.enabled:=false"], "physical": ["scene_sim:physics.enabled:=true"]}
+
+
+def round_params(world: str, ablation: str) -> list:
+    """The `--param` values of a round: the world's, then the ablation's (which win on the same key)."""
+    keys = {p.split(":=")[0] for p in ABLATIONS[ablation]}
+    return [p for p in WORLDS[world] if p.split(":=")[0] not in keys] + ABLATIONS[ablation]
 STAGES = ("scanning", "gus", "segmentation", "fitting", "planning", "motion")
 
 
@@ -94,6 +101,15 @@ class Round:
     moved: int = 0
     toppled: int = 0
     fell_off: int = 0
+    # The true collisions as (what struck: hand, arm or carried object; peak force, newtons, or None
+    # where the world gives none).
+    collision_detail: list = field(default_factory=list)
+
+
+def collision_detail(truth: dict) -> list:
+    """(what struck: hand, arm or carried object; peak force or None) of each true collision of a truth log."""
+    return [("carried object" if "carried object" in e["during"] else "arm" if "by the arm" in e["during"] else "hand",
+             e.get("force")) for e in truth.get("collisions", [])]
 
 
 def _ms(log: str, pattern: str) -> float:
@@ -129,7 +145,7 @@ def run_round(ablation, family, seed, out: Path, time_scale: float, domain: int,
     cmd = [str(bin_dir / "retrieval_launch"), "--retrieve", "--scene", str(scene_file), "--out", str(d),
            "--time-scale", str(time_scale), "--param", "motion_coordinator:stop_after_failures:=2",
            "--param", f"scene_sim:truth_file:={truth}"]
-    for p in WORLDS[world] + [p for p in ABLATIONS[ablation] if p not in WORLDS[world]]:
+    for p in round_params(world, ablation):
         cmd += ["--param", p]
     if ablation.startswith("random"):
         cmd += ["--param", f"retrieval_planner:order_seed:={seed}"]
@@ -161,6 +177,7 @@ def run_round(ablation, family, seed, out: Path, time_scale: float, domain: int,
     r.dropped, r.moved = len(tl.get("dropped", [])), len(tl.get("moved", []))
     r.toppled, r.fell_off = len(tl.get("toppled", [])), len(tl.get("fell_off", []))
     r.collisions = len(tl.get("collisions", []))
+    r.collision_detail = collision_detail(tl)
     # The simulator numbers the scene file's objects from 1.
     objects = {i + 1: o for i, o in enumerate(scene["objects"])}
     removed = set(tl.get("removed", []))
@@ -393,6 +410,23 @@ def report(rounds, out: Path, settings: str) -> Path:
                   "| ablation | family | dropped | moved | toppled | fell off |", "|---|---|---|---|---|---|"]
         for (ab, fam), t in sorted(phys.items(), key=lambda kv: (list(ABLATIONS).index(kv[0][0]), kv[0][1])):
             lines.append(f"| {ab} | {fam} | " + " | ".join(str(v) for v in t) + " |")
+        kinds = ("hand", "arm", "carried object")
+        bins = (("peak < 1 N", 0.0, 1.0), ("1–5 N", 1.0, 5.0), ("≥ 5 N", 5.0, math.inf))
+        struck = {}
+        for r in ok:
+            t = struck.setdefault((r.ablation, r.family), [0] * (len(kinds) + len(bins) + 1))
+            for by, f in r.collision_detail:
+                t[kinds.index(by)] += 1
+                t[len(kinds) + (len(bins) if f is None else
+                                next(i for i, (_, lo, hi) in enumerate(bins) if lo <= f < hi))] += 1
+        if any(any(t) for t in struck.values()):
+            lines += ["", "True collisions by what struck the object (the hand: fingers, palm, wrist; the arm's links; "
+                      "the object the hand carried) and by the contact's peak force (not logged: a truth log "
+                      "without forces):", "",
+                      "| ablation | family | " + " | ".join(kinds) + " | " + " | ".join(b for b, _, _ in bins)
+                      + " | not logged |", "|---|---|" + "---|" * (len(kinds) + len(bins) + 1)]
+            for (ab, fam), t in sorted(struck.items(), key=lambda kv: (list(ABLATIONS).index(kv[0][0]), kv[0][1])):
+                lines.append(f"| {ab} | {fam} | " + " | ".join(str(v) for v in t) + " |")
         lost = {}
         for r in ok:
             t = lost.setdefault((r.ablation, r.family), dict.fromkeys(LOST_EVENTS, 0))
@@ -483,9 +517,9 @@ def main(argv=None) -> int:
     ap.add_argument("--ablations", nargs="*", default=list(ABLATIONS), choices=list(ABLATIONS))
     ap.add_argument("--scenes", type=int, default=None, help="scenes per family (overrides the mode)")
     ap.add_argument("--first-seed", type=int, default=0)
-    ap.add_argument("--world", choices=list(WORLDS), default="geometric",
-                    help="the simulator's world for every round: geometric (the default) or physical "
-                         "(rigid-body physics, scene_sim physics.enabled)")
+    ap.add_argument("--world", choices=list(WORLDS), default="physical",
+                    help="the simulator's world for every round: physical (rigid-body physics, the default) or "
+                         "geometric (scene_sim physics.enabled false: a grasp holds when every finger touches)")
     ap.add_argument("--time-scale", type=float, default=10.0,
                     help="simulated seconds per second (default 10: about what 2 cores carry of the camera's "
                          "stream without GUS losing frames)")
@@ -515,7 +549,14 @@ def main(argv=None) -> int:
         bar.set_description(f"{ab} {fam} {seed}")
         kept = round_dir(out, ab, fam, seed) / "round.json"
         if args.resume and kept.is_file():
-            r = Round(**json.loads(kept.read_text()))
+            saved = json.loads(kept.read_text())
+            r = Round(**saved)
+            if "collision_detail" not in saved and r.collisions:
+                # A round kept from before the detail was recorded: from its truth log.
+                try:
+                    r.collision_detail = collision_detail(json.loads((kept.parent / "truth.json").read_text()))
+                except (OSError, ValueError):
+                    pass
         else:
             r = run_round(ab, fam, seed, out, args.time_scale, args.domain_base + i % 60, args.round_timeout,
                           args.bin_dir, args.world)

@@ -14,8 +14,10 @@
 //!   tactile noise;
 //! - `/tf`: both arms' links, tools and the scanner head;
 //! - `~/ground_truth` (`SceneObjects`) and `~/truth_log` (JSON in
-//!   `std_msgs/String`: objects removed, true collisions, released on the
-//!   table): what really happened, for tests and benchmarks only.
+//!   `std_msgs/String`: objects removed, true collisions (with their peak
+//!   force in the physical world), released on the table, and the physical
+//!   world's drops, moves, topples and falls): what really happened, for
+//!   tests and benchmarks only.
 //!
 //! The work cell's interlock lives here, in one place: an arm may leave its
 //! safe position only while the other is at its own.
@@ -110,6 +112,9 @@ struct TruthObject {
 struct TruthEntry {
     object: u32,
     during: String,
+    /// Physics only, for contacts: the peak contact force, newtons.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    force: Option<f64>,
 }
 
 #[derive(Debug, Default)]
@@ -117,6 +122,8 @@ struct TruthLog {
     removed: Vec<u32>,
     collisions: Vec<(u32, String)>,
     target_contacts: Vec<(u32, String)>,
+    /// Physics only: the peak force of each logged contact, newtons.
+    contact_force: Vec<((u32, String), f64)>,
     released_on_table: Vec<u32>,
     dropped: Vec<(u32, String)>,
     moved: Vec<TruthMove>,
@@ -542,6 +549,16 @@ fn publish_truth(shared: &Shared) {
     let entry = |(id, during): &(u32, String)| TruthEntry {
         object: *id,
         during: during.clone(),
+        force: None,
+    };
+    let contact = |e: &(u32, String)| TruthEntry {
+        force: w
+            .log
+            .contact_force
+            .iter()
+            .find(|(k, _)| k == e)
+            .map(|(_, f)| *f),
+        ..entry(e)
     };
     let truth = TruthFile {
         objects: w
@@ -553,8 +570,8 @@ fn publish_truth(shared: &Shared) {
             })
             .collect(),
         removed: w.log.removed.clone(),
-        collisions: w.log.collisions.iter().map(entry).collect(),
-        target_contacts: w.log.target_contacts.iter().map(entry).collect(),
+        collisions: w.log.collisions.iter().map(contact).collect(),
+        target_contacts: w.log.target_contacts.iter().map(contact).collect(),
         released_on_table: w.log.released_on_table.clone(),
         held: w.hand.held.map(|h| h.0),
         dropped: w.log.dropped.iter().map(entry).collect(),
@@ -690,20 +707,20 @@ fn physical_hand_step(
         w.hand.held = None;
     }
     sync_physics(w, None, during);
-    let mut hits: Vec<(u32, String)> = Vec::new();
+    let mut hits: Vec<(u32, String, f64)> = Vec::new();
     for (id, f) in &c.robot {
         if *id != 0 && *f >= threshold {
-            hits.push((*id, during.to_string()));
+            hits.push((*id, during.to_string(), *f));
         }
     }
     for (id, f) in &c.arm {
         if *id != 0 && *f >= threshold {
-            hits.push((*id, format!("{during}, by the arm")));
+            hits.push((*id, format!("{during}, by the arm"), *f));
         }
     }
     for (id, f) in &c.carried {
         if *f >= threshold {
-            hits.push((*id, format!("{during}, by the carried object")));
+            hits.push((*id, format!("{during}, by the carried object"), *f));
         }
     }
     log_contacts(w, tool, hits, |id| {
@@ -712,15 +729,16 @@ fn physical_hand_step(
     c.touch
 }
 
-/// Logs each `(object, during)` the robot pressed once: a contact with the
-/// target (`is_target`, or the object on the hand's axis), else a true collision.
+/// Logs each `(object, during)` the robot pressed once, with the peak of its
+/// force: a contact with the target (`is_target`, or the object on the
+/// hand's axis), else a true collision.
 fn log_contacts(
     w: &mut World,
     tool: &Iso3,
-    hits: Vec<(u32, String)>,
+    hits: Vec<(u32, String, f64)>,
     is_target: impl Fn(u32) -> bool,
 ) {
-    for (id, d) in hits {
+    for (id, d, f) in hits {
         let target = is_target(id) || on_axis(w, tool, id);
         let log = if target {
             &mut w.log.target_contacts
@@ -728,7 +746,12 @@ fn log_contacts(
             &mut w.log.collisions
         };
         if !log.iter().any(|(c, x)| *c == id && *x == d) {
-            log.push((id, d));
+            log.push((id, d.clone()));
+        }
+        let key = (id, d);
+        match w.log.contact_force.iter_mut().find(|(k, _)| *k == key) {
+            Some((_, peak)) => *peak = peak.max(f),
+            None => w.log.contact_force.push((key, f)),
         }
     }
 }
@@ -1196,7 +1219,7 @@ fn physical_hand_command(
     // What the fingers pressed while closing (the held object aside): the
     // object on the hand's axis before the close is the target (closing may
     // squeeze it off the axis), a neighbour a true collision.
-    let mut closing: Vec<(u32, String)> = Vec::new();
+    let mut closing: Vec<(u32, String, f64)> = Vec::new();
     let targets: Vec<u32> = if req.command == HandCommandRequest::CLOSE {
         w.objects
             .iter()
@@ -1260,7 +1283,7 @@ fn physical_hand_command(
                     .filter(|(id, f)| {
                         *id != 0 && *f >= p.physics.collision_force && Some(*id) != ph.held()
                     })
-                    .map(|(id, _)| (*id, "close".to_string()))
+                    .map(|(id, f)| (*id, "close".to_string(), *f))
                     .collect();
                 (true, m, c.touch)
             }
