@@ -102,7 +102,7 @@ scene_sim:
     physics:
       # Simulate rigid-body physics; false: the geometric hand of earlier
       # versions (a grasp holds when every finger touches the object).
-      enabled: false
+      enabled: true
       # Physics time step, seconds.
       step: 0.004
       # Density of an object the scene gives none, kg/m^3.

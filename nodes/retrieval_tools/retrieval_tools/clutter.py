@@ -404,7 +404,8 @@ def report(rounds, out: Path, settings: str) -> Path:
     if any(ab == "physical_world" for ab, _ in phys) or "world physical" in settings:
         lines += ["", "## Physical events (the simulator's truth)", "",
                   "Dropped: a held object that left the hand before it opened. Moved / toppled: an object other "
-                  "than the held one that a hand motion displaced by more than 5 mm / tilted by more than 0.5 rad. "
+                  "than the held one that a hand motion displaced by more than 5 mm / tilted by more than 0.5 rad "
+                  "(the object the hand let go of onto the table is among them, marked 'released' in the truth). "
                   "Fell off: an object that left the table without being released over the drop-off. "
                   "(Only the physical world logs them.)", "",
                   "| ablation | family | dropped | moved | toppled | fell off |", "|---|---|---|---|---|---|"]

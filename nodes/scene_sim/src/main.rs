@@ -297,7 +297,15 @@ fn snapshot(w: &World) -> Vec<(u32, Iso3)> {
 
 /// Logs the objects other than the held one that the motion since `before`
 /// moved or toppled.
-fn note_motion(w: &mut World, before: &[(u32, Iso3)], during: &str, p: &Params) {
+/// Logs the objects (the held one aside) a hand motion moved or toppled;
+/// the one the hand let go of onto the table (`released`) is marked so.
+fn note_motion(
+    w: &mut World,
+    before: &[(u32, Iso3)],
+    during: &str,
+    released: Option<u32>,
+    p: &Params,
+) {
     if w.physics.is_none() {
         return;
     }
@@ -315,7 +323,11 @@ fn note_motion(w: &mut World, before: &[(u32, Iso3)], during: &str, p: &Params) 
         let tilt = up(&now).dot(&up(b)).clamp(-1.0, 1.0).acos();
         let entry = TruthMove {
             object: o.id,
-            during: during.to_string(),
+            during: if Some(o.id) == released {
+                format!("{during}, released")
+            } else {
+                during.to_string()
+            },
             distance,
             tilt,
         };
@@ -879,7 +891,7 @@ async fn execute(
             if which == Which::Hand
                 && let Ok(mut w) = shared.world.lock()
             {
-                note_motion(&mut w, &before, "free move", p);
+                note_motion(&mut w, &before, "free move", None, p);
             }
             publish_tf(shared);
         }
@@ -1027,7 +1039,7 @@ async fn execute(
         }
         if let Some(message) = stop {
             if let Ok(mut w) = shared.world.lock() {
-                note_motion(&mut w, &before, during, p);
+                note_motion(&mut w, &before, during, None, p);
             }
             publish_tf(shared);
             publish_truth(shared);
@@ -1068,7 +1080,7 @@ async fn execute(
     publish_tf(shared);
     if which == Which::Hand {
         if let Ok(mut w) = shared.world.lock() {
-            note_motion(&mut w, &before, during, p);
+            note_motion(&mut w, &before, during, None, p);
         }
         publish_truth(shared);
     }
@@ -1320,7 +1332,7 @@ fn physical_hand_command(
                 format!("object {id} released onto the table")
             };
         }
-        note_motion(&mut w, &before, during, p);
+        note_motion(&mut w, &before, during, released, p);
     }
     log_contacts(&mut w, &tool, closing, |id| targets.contains(&id));
     hand_response(shared, w, &touch, success, message)

@@ -83,7 +83,7 @@ pub struct PhysicsParams {
 impl Default for PhysicsParams {
     fn default() -> Self {
         Self {
-            enabled: false,
+            enabled: true,
             step: 0.004,
             density: 700.0,
             friction: 0.5,
