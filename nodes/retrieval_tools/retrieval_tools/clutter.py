@@ -244,37 +244,48 @@ def boxed_in(o, others) -> bool:
     return all(blocked(k, ux, uy, 1) or blocked(k, ux, uy, -1) for k, (ux, uy) in enumerate(((c, s), (-s, c))))
 
 
-def boxed_in_left(d: Path):
-    """(objects left, of which boxed in among the objects left) of a round's folder."""
+def left_facts(d: Path):
+    """A round folder's scene objects, truth log, the objects left on the table and the names of those the true
+    geometry boxes in among them; None when the folder lacks them."""
     try:
         scene = yaml.safe_load((d / "scene.yaml").read_text())
-        names = {o["name"] for o in json.loads((d / "truth.json").read_text()).get("objects", [])}
+        tl = json.loads((d / "truth.json").read_text())
     except (OSError, ValueError, yaml.YAMLError):
+        return None
+    on_table = {o["name"] for o in tl.get("objects", [])}
+    left = [o for o in scene["objects"] if o["name"] in on_table]
+    boxed = {o["name"] for o in left if boxed_in(o, [q for q in left if q is not o])}
+    return scene["objects"], tl, left, boxed
+
+
+def boxed_in_left(d: Path, facts=None):
+    """(objects left, of which boxed in among the objects left) of a round's folder (``facts``: its
+    `left_facts`, when already read)."""
+    facts = facts if facts is not None else left_facts(d)
+    if facts is None:
         return 0, 0
-    left = [o for o in scene["objects"] if o["name"] in names]
-    return len(left), sum(boxed_in(o, [q for q in left if q is not o]) for o in left)
+    _, _, left, boxed = facts
+    return len(left), len(boxed)
 
 
 LOST_EVENTS = ("fell off", "dropped", "toppled", "pushed", "boxed in", "other")
 
 
-def lost_by_event(d: Path) -> dict:
+def lost_by_event(d: Path, facts=None) -> dict:
     """Each object of a round that was not removed, counted under the first physical event of the truth that
     explains it: it fell off the table, was dropped from the hand, toppled, was pushed (moved by a hand motion),
-    is boxed in by the objects left, or none of these ("other": the coordinator's reason is in the report)."""
-    try:
-        scene = yaml.safe_load((d / "scene.yaml").read_text())
-        tl = json.loads((d / "truth.json").read_text())
-    except (OSError, ValueError, yaml.YAMLError):
+    is boxed in by the objects left, or none of these ("other": the coordinator's reason is in the report).
+    ``facts``: the folder's `left_facts`, when already read."""
+    facts = facts if facts is not None else left_facts(d)
+    if facts is None:
         return {}
-    objects = {i + 1: o for i, o in enumerate(scene["objects"])}
+    objects, tl, _, boxed = facts
     removed = set(tl.get("removed", []))
-    on_table = {o["name"] for o in tl.get("objects", [])}
-    left = [o for o in scene["objects"] if o["name"] in on_table]
     ids = lambda key: {e["object"] for e in tl.get(key, [])}
     fell, dropped, toppled, moved = ids("fell_off"), ids("dropped"), ids("toppled"), ids("moved")
     out = {}
-    for i, o in objects.items():
+    # The simulator numbers the scene file's objects from 1.
+    for i, o in enumerate(objects, start=1):
         if i in removed:
             continue
         if i in fell:
@@ -285,7 +296,7 @@ def lost_by_event(d: Path) -> dict:
             k = "toppled"
         elif i in moved:
             k = "pushed"
-        elif o["name"] in on_table and boxed_in(o, [q for q in left if q is not o]):
+        elif o["name"] in boxed:
             k = "boxed in"
         else:
             k = "other"
@@ -363,9 +374,13 @@ def report(rounds, out: Path, settings: str) -> Path:
     fmt = lambda d: "; ".join(f"{k}: {v}" for k, v in sorted(d.items(), key=lambda kv: -kv[1])) or "–"
     for (ab, fam), g in sorted(groups.items(), key=lambda kv: (list(ABLATIONS).index(kv[0][0]), kv[0][1])):
         lines.append(f"| {ab} | {fam} | {fmt(g['out'])} | {fmt(g['left'])} | {fmt(g['end'])} |")
+    # Each round folder's objects left and boxed in, read and tested once for both tables below.
+    dirs = {(r.ablation, r.family, r.seed): round_dir(out, r.ablation, r.family, r.seed) for r in ok}
+    facts = {k: left_facts(d) for k, d in dirs.items()}
     boxed = {}
     for r in ok:
-        n, b = boxed_in_left(round_dir(out, r.ablation, r.family, r.seed))
+        k = (r.ablation, r.family, r.seed)
+        n, b = boxed_in_left(dirs[k], facts[k])
         t = boxed.setdefault((r.ablation, r.family), [0, 0, 0])
         t[0] += n
         t[1] += b
@@ -431,7 +446,8 @@ def report(rounds, out: Path, settings: str) -> Path:
         lost = {}
         for r in ok:
             t = lost.setdefault((r.ablation, r.family), dict.fromkeys(LOST_EVENTS, 0))
-            for k, v in lost_by_event(round_dir(out, r.ablation, r.family, r.seed)).items():
+            key = (r.ablation, r.family, r.seed)
+            for k, v in lost_by_event(dirs[key], facts[key]).items():
                 t[k] += v
         lines += ["", "Objects not removed, each under the first of these that happened to it: fell off the table, "
                   "dropped from the hand, toppled, pushed by a hand motion, boxed in by the objects left (as above), "
