@@ -12,13 +12,12 @@
 
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
 use nalgebra::{Translation3, UnitQuaternion};
-use retrieval_geometry::hand::HandModel;
 use retrieval_geometry::puma560::tool_down;
 use retrieval_geometry::scanner_head::ScannerHead;
 use retrieval_geometry::{Iso3, SplitMix64, Vec3};
 use scene_sim::canonical;
 use scene_sim::hand_sim::Layout;
-use scene_sim::physics::{Physics, PhysicsParams};
+use scene_sim::physics::PhysicsParams;
 use scene_sim::scene::{SceneFile, WorldObject};
 use scene_sim::stripe_render::{SensorNoise, StripeRenderer};
 
@@ -33,38 +32,17 @@ fn scene(name: &str) -> Vec<WorldObject> {
 }
 
 fn physics(c: &mut Criterion) {
-    let params = PhysicsParams::default();
-    let step = params.step;
+    let step = PhysicsParams::default().step;
     let mut group = c.benchmark_group("physics");
-    let file = scene_file("cluster");
-    let objects = file.objects().expect("objects");
-    let far = tool_down(Vec3::new(0.0, -0.25, 0.6), 0.0);
-    let mut world = Physics::for_scene(
-        &file,
-        &objects,
-        [-0.3, 0.3, -0.3, 0.3],
-        HandModel::default(),
-        &far,
-        params.clone(),
-    )
-    .expect("world");
+    let far = canonical::far();
+    let mut world = canonical::world_of(&scene_file("cluster"), &far).expect("world");
     world.settle(2.0);
     group.bench_function("step_cluster_at_rest", |b| {
         b.iter(|| black_box(world.advance(&far, step)));
     });
-    let can = SceneFile::parse(
+    let mut gripping = canonical::world(
         "objects:\n  - {name: can, shape: cylinder, x: 0.0, y: 0.0, size: [0.03, 0.03, 0.06]}\n",
-        "can",
-    )
-    .expect("can");
-    let can_objects = can.objects().expect("objects");
-    let mut gripping = Physics::for_scene(
-        &can,
-        &can_objects,
-        [-0.3, 0.3, -0.3, 0.3],
-        HandModel::default(),
         &far,
-        params,
     )
     .expect("world");
     let at = tool_down(Vec3::new(0.0, 0.0, 0.235), 0.0);

@@ -34,11 +34,12 @@ pub struct CaseResult {
     pub measure: &'static str,
 }
 
-fn world(yaml: &str, tool: &Iso3) -> Result<Physics, String> {
-    let scene = SceneFile::parse(yaml, "case").map_err(|e| e.to_string())?;
+/// The world of the cases (and of the physics tests and bench): `scene` on
+/// a 0.6 m square table, the default hand open at `tool`, default parameters.
+pub fn world_of(scene: &SceneFile, tool: &Iso3) -> Result<Physics, String> {
     let objects = scene.objects().map_err(|e| e.to_string())?;
     Physics::for_scene(
-        &scene,
+        scene,
         &objects,
         [-0.3, 0.3, -0.3, 0.3],
         HandModel::default(),
@@ -47,7 +48,14 @@ fn world(yaml: &str, tool: &Iso3) -> Result<Physics, String> {
     )
 }
 
-fn far() -> Iso3 {
+/// [`world_of`] the scene text `yaml`.
+pub fn world(yaml: &str, tool: &Iso3) -> Result<Physics, String> {
+    let scene = SceneFile::parse(yaml, "case").map_err(|e| e.to_string())?;
+    world_of(&scene, tool)
+}
+
+/// The hand far above the table, out of everything's way.
+pub fn far() -> Iso3 {
     tool_down(Vec3::new(0.0, -0.25, 0.6), 0.0)
 }
 

@@ -1088,11 +1088,8 @@ pub fn trapezoid_durations(lengths: &[f64], v: f64, a: f64) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::canonical::{far, world, world_of};
     use retrieval_geometry::puma560::tool_down;
-
-    fn far() -> Iso3 {
-        tool_down(Vec3::new(0.0, -0.25, 0.6), 0.0)
-    }
 
     #[test]
     fn trapezoid_starts_and_ends_slowly_and_keeps_the_top_speed() {
@@ -1117,15 +1114,7 @@ mod tests {
             }
             let scene = SceneFile::load(&path).expect("scene");
             let objects = scene.objects().expect("objects");
-            let mut p = Physics::for_scene(
-                &scene,
-                &objects,
-                [-0.3, 0.3, -0.3, 0.3],
-                HandModel::default(),
-                &far(),
-                PhysicsParams::default(),
-            )
-            .expect("world");
+            let mut p = world_of(&scene, &far()).expect("world");
             let _ = p.settle(2.0);
             for (o, (_, pose)) in objects.iter().zip(p.poses()) {
                 let d =
@@ -1151,15 +1140,7 @@ mod tests {
         )
         .expect("scene");
         let objects = scene.objects().expect("objects");
-        let mut p = Physics::for_scene(
-            &scene,
-            &objects,
-            [-0.3, 0.3, -0.3, 0.3],
-            HandModel::default(),
-            &far(),
-            PhysicsParams::default(),
-        )
-        .expect("world");
+        let mut p = world_of(&scene, &far()).expect("world");
         // rapier folds the mass properties in at the first step.
         let _ = p.settle(0.01);
         for o in &objects {
@@ -1179,22 +1160,9 @@ mod tests {
     /// and it was squeezed 26 mm out of the hand.
     #[test]
     fn a_cylindrical_grasp_holds_a_rounded_block_at_its_width() {
-        let scene = SceneFile::parse(
-            "objects:\n  - {name: b, shape: rounded_block, size: [0.0279, 0.0183, 0.0186], x: -0.0344, y: 0.0416, yaw: -1.8803}\n",
-            "block",
-        )
-        .expect("scene");
-        let objects = scene.objects().expect("objects");
+        let block = "objects:\n  - {name: b, shape: rounded_block, size: [0.0279, 0.0183, 0.0186], x: -0.0344, y: 0.0416, yaw: -1.8803}\n";
         for yaw in [-1.8803, -1.8803 + std::f64::consts::PI] {
-            let mut p = Physics::for_scene(
-                &scene,
-                &objects,
-                [-0.3, 0.3, -0.3, 0.3],
-                HandModel::default(),
-                &far(),
-                PhysicsParams::default(),
-            )
-            .expect("world");
+            let mut p = world(block, &far()).expect("world");
             let c = Vec3::new(-0.0344, 0.0416, 0.0);
             p.teleport_hand(&tool_down(c + Vec3::new(0.0, 0.0, 0.30), yaw));
             p.set_layout(Layout::Cylindrical, 0.0366 + 0.02);
@@ -1214,21 +1182,12 @@ mod tests {
     /// (not the hand's), and the box is pushed.
     #[test]
     fn an_arm_link_sweeping_through_a_box_presses_it() {
-        let scene = SceneFile::parse(
+        let mut p = world(
             "objects:\n  - {name: b, shape: box, x: 0.0, y: 0.0, size: [0.03, 0.03, 0.04]}\n",
-            "arm",
-        )
-        .expect("scene");
-        let objects = scene.objects().expect("objects");
-        let mut p = Physics::for_scene(
-            &scene,
-            &objects,
-            [-0.3, 0.3, -0.3, 0.3],
-            HandModel::default(),
             &far(),
-            PhysicsParams::default(),
         )
         .expect("world");
+        let start = p.poses()[0].1.translation.vector;
         let link = |y: f64| {
             [
                 Iso3::translation(-0.2, y, 0.05),
@@ -1247,8 +1206,7 @@ mod tests {
             "{:?}",
             c.arm
         );
-        let moved =
-            p.poses()[0].1.translation.vector - objects[0].sq.world_from_object.translation.vector;
+        let moved = p.poses()[0].1.translation.vector - start;
         assert!(moved.y < -0.05, "the box moved {moved:?}");
     }
 }
