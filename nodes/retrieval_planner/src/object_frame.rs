@@ -111,22 +111,45 @@ pub fn object_frame(p: &[f64; 11], eps: f64) -> Option<ObjectFrame> {
 }
 
 /// The largest distance from the centre of the superellipse
-/// `|x/a|^(2/e) + |y/b|^(2/e) = 1` (sampled on its parametrisation, 1/4 degree
-/// apart in the parameter, never below the larger semi-axis).
+/// `|x/a|^(2/e) + |y/b|^(2/e) = 1`, in closed form: on `(a cos^e t, b sin^e t)`
+/// the squared distance is stationary where `tan t = (b/a)^(1/(1-e))`, its
+/// maximum for `e < 1` (squarer than an ellipse); for `e >= 1` the farthest
+/// points are the larger semi-axis's ends.
 pub fn superellipse_radius(a: f64, b: f64, e: f64) -> f64 {
     let e = e.clamp(1e-3, 2.0);
-    (0..=360)
-        .map(|k| {
-            let t = f64::from(k) / 360.0 * std::f64::consts::FRAC_PI_2;
-            let (x, y) = (a * t.cos().powf(e), b * t.sin().powf(e));
-            x.hypot(y)
-        })
-        .fold(a.max(b), f64::max)
+    let axes = a.max(b);
+    if e >= 1.0 {
+        return axes;
+    }
+    // atan of the exponential keeps e near 1 finite (t goes to 0 or pi/2).
+    let t = ((b / a).ln() / (1.0 - e)).exp().atan();
+    let (x, y) = (a * t.cos().powf(e), b * t.sin().powf(e));
+    x.hypot(y).max(axes)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_superellipse_radius_is_the_farthest_of_its_points() {
+        // Against a dense sampling of the parametrisation (a naive reference).
+        for (a, b) in [(0.03, 0.02), (0.02, 0.03), (0.025, 0.025)] {
+            for e in [0.05, 0.1, 0.4, 0.9, 0.999, 1.0, 1.5, 2.0] {
+                let sampled = (0..=20_000)
+                    .map(|k| {
+                        let t = f64::from(k) / 20_000.0 * std::f64::consts::FRAC_PI_2;
+                        (a * t.cos().powf(e)).hypot(b * t.sin().powf(e))
+                    })
+                    .fold(0.0, f64::max);
+                let r = superellipse_radius(a, b, e);
+                assert!(
+                    r >= sampled - 1e-12 && r - sampled < 1e-8,
+                    "{a} {b} {e}: {r} {sampled}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn the_footprint_reaches_a_boxs_corners_and_a_cylinders_side() {
