@@ -108,7 +108,7 @@ struct TruthObject {
     name: String,
 }
 
-#[derive(Debug, serde::Serialize)]
+#[derive(Debug, Clone, serde::Serialize)]
 struct TruthEntry {
     object: u32,
     during: String,
@@ -120,10 +120,8 @@ struct TruthEntry {
 #[derive(Debug, Default)]
 struct TruthLog {
     removed: Vec<u32>,
-    collisions: Vec<(u32, String)>,
-    target_contacts: Vec<(u32, String)>,
-    /// Physics only: the peak force of each logged contact, newtons.
-    contact_force: Vec<((u32, String), f64)>,
+    collisions: Vec<TruthEntry>,
+    target_contacts: Vec<TruthEntry>,
     released_on_table: Vec<u32>,
     dropped: Vec<(u32, String)>,
     moved: Vec<TruthMove>,
@@ -563,15 +561,6 @@ fn publish_truth(shared: &Shared) {
         during: during.clone(),
         force: None,
     };
-    let contact = |e: &(u32, String)| TruthEntry {
-        force: w
-            .log
-            .contact_force
-            .iter()
-            .find(|(k, _)| k == e)
-            .map(|(_, f)| *f),
-        ..entry(e)
-    };
     let truth = TruthFile {
         objects: w
             .objects
@@ -582,8 +571,8 @@ fn publish_truth(shared: &Shared) {
             })
             .collect(),
         removed: w.log.removed.clone(),
-        collisions: w.log.collisions.iter().map(contact).collect(),
-        target_contacts: w.log.target_contacts.iter().map(contact).collect(),
+        collisions: w.log.collisions.clone(),
+        target_contacts: w.log.target_contacts.clone(),
         released_on_table: w.log.released_on_table.clone(),
         held: w.hand.held.map(|h| h.0),
         dropped: w.log.dropped.iter().map(entry).collect(),
@@ -719,20 +708,20 @@ fn physical_hand_step(
         w.hand.held = None;
     }
     sync_physics(w, None, during);
-    let mut hits: Vec<(u32, String, f64)> = Vec::new();
+    let mut hits: Vec<(u32, String, Option<f64>)> = Vec::new();
     for (id, f) in &c.robot {
         if *id != 0 && *f >= threshold {
-            hits.push((*id, during.to_string(), *f));
+            hits.push((*id, during.to_string(), Some(*f)));
         }
     }
     for (id, f) in &c.arm {
         if *id != 0 && *f >= threshold {
-            hits.push((*id, format!("{during}, by the arm"), *f));
+            hits.push((*id, format!("{during}, by the arm"), Some(*f)));
         }
     }
     for (id, f) in &c.carried {
         if *f >= threshold {
-            hits.push((*id, format!("{during}, by the carried object"), *f));
+            hits.push((*id, format!("{during}, by the carried object"), Some(*f)));
         }
     }
     log_contacts(w, tool, hits, |id| {
@@ -742,28 +731,36 @@ fn physical_hand_step(
 }
 
 /// Logs each `(object, during)` the robot pressed once, with the peak of its
-/// force: a contact with the target (`is_target`, or the object on the
-/// hand's axis), else a true collision.
+/// force where the world gives one: a contact with the target (`is_target`,
+/// or the object on the hand's axis), else a true collision.
 fn log_contacts(
     w: &mut World,
     tool: &Iso3,
-    hits: Vec<(u32, String, f64)>,
+    hits: Vec<(u32, String, Option<f64>)>,
     is_target: impl Fn(u32) -> bool,
 ) {
-    for (id, d, f) in hits {
-        let target = is_target(id) || on_axis(w, tool, id);
+    for (object, during, force) in hits {
+        let target = is_target(object) || on_axis(w, tool, object);
         let log = if target {
             &mut w.log.target_contacts
         } else {
             &mut w.log.collisions
         };
-        if !log.iter().any(|(c, x)| *c == id && *x == d) {
-            log.push((id, d.clone()));
-        }
-        let key = (id, d);
-        match w.log.contact_force.iter_mut().find(|(k, _)| *k == key) {
-            Some((_, peak)) => *peak = peak.max(f),
-            None => w.log.contact_force.push((key, f)),
+        match log
+            .iter_mut()
+            .find(|e| e.object == object && e.during == during)
+        {
+            Some(e) => {
+                e.force = match (e.force, force) {
+                    (Some(a), Some(b)) => Some(a.max(b)),
+                    (a, b) => a.or(b),
+                }
+            }
+            None => log.push(TruthEntry {
+                object,
+                during,
+                force,
+            }),
         }
     }
 }
@@ -807,26 +804,18 @@ fn hand_step(shared: &Shared, w: &mut World, tool: &Iso3, during: &str, duration
         // The object on the hand's axis (between the fingers, ahead of the
         // palm) is the one being grasped: touching it is a failed grasp, not
         // a collision with a non-target object.
-        let axis: Vec<Vec3> = (0..50)
-            .map(|k| {
-                tool.transform_point(&Vec3::new(0.0, 0.0, f64::from(k) * 0.01).into())
-                    .coords
-            })
+        let touched: Vec<u32> = touch
+            .outer_objects
+            .iter()
+            .copied()
+            .filter(|id| *id != 0)
             .collect();
-        for id in touch.outer_objects.iter().filter(|id| **id != 0) {
-            let target = w
-                .objects
-                .iter()
-                .find(|o| o.id == *id)
-                .is_some_and(|o| axis.iter().any(|p| o.sq.inside_outside(p) < 1.0));
-            let log = if target {
-                &mut w.log.target_contacts
-            } else {
-                &mut w.log.collisions
-            };
-            if !log.iter().any(|(c, d)| c == id && d == during) {
-                log.push((*id, during.to_string()));
-            }
+        let hits = touched
+            .iter()
+            .map(|id| (*id, during.to_string(), None))
+            .collect();
+        log_contacts(w, tool, hits, |_| false);
+        for id in &touched {
             if let Some(o) = w.objects.iter_mut().find(|o| o.id == *id) {
                 let c = o.sq.world_from_object.translation.vector;
                 let away = Vec3::new(c.x - tool.translation.x, c.y - tool.translation.y, 0.0)
@@ -1231,7 +1220,7 @@ fn physical_hand_command(
     // What the fingers pressed while closing (the held object aside): the
     // object on the hand's axis before the close is the target (closing may
     // squeeze it off the axis), a neighbour a true collision.
-    let mut closing: Vec<(u32, String, f64)> = Vec::new();
+    let mut closing: Vec<(u32, String, Option<f64>)> = Vec::new();
     let targets: Vec<u32> = if req.command == HandCommandRequest::CLOSE {
         w.objects
             .iter()
@@ -1295,7 +1284,7 @@ fn physical_hand_command(
                     .filter(|(id, f)| {
                         *id != 0 && *f >= p.physics.collision_force && Some(*id) != ph.held()
                     })
-                    .map(|(id, f)| (*id, "close".to_string(), *f))
+                    .map(|(id, f)| (*id, "close".to_string(), Some(*f)))
                     .collect();
                 (true, m, c.touch)
             }
