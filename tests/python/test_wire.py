@@ -264,6 +264,32 @@ def test_service_requests_and_replies_of_megabytes_both_ways(procs, ros):
     assert len(resp.scene.objects) == 1, resp.message
 
 
+def test_an_endpoint_a_live_node_drops_leaves_the_graph_at_once(procs, ros):
+    # A publisher the probe drops while it keeps running must leave rclpy's
+    # graph at once, not when the node stops: Fast DDS finds the disposed
+    # endpoint only by the key hash in the dispose's inline QoS.
+    from std_msgs.msg import String
+
+    verdicts = []
+    ros.node.create_subscription(String, "/probe/verdicts", lambda m: verdicts.append(m.data), reliable(100))
+    procs.start("interop_probe")
+    assert ros.spin_until(lambda: ros.node.count_publishers("/probe/ephemeral") == 1, 30)
+    cmd = ros.node.create_publisher(String, "/probe/commands", reliable())
+
+    def dropped():
+        if "dropped ephemeral" not in verdicts:
+            cmd.publish(String(data="drop_ephemeral"))
+        return "dropped ephemeral" in verdicts
+
+    assert ros.spin_until(dropped, 30, step=0.5), verdicts
+    t0 = time.monotonic()
+    assert ros.spin_until(lambda: ros.node.count_publishers("/probe/ephemeral") == 0, 5), \
+        "the dropped publisher is still in the graph 5 s later"
+    print(f"dropped publisher left the graph {time.monotonic() - t0:.2f} s after the verdict")
+    assert procs.procs["interop_probe"][0].poll() is None, "the probe stopped"
+    assert ros.spin_until(lambda: "interop_probe" in ros.node.get_node_names(), 10), ros.node.get_node_names()
+
+
 def test_goal_response_comes_before_the_first_feedback_and_best_effort_gets_large_images(procs, ros):
     from rclpy.action import ActionClient
     from rclpy.qos import qos_profile_sensor_data

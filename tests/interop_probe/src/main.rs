@@ -18,7 +18,10 @@
 //! - on "client" on `probe/commands`: calls the service `py/plan_grasp` with
 //!   `PlanGraspRequest::sample(3)` and expects `PlanGraspResponse::sample(4)`,
 //!   sends goal `rows = 3` to the action `py/scan_region`, and reports
-//!   "client service ok" / "client action ok" (or the mismatch) as verdicts.
+//!   "client service ok" / "client action ok" (or the mismatch) as verdicts;
+//! - `probe/ephemeral` (`std_msgs/String`): a publisher that exists from the
+//!   start until "drop_ephemeral" on `probe/commands` drops it (the probe stays
+//!   up); verdict "dropped ephemeral".
 
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -192,10 +195,16 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
     let py_client = node.client::<PlanGrasp>("py/plan_grasp")?;
     let py_action = node.action_client::<ScanRegion>("py/scan_region")?;
     let commands = node.subscription::<StringMsg>("probe/commands", qos::commands())?;
+    let mut ephemeral = Some(node.publisher::<StringMsg>("probe/ephemeral", qos::commands())?);
     let client_checks = async {
         let mut s = Box::pin(commands.async_stream());
         let mut done = false;
         while let Some(item) = s.next().await {
+            if matches!(&item, Ok((m, _)) if m.data == "drop_ephemeral") {
+                drop(ephemeral.take());
+                let _ = tx.send("dropped ephemeral".into());
+                continue;
+            }
             if let Ok((m, _)) = &item
                 && let Some(n) = m.data.strip_prefix("big_client ")
             {
