@@ -18,7 +18,7 @@ scene_sim is replaced by hardware drivers."""
 import os
 
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, EmitEvent, OpaqueFunction, RegisterEventHandler, TimerAction
+from launch.actions import DeclareLaunchArgument, EmitEvent, OpaqueFunction, RegisterEventHandler
 from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
@@ -47,7 +47,7 @@ def _nodes(context):
     extra = value("params_file")
     scene = value("scene_file")
     actions = []
-    for i, name in enumerate(NODES):
+    for name in NODES:
         params = [os.path.join(config_dir, name + ".yaml")]
         if extra:
             params.append(extra)
@@ -68,9 +68,7 @@ def _nodes(context):
         # not half run; one that failed (it could not start, or crashed) makes
         # the launch fail too (exit code 1).
         actions.append(RegisterEventHandler(OnProcessExit(target_action=node, on_exit=_exited)))
-        # RustDDS participants created in the same instant can miss each other
-        # in discovery (cause not found yet); start them a little apart.
-        actions.append(TimerAction(period=0.3 * i, actions=[node]))
+        actions.append(node)
     return actions
 
 

@@ -18,7 +18,6 @@ os.environ.setdefault("RETRIEVAL_CONFIG_DIR", str(REPO / "config"))
 
 _DOMAINS = itertools.count(int(os.environ.get("RETRIEVAL_TEST_DOMAIN_BASE", "40")))
 
-STAGGER = 0.3
 NODES = ["scene_sim", "gus", "image_coordinator", "segmentation", "retrieval_planner", "motion_coordinator"]
 
 
@@ -35,16 +34,9 @@ class Processes:
         self.domain = domain
         self.tmp = tmp_path
         self.procs = {}
-        self.last_start = 0.0
 
     def start(self, binary, *args, name=None):
-        """Starts one node; starts are kept STAGGER apart, since RustDDS
-        participants created in the same instant can miss each other's
-        discovery."""
-        wait = self.last_start + STAGGER - time.monotonic()
-        if wait > 0:
-            time.sleep(wait)
-        self.last_start = time.monotonic()
+        """Starts one node."""
         exe = BIN_DIR / binary
         assert exe.exists(), f"{exe} is not built (cargo build --workspace)"
         name = name or binary

@@ -264,6 +264,26 @@ def test_service_requests_and_replies_of_megabytes_both_ways(procs, ros):
     assert len(resp.scene.objects) == 1, resp.message
 
 
+def test_nodes_started_in_the_same_instant_are_all_seen_by_a_running_rclpy_participant(procs, ros):
+    # The six nodes start at once (no stagger) while an rclpy participant is
+    # already up, three times over. Before the fix (rustdds change 13 in
+    # third_party/PATCHES.md) 11 of 18 such starts left rclpy without some of
+    # the nodes for good: our quick SPDP responses reached Fast DDS while it
+    # took in our SEDP data, and it dropped that data.
+    from conftest import NODES
+
+    for round_ in range(3):
+        for n in NODES:
+            procs.start(n, name=f"{n}_{round_}")
+        seen = ros.spin_until(lambda: set(NODES) <= set(ros.node.get_node_names()), 15)
+        missing = sorted(set(NODES) - set(ros.node.get_node_names()))
+        assert seen, f"round {round_}: rclpy never saw {missing}"
+        for n in NODES:
+            procs.stop(f"{n}_{round_}")
+        assert ros.spin_until(lambda: not set(NODES) & set(ros.node.get_node_names()), 15), \
+            f"round {round_}: stopped nodes still listed: {ros.node.get_node_names()}"
+
+
 def test_an_endpoint_a_live_node_drops_leaves_the_graph_at_once(procs, ros):
     # A publisher the probe drops while it keeps running must leave rclpy's
     # graph at once, not when the node stops: Fast DDS finds the disposed

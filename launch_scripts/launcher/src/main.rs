@@ -344,10 +344,6 @@ async fn main() -> ExitCode {
                 return ExitCode::FAILURE;
             }
         }
-        // RustDDS participants created in the same instant can miss each
-        // other, and rclpy can miss them, in discovery (cause not found yet);
-        // start them a little apart.
-        tokio::time::sleep(Duration::from_millis(300)).await;
     }
 
     // One list_parameters client per node, all asked at once.
