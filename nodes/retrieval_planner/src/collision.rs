@@ -147,6 +147,27 @@ fn superellipse_outline(
     })
 }
 
+/// How far the horizontal cross-section of an upright superquadric (frame
+/// `f`, squareness `e2`) reaches from its centre along the unit vector `u`:
+/// its support function, in closed form. The outline is
+/// `|x/a|^p + |y/b|^p = 1` with `p = 2/e2` (convex: `e2` is clamped to at
+/// most 2), so by Hoelder's inequality the farthest reach along `u` is the
+/// dual `q`-norm, `q = p/(p - 1) = 2/(2 - e2)`, of `(a u_major, b u_minor)`:
+/// exact, where sampling the outline falls short between samples, and
+/// without the outline's powers and sines (it was nine tenths of planning).
+fn superellipse_support(f: &ObjectFrame, e2: f64, u: Vec2) -> f64 {
+    let (minor, major, dir) = f.horizontal;
+    let perp = Vec2::new(-dir.y, dir.x);
+    let e = e2.clamp(0.05, 2.0);
+    let (x, y) = ((major * u.dot(&dir)).abs(), (minor * u.dot(&perp)).abs());
+    let (m, r) = (x.max(y), x.min(y));
+    if m == 0.0 || e >= 2.0 - 1e-9 {
+        return m; // q infinite: a diamond reaches farthest at a vertex
+    }
+    let q = 2.0 / (2.0 - e);
+    m * (1.0 + (r / m).powf(q)).powf(1.0 / q)
+}
+
 /// How far a region's measured silhouette (its points' world bounding box
 /// `bbox`) reaches beyond the fitted cross-section, metres (0 when inside):
 /// a round object's widest part is its equator, below which the scanner
@@ -155,11 +176,12 @@ pub fn silhouette_excess(f: &ObjectFrame, e2: f64, bbox: &(Vec3, Vec3)) -> f64 {
     if !(bbox.0.iter().chain(bbox.1.iter()).all(|v| v.is_finite())) {
         return 0.0;
     }
-    let (mut lo, mut hi) = (Vec2::repeat(f64::INFINITY), Vec2::repeat(f64::NEG_INFINITY));
-    for q in superellipse_outline(f, e2, 0.0, 128) {
-        lo = lo.inf(&q);
-        hi = hi.sup(&q);
-    }
+    let c = Vec2::new(f.centre.x, f.centre.y);
+    let reach = Vec2::new(
+        superellipse_support(f, e2, Vec2::x()),
+        superellipse_support(f, e2, Vec2::y()),
+    );
+    let (lo, hi) = (c - reach, c + reach);
     [
         bbox.1.x - hi.x,
         bbox.1.y - hi.y,
@@ -261,6 +283,61 @@ mod tests {
     use super::*;
     use crate::grasp::top_orientations;
     use crate::object_frame::object_frame;
+
+    #[test]
+    fn the_closed_form_reach_of_a_cross_section_is_the_outlines_farthest_point() {
+        let mut rng = retrieval_geometry::SplitMix64::new(5);
+        for _ in 0..200 {
+            let (a, b) = (rng.range(0.01, 0.05), rng.range(0.01, 0.05));
+            let e2 = rng.range(0.05, 2.0);
+            let f = object_frame(
+                &[
+                    rng.range(-0.2, 0.2),
+                    rng.range(-0.2, 0.2),
+                    0.04,
+                    rng.range(-3.0, 3.0),
+                    0.0,
+                    0.0,
+                    a,
+                    b,
+                    0.04,
+                    0.5,
+                    e2,
+                ],
+                0.05,
+            )
+            .expect("upright");
+            let t = rng.range(0.0, std::f64::consts::TAU);
+            let u = Vec2::new(t.cos(), t.sin());
+            let c = Vec2::new(f.centre.x, f.centre.y);
+            let sampled = superellipse_outline(&f, e2, 0.0, 20_000)
+                .map(|q| (q - c).dot(&u))
+                .fold(f64::NEG_INFINITY, f64::max);
+            let exact = superellipse_support(&f, e2, u);
+            // Never short of a sampled point, and short of the densely
+            // sampled outline's reach by little.
+            assert!(exact >= sampled - 1e-12, "{exact} < {sampled} (e2 {e2})");
+            assert!(
+                exact - sampled < 2e-4 * a.max(b),
+                "{exact} vs {sampled} (e2 {e2})"
+            );
+        }
+        // A circle reaches its radius in every direction; a diamond (e2 = 2)
+        // its vertex.
+        let circle = object_frame(
+            &[0.0, 0.0, 0.04, 0.7, 0.0, 0.0, 0.03, 0.03, 0.04, 1.0, 1.0],
+            0.05,
+        )
+        .expect("upright");
+        assert!((superellipse_support(&circle, 1.0, Vec2::x()) - 0.03).abs() < 1e-12);
+        let diamond = object_frame(
+            &[0.0, 0.0, 0.04, 0.0, 0.0, 0.0, 0.02, 0.03, 0.04, 1.0, 2.0],
+            0.05,
+        )
+        .expect("upright");
+        let d = Vec2::new(1.0, 1.0).normalize();
+        assert!((superellipse_support(&diamond, 2.0, d) - 0.03 / 2f64.sqrt()).abs() < 1e-12);
+    }
 
     #[test]
     fn a_box_in_the_empty_corner_of_a_cylinders_square_does_not_reach_it() {

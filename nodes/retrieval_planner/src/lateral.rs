@@ -47,15 +47,21 @@ pub fn find_cone(
     prefer: Option<Vec2>,
 ) -> Result<ApproachCone, String> {
     let steps = 720usize;
+    // The directions start + width k / steps, each the one before turned by
+    // one step (a rotation, not 721 sines and cosines: those were a fifth of
+    // planning); the drift over 720 turns is a few 1e-14 rad.
+    let (s1, c1) = (width / steps as f64).sin_cos();
+    let mut d = Vec2::new(start.cos(), start.sin());
     let free: Vec<bool> = (0..=steps)
         .map(|k| {
-            let a = start + width * k as f64 / steps as f64;
-            let d = Vec2::new(a.cos(), a.sin());
+            if k > 0 {
+                d = Vec2::new(c1 * d.x - s1 * d.y, s1 * d.x + c1 * d.y);
+            }
             obstacles.iter().all(|o| {
                 // The approach segment of length l_min misses the obstacle's disc.
                 let rel = o.centre - target;
                 let t = rel.dot(&d).clamp(0.0, l_min);
-                (rel - d * t).norm() > o.radius
+                (rel - d * t).norm_squared() > o.radius * o.radius
             })
         })
         .collect();

@@ -121,9 +121,18 @@ pub fn superellipse_radius(a: f64, b: f64, e: f64) -> f64 {
     if e >= 1.0 {
         return axes;
     }
-    // atan of the exponential keeps e near 1 finite (t goes to 0 or pi/2).
-    let t = ((b / a).ln() / (1.0 - e)).exp().atan();
-    let (x, y) = (a * t.cos().powf(e), b * t.sin().powf(e));
+    // With T = tan t = exp(l): cos t = (1 + T^2)^(-1/2), sin t = T cos t, so
+    // x = a (1 + T^2)^(-e/2) and y = b T^e (1 + T^2)^(-e/2), taken in logs
+    // (ln(1 + T^2) = softplus(2 l), kept finite for e near 1, where l is
+    // large): five exponentials and logarithms instead of an arctangent, a
+    // sine, a cosine and two powers.
+    let l = (b / a).ln() / (1.0 - e);
+    let lp = if 2.0 * l > 40.0 {
+        2.0 * l
+    } else {
+        (2.0 * l).exp().ln_1p()
+    };
+    let (x, y) = (a * (-0.5 * e * lp).exp(), b * (e * l - 0.5 * e * lp).exp());
     x.hypot(y).max(axes)
 }
 

@@ -119,8 +119,19 @@ struct Item {
     margin: f64,
 }
 
-/// Checks one object's numbers; the reason when it cannot be a target.
-fn object_problem(o: &PlannerObject, plane_z: f64, eps: f64) -> Option<String> {
+/// Checks one object's numbers: its frame, or the reason it cannot be a
+/// target.
+fn object_checked(o: &PlannerObject, plane_z: f64, eps: f64) -> Result<ObjectFrame, String> {
+    match object_problem(o, plane_z) {
+        Some(why) => Err(why),
+        None => object_frame(&o.params, eps).ok_or_else(|| {
+            "no principal axis is vertical: not resting on the plane of support".into()
+        }),
+    }
+}
+
+/// The reason one object's numbers cannot be a target's, before its frame.
+fn object_problem(o: &PlannerObject, plane_z: f64) -> Option<String> {
     let p = &o.params;
     if !p.iter().all(|v| v.is_finite()) {
         return Some("non-finite parameters".into());
@@ -143,9 +154,6 @@ fn object_problem(o: &PlannerObject, plane_z: f64, eps: f64) -> Option<String> {
             p[2]
         ));
     }
-    if object_frame(p, eps).is_none() {
-        return Some("no principal axis is vertical: not resting on the plane of support".into());
-    }
     None
 }
 
@@ -162,7 +170,9 @@ pub fn plan_next(
     wrist: &Iso3,
     p: &Params,
 ) -> Result<PlanOutcome, PlanError> {
-    let first = plan_pass(objects, plane_z, wrist, p)?;
+    // The objects' frames, footprints and margins serve both passes.
+    let (items, prepared) = prepare(objects, plane_z, p)?;
+    let first = plan_pass(&items, prepared.clone(), plane_z, wrist, p);
     let waiting_lateral = first
         .rejected
         .iter()
@@ -174,21 +184,20 @@ pub fn plan_next(
         lateral_approaches: false,
         ..p.clone()
     };
-    let mut second = plan_pass(objects, plane_z, wrist, &top_only)?;
+    let mut second = plan_pass(&items, prepared, plane_z, wrist, &top_only);
     let mut rejected = first.rejected;
     rejected.append(&mut second.rejected);
     second.rejected = rejected;
     Ok(second)
 }
 
-/// One planning pass (the paper's order, or the ablations').
-#[allow(clippy::too_many_lines)]
-fn plan_pass(
+/// The objects as the passes see them (frames, footprints, margins), and
+/// the rejections of those that cannot be targets.
+fn prepare(
     objects: &[PlannerObject],
     plane_z: f64,
-    wrist: &Iso3,
     p: &Params,
-) -> Result<PlanOutcome, PlanError> {
+) -> Result<(Vec<Item>, Vec<Rejection>), PlanError> {
     let mut seen = std::collections::HashSet::new();
     for o in objects {
         if !seen.insert(o.id) {
@@ -205,15 +214,13 @@ fn plan_pass(
             .chain(o.bbox.1.iter())
             .all(|v| v.is_finite());
         let target = o.fitted && o.obstacle.is_none();
-        let problem = if target {
-            object_problem(o, plane_z, p.vertical_epsilon)
+        let (frame, problem) = if target {
+            match object_checked(o, plane_z, p.vertical_epsilon) {
+                Ok(f) => (Some(f), None),
+                Err(why) => (None, Some(why)),
+            }
         } else {
-            None
-        };
-        let frame = if target && problem.is_none() {
-            object_frame(&o.params, p.vertical_epsilon)
-        } else {
-            None
+            (None, None)
         };
         let fp = match &frame {
             Some(f) => footprint(f, plane_z),
@@ -263,6 +270,19 @@ fn plan_pass(
             margin,
         });
     }
+    Ok((items, rejected))
+}
+
+/// One planning pass (the paper's order, or the ablations'), after the
+/// rejections `rejected` of [`prepare`].
+#[allow(clippy::too_many_lines)]
+fn plan_pass(
+    items: &[Item],
+    mut rejected: Vec<Rejection>,
+    plane_z: f64,
+    wrist: &Iso3,
+    p: &Params,
+) -> PlanOutcome {
     let targets: Vec<usize> = (0..items.len())
         .filter(|&i| items[i].frame.is_some())
         .collect();
@@ -317,8 +337,8 @@ fn plan_pass(
                 let n = layer.len();
                 let mut order: Vec<usize> = (0..n).collect();
                 order.sort_by(|&a, &b| {
-                    heights_of(&items, stratum[layer[b]])
-                        .total_cmp(&heights_of(&items, stratum[layer[a]]))
+                    heights_of(items, stratum[layer[b]])
+                        .total_cmp(&heights_of(items, stratum[layer[a]]))
                 });
                 for k in order {
                     let (prev, next) = match n {
@@ -486,7 +506,7 @@ fn plan_pass(
                             Vec::new(),
                         ));
                         outcome.rejected = rejected;
-                        return Ok(outcome);
+                        return outcome;
                     }
                     Err(why) => {
                         rejected.push(Rejection {
@@ -597,12 +617,12 @@ fn plan_pass(
                     boxes,
                 ));
                 outcome.rejected = rejected;
-                return Ok(outcome);
+                return outcome;
             }
         }
     }
     outcome.rejected = rejected;
-    Ok(outcome)
+    outcome
 }
 
 /// Whether a finger box reaches a neighbour: its bounding rectangle (the
