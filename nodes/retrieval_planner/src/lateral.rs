@@ -47,24 +47,7 @@ pub fn find_cone(
     prefer: Option<Vec2>,
 ) -> Result<ApproachCone, String> {
     let steps = 720usize;
-    // The directions start + width k / steps, each the one before turned by
-    // one step (a rotation, not 721 sines and cosines: those were a fifth of
-    // planning); the drift over 720 turns is a few 1e-14 rad.
-    let (s1, c1) = (width / steps as f64).sin_cos();
-    let mut d = Vec2::new(start.cos(), start.sin());
-    let free: Vec<bool> = (0..=steps)
-        .map(|k| {
-            if k > 0 {
-                d = Vec2::new(c1 * d.x - s1 * d.y, s1 * d.x + c1 * d.y);
-            }
-            obstacles.iter().all(|o| {
-                // The approach segment of length l_min misses the obstacle's disc.
-                let rel = o.centre - target;
-                let t = rel.dot(&d).clamp(0.0, l_min);
-                (rel - d * t).norm_squared() > o.radius * o.radius
-            })
-        })
-        .collect();
+    let free = free_directions(target, obstacles, start, width, l_min, steps);
     let (mut best, mut best_len) = ((0, 0), 0usize);
     let mut k = 0;
     while k <= steps {
@@ -113,6 +96,81 @@ pub fn find_cone(
     })
 }
 
+/// Half the angle of approach directions about the direction to `rel` (an
+/// obstacle's centre from the target) in which the approach segment of
+/// length `l` comes within `r` of it: `None` when none does, pi when every
+/// one does. The segment's distance to the centre grows with the direction's
+/// angle from `rel`: while the tangent point lies on the segment, the
+/// blocked cone is the tangent cone, asin(r / |rel|); beyond, it is where
+/// the segment's end is inside the disc.
+fn blocked_half_angle(rel: Vec2, r: f64, l: f64) -> Option<f64> {
+    let d = rel.norm();
+    if d <= r {
+        return Some(std::f64::consts::PI);
+    }
+    if l <= 0.0 || d - l > r {
+        return None;
+    }
+    let tangent = (d * d - r * r).sqrt();
+    if tangent <= l {
+        return Some((r / d).asin());
+    }
+    let c = (d * d + l * l - r * r) / (2.0 * d * l);
+    (c < 1.0).then(|| c.max(-1.0).acos())
+}
+
+/// Which of the `steps + 1` directions `start + width k / steps` are free:
+/// the approach segment of length `l_min` from `target` misses every
+/// obstacle's disc. Each obstacle blocks one angular interval, found in
+/// closed form ([`blocked_half_angle`]) and marked, so the cost is the
+/// directions plus the obstacles, not their product (which was a fifth of
+/// planning).
+#[allow(
+    clippy::cast_precision_loss,
+    clippy::cast_possible_truncation,
+    clippy::cast_sign_loss
+)]
+fn free_directions(
+    target: Vec2,
+    obstacles: &[Obstacle],
+    start: f64,
+    width: f64,
+    l_min: f64,
+    steps: usize,
+) -> Vec<bool> {
+    use std::f64::consts::TAU;
+    let mut free = vec![true; steps + 1];
+    let step = width / steps as f64;
+    for o in obstacles {
+        let rel = o.centre - target;
+        let Some(half) = blocked_half_angle(rel, o.radius, l_min) else {
+            continue;
+        };
+        if half >= std::f64::consts::PI || step <= 0.0 || step.is_nan() {
+            // Every direction, or the one direction `start` repeated.
+            if half >= std::f64::consts::PI || wrap(start - rel.y.atan2(rel.x) + half) <= 2.0 * half
+            {
+                free.iter_mut().for_each(|f| *f = false);
+            }
+            continue;
+        }
+        let phi = rel.y.atan2(rel.x);
+        // The turns of the blocked interval that meet [start, start + width].
+        let first_turn = ((start - phi - half) / TAU).floor() - 1.0;
+        for m in 0..4 {
+            let c = phi + TAU * (first_turn + f64::from(m));
+            let lo = ((c - half - start) / step).ceil().max(0.0);
+            let hi = ((c + half - start) / step).floor().min(steps as f64);
+            if lo <= hi {
+                free[lo as usize..=hi as usize]
+                    .iter_mut()
+                    .for_each(|f| *f = false);
+            }
+        }
+    }
+    free
+}
+
 /// The exterior interval at hull vertex `here` between its hull neighbours
 /// `prev` and `next` (counter-clockwise hull): `(start, width)`. A lone
 /// object is open all round; one of two is open on the half-plane away from
@@ -137,6 +195,42 @@ pub fn exterior_interval(here: Vec2, prev: Option<Vec2>, next: Option<Vec2>) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    #[allow(clippy::cast_precision_loss)]
+    fn the_blocked_intervals_are_the_directions_whose_segment_meets_a_disc() {
+        // Against the direct test of every direction: the segment's distance
+        // to each centre (allowing only ties within 1e-9 m).
+        let mut rng = retrieval_geometry::SplitMix64::new(11);
+        let steps = 720;
+        for _ in 0..300 {
+            let target = Vec2::new(rng.range(-0.2, 0.2), rng.range(-0.2, 0.2));
+            let obstacles: Vec<Obstacle> = (0..rng.range(1.0, 6.0) as usize)
+                .map(|_| Obstacle {
+                    centre: target + Vec2::new(rng.range(-0.25, 0.25), rng.range(-0.25, 0.25)),
+                    radius: rng.range(0.01, 0.08),
+                })
+                .collect();
+            let (start, width) = (rng.range(-7.0, 7.0), rng.range(0.1, std::f64::consts::TAU));
+            let l_min = rng.range(0.0, 0.2);
+            let free = free_directions(target, &obstacles, start, width, l_min, steps);
+            for (k, f) in free.iter().enumerate() {
+                let a = start + width * k as f64 / steps as f64;
+                let d = Vec2::new(a.cos(), a.sin());
+                let margin = obstacles
+                    .iter()
+                    .map(|o| {
+                        let rel = o.centre - target;
+                        let t = rel.dot(&d).clamp(0.0, l_min);
+                        (rel - d * t).norm() - o.radius
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                if margin.abs() > 1e-9 {
+                    assert_eq!(*f, margin > 0.0, "direction {k} ({a} rad): margin {margin}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn lone_object_gets_a_cone_away_from_its_neighbour() {
