@@ -146,15 +146,18 @@ fn free_directions(
         let Some(half) = blocked_half_angle(rel, o.radius, l_min) else {
             continue;
         };
-        if half >= std::f64::consts::PI || step <= 0.0 || step.is_nan() {
-            // Every direction, or the one direction `start` repeated.
-            if half >= std::f64::consts::PI || wrap(start - rel.y.atan2(rel.x) + half) <= 2.0 * half
-            {
+        let phi = rel.y.atan2(rel.x);
+        if half >= std::f64::consts::PI {
+            free.iter_mut().for_each(|f| *f = false);
+            continue;
+        }
+        if step <= 0.0 || step.is_nan() {
+            // The one direction `start`, repeated.
+            if wrap(start - phi + half) <= 2.0 * half {
                 free.iter_mut().for_each(|f| *f = false);
             }
             continue;
         }
-        let phi = rel.y.atan2(rel.x);
         // The turns of the blocked interval that meet [start, start + width].
         let first_turn = ((start - phi - half) / TAU).floor() - 1.0;
         for m in 0..4 {

@@ -122,39 +122,30 @@ struct Item {
 /// Checks one object's numbers: its frame, or the reason it cannot be a
 /// target.
 fn object_checked(o: &PlannerObject, plane_z: f64, eps: f64) -> Result<ObjectFrame, String> {
-    match object_problem(o, plane_z) {
-        Some(why) => Err(why),
-        None => object_frame(&o.params, eps).ok_or_else(|| {
-            "no principal axis is vertical: not resting on the plane of support".into()
-        }),
-    }
-}
-
-/// The reason one object's numbers cannot be a target's, before its frame.
-fn object_problem(o: &PlannerObject, plane_z: f64) -> Option<String> {
     let p = &o.params;
     if !p.iter().all(|v| v.is_finite()) {
-        return Some("non-finite parameters".into());
+        return Err("non-finite parameters".into());
     }
     if !(p[6] > 0.0 && p[7] > 0.0 && p[8] > 0.0) {
-        return Some(format!(
+        return Err(format!(
             "semi-axes {:.4} {:.4} {:.4} must be positive",
             p[6], p[7], p[8]
         ));
     }
     if !((0.05..=2.0).contains(&p[9]) && (0.05..=2.0).contains(&p[10])) {
-        return Some(format!(
+        return Err(format!(
             "squareness e1 = {:.3}, e2 = {:.3} outside [0.05, 2]",
             p[9], p[10]
         ));
     }
     if p[2] < plane_z - 1e-3 {
-        return Some(format!(
+        return Err(format!(
             "centre z = {:.3} m lies below the table at {plane_z:.3} m",
             p[2]
         ));
     }
-    None
+    object_frame(p, eps)
+        .ok_or_else(|| "no principal axis is vertical: not resting on the plane of support".into())
 }
 
 /// Plans the next action for `objects` resting on the plane at `plane_z`,
