@@ -19,7 +19,7 @@ import sys
 PACKAGES = [
     "builtin_interfaces", "std_msgs", "geometry_msgs", "sensor_msgs", "visualization_msgs",
     "diagnostic_msgs", "tf2_msgs", "rosgraph_msgs", "action_msgs", "unique_identifier_msgs",
-    "retrieval_msgs",
+    "trajectory_msgs", "control_msgs", "retrieval_msgs",
 ]
 
 

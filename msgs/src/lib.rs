@@ -66,8 +66,8 @@ pub fn register_type_hashes() {
 
 pub use sample::{Sample, child_seed};
 pub use std_types::{
-    builtin_interfaces, diagnostic_msgs, geometry_msgs, rosgraph_msgs, sensor_msgs, std_msgs,
-    tf2_msgs, visualization_msgs,
+    builtin_interfaces, control_msgs, diagnostic_msgs, geometry_msgs, rosgraph_msgs, sensor_msgs,
+    std_msgs, tf2_msgs, trajectory_msgs, visualization_msgs,
 };
 
 /// One field of a mirrored ROS type, as the interface file declares it.

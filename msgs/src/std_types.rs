@@ -162,6 +162,12 @@ pub mod geometry_msgs {
         }
     }
     crate::ros_message! {
+        "geometry_msgs/msg/Twist" => pub struct Twist {
+            linear: Vector3 = "geometry_msgs/Vector3",
+            angular: Vector3 = "geometry_msgs/Vector3",
+        }
+    }
+    crate::ros_message! {
         "geometry_msgs/msg/TransformStamped" => pub struct TransformStamped {
             header: Header = "std_msgs/Header",
             child_frame_id: String = "string",
@@ -192,6 +198,16 @@ pub mod sensor_msgs {
             format: String = "string",
             #[serde(with = "serde_bytes")]
             data: Vec<u8> = "sequence<uint8>",
+        }
+    }
+    crate::ros_message! {
+        /// The state of a set of joints (rad, rad/s, N m for revolute ones).
+        "sensor_msgs/msg/JointState" => pub struct JointState {
+            header: Header = "std_msgs/Header",
+            name: Vec<String> = "sequence<string>",
+            position: Vec<f64> = "sequence<double>",
+            velocity: Vec<f64> = "sequence<double>",
+            effort: Vec<f64> = "sequence<double>",
         }
     }
     crate::ros_message! {
@@ -226,6 +242,129 @@ pub mod sensor_msgs {
             is_dense: bool = "boolean",
         }
     }
+}
+
+/// `trajectory_msgs`
+pub mod trajectory_msgs {
+    use super::builtin_interfaces::Duration;
+    use super::geometry_msgs::{Transform, Twist};
+    use super::std_msgs::Header;
+    crate::ros_message! {
+        /// One point of a joint trajectory: per joint, in the order of the
+        /// trajectory's `joint_names` (empty arrays: not given).
+        "trajectory_msgs/msg/JointTrajectoryPoint" => pub struct JointTrajectoryPoint {
+            positions: Vec<f64> = "sequence<double>",
+            velocities: Vec<f64> = "sequence<double>",
+            accelerations: Vec<f64> = "sequence<double>",
+            effort: Vec<f64> = "sequence<double>",
+            time_from_start: Duration = "builtin_interfaces/Duration",
+        }
+    }
+    crate::ros_message! {
+        /// A joint trajectory: points timed from `header.stamp` (zero: now).
+        "trajectory_msgs/msg/JointTrajectory" => pub struct JointTrajectory {
+            header: Header = "std_msgs/Header",
+            joint_names: Vec<String> = "sequence<string>",
+            points: Vec<JointTrajectoryPoint> = "sequence<trajectory_msgs/JointTrajectoryPoint>",
+        }
+    }
+    crate::ros_message! {
+        "trajectory_msgs/msg/MultiDOFJointTrajectoryPoint" => pub struct MultiDOFJointTrajectoryPoint {
+            transforms: Vec<Transform> = "sequence<geometry_msgs/Transform>",
+            velocities: Vec<Twist> = "sequence<geometry_msgs/Twist>",
+            accelerations: Vec<Twist> = "sequence<geometry_msgs/Twist>",
+            time_from_start: Duration = "builtin_interfaces/Duration",
+        }
+    }
+    crate::ros_message! {
+        "trajectory_msgs/msg/MultiDOFJointTrajectory" => pub struct MultiDOFJointTrajectory {
+            header: Header = "std_msgs/Header",
+            joint_names: Vec<String> = "sequence<string>",
+            points: Vec<MultiDOFJointTrajectoryPoint> = "sequence<trajectory_msgs/MultiDOFJointTrajectoryPoint>",
+        }
+    }
+}
+
+/// `control_msgs` (the `FollowJointTrajectory` action of arm drivers and
+/// ros2_control's `joint_trajectory_controller`, and its tolerances).
+pub mod control_msgs {
+    use super::builtin_interfaces::Duration;
+    use super::std_msgs::Header;
+    use super::trajectory_msgs::{
+        JointTrajectory, JointTrajectoryPoint, MultiDOFJointTrajectory,
+        MultiDOFJointTrajectoryPoint,
+    };
+    crate::ros_message! {
+        /// How far a joint may be from its trajectory: 0 leaves the
+        /// controller's default, a negative value means no limit.
+        "control_msgs/msg/JointTolerance" => pub struct JointTolerance {
+            name: String = "string",
+            position: f64 = "double",
+            velocity: f64 = "double",
+            acceleration: f64 = "double",
+        }
+    }
+    crate::ros_message! {
+        "control_msgs/msg/JointComponentTolerance" => pub struct JointComponentTolerance {
+            joint_name: String = "string",
+            component: u16 = "uint16",
+            position: f64 = "double",
+            velocity: f64 = "double",
+            acceleration: f64 = "double",
+        }
+    }
+    impl JointComponentTolerance {
+        pub const X_AXIS: u16 = 1;
+        pub const Y_AXIS: u16 = 2;
+        pub const Z_AXIS: u16 = 3;
+        pub const TRANSLATION: u16 = 4;
+        pub const ROTATION: u16 = 5;
+    }
+    crate::ros_message! {
+        "control_msgs/action/FollowJointTrajectory_Goal" => pub struct FollowJointTrajectoryGoal {
+            trajectory: JointTrajectory = "trajectory_msgs/JointTrajectory",
+            multi_dof_trajectory: MultiDOFJointTrajectory = "trajectory_msgs/MultiDOFJointTrajectory",
+            path_tolerance: Vec<JointTolerance> = "sequence<control_msgs/JointTolerance>",
+            component_path_tolerance: Vec<JointComponentTolerance> = "sequence<control_msgs/JointComponentTolerance>",
+            goal_tolerance: Vec<JointTolerance> = "sequence<control_msgs/JointTolerance>",
+            component_goal_tolerance: Vec<JointComponentTolerance> = "sequence<control_msgs/JointComponentTolerance>",
+            goal_time_tolerance: Duration = "builtin_interfaces/Duration",
+        }
+    }
+    crate::ros_message! {
+        "control_msgs/action/FollowJointTrajectory_Result" => pub struct FollowJointTrajectoryResult {
+            error_code: i32 = "int32",
+            error_string: String = "string",
+        }
+    }
+    impl FollowJointTrajectoryResult {
+        pub const SUCCESSFUL: i32 = 0;
+        pub const INVALID_GOAL: i32 = -1;
+        pub const INVALID_JOINTS: i32 = -2;
+        pub const OLD_HEADER_TIMESTAMP: i32 = -3;
+        pub const PATH_TOLERANCE_VIOLATED: i32 = -4;
+        pub const GOAL_TOLERANCE_VIOLATED: i32 = -5;
+    }
+    crate::ros_message! {
+        "control_msgs/action/FollowJointTrajectory_Feedback" => pub struct FollowJointTrajectoryFeedback {
+            header: Header = "std_msgs/Header",
+            joint_names: Vec<String> = "sequence<string>",
+            desired: JointTrajectoryPoint = "trajectory_msgs/JointTrajectoryPoint",
+            actual: JointTrajectoryPoint = "trajectory_msgs/JointTrajectoryPoint",
+            error: JointTrajectoryPoint = "trajectory_msgs/JointTrajectoryPoint",
+            multi_dof_joint_names: Vec<String> = "sequence<string>",
+            multi_dof_desired: MultiDOFJointTrajectoryPoint = "trajectory_msgs/MultiDOFJointTrajectoryPoint",
+            multi_dof_actual: MultiDOFJointTrajectoryPoint = "trajectory_msgs/MultiDOFJointTrajectoryPoint",
+            multi_dof_error: MultiDOFJointTrajectoryPoint = "trajectory_msgs/MultiDOFJointTrajectoryPoint",
+        }
+    }
+    crate::ros_action!(
+        "control_msgs",
+        FollowJointTrajectory,
+        FollowJointTrajectoryGoal,
+        FollowJointTrajectoryResult,
+        FollowJointTrajectoryFeedback
+    );
 }
 
 /// `visualization_msgs`
@@ -367,6 +506,17 @@ pub(crate) fn schemas() -> Vec<TypeSchema> {
         schema_of::<geometry_msgs::PoseArray>(),
         schema_of::<geometry_msgs::Transform>(),
         schema_of::<geometry_msgs::TransformStamped>(),
+        schema_of::<geometry_msgs::Twist>(),
+        schema_of::<sensor_msgs::JointState>(),
+        schema_of::<trajectory_msgs::JointTrajectoryPoint>(),
+        schema_of::<trajectory_msgs::JointTrajectory>(),
+        schema_of::<trajectory_msgs::MultiDOFJointTrajectoryPoint>(),
+        schema_of::<trajectory_msgs::MultiDOFJointTrajectory>(),
+        schema_of::<control_msgs::JointTolerance>(),
+        schema_of::<control_msgs::JointComponentTolerance>(),
+        schema_of::<control_msgs::FollowJointTrajectoryGoal>(),
+        schema_of::<control_msgs::FollowJointTrajectoryResult>(),
+        schema_of::<control_msgs::FollowJointTrajectoryFeedback>(),
         schema_of::<sensor_msgs::Image>(),
         schema_of::<sensor_msgs::CompressedImage>(),
         schema_of::<sensor_msgs::PointField>(),

@@ -37,6 +37,58 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
         "RIHS01_b106235e25a4c5ed35098aa0a61a3ee9c9b18d197f398b0e4206cea9acf9c197",
     ),
     (
+        "control_msgs/action/FollowJointTrajectory",
+        "RIHS01_738ebcb7a2d7cfa42f9f1001cc99ce3a4383d1cfe508015d9be8485e4b1c66f6",
+    ),
+    (
+        "control_msgs/action/FollowJointTrajectory_Feedback",
+        "RIHS01_3fd0aaecf71725121ae1ff7f01098a5e0da581e672be18a6b2c286cb43d96b49",
+    ),
+    (
+        "control_msgs/action/FollowJointTrajectory_FeedbackMessage",
+        "RIHS01_80398fcb9674a79081a9906e2ccf0c804dd7cb15e22e362e606ee87186beab71",
+    ),
+    (
+        "control_msgs/action/FollowJointTrajectory_GetResult",
+        "RIHS01_e3ceb38e3e1867c8dc0f46014df26e90eb93422f27e9e97f936e07f94be4bc8b",
+    ),
+    (
+        "control_msgs/action/FollowJointTrajectory_GetResult_Request",
+        "RIHS01_ecf7ea8463d3beec7084bca75216d0b01b87b6e1e4e09679bb26093041efcbe9",
+    ),
+    (
+        "control_msgs/action/FollowJointTrajectory_GetResult_Response",
+        "RIHS01_08eefbaa146ce02ba45898d5e99160afd6c4c54a30d159aee0f2ca6035b1580f",
+    ),
+    (
+        "control_msgs/action/FollowJointTrajectory_Goal",
+        "RIHS01_8a9060704b269608f5a340934cc26e66869dd14bdac29e2e7fd9ec8b9882d205",
+    ),
+    (
+        "control_msgs/action/FollowJointTrajectory_Result",
+        "RIHS01_8002e99ed2c14c6faa522f2a93c26d744c5982f254f9e98ff9c6f19789bdb220",
+    ),
+    (
+        "control_msgs/action/FollowJointTrajectory_SendGoal",
+        "RIHS01_b13789dddc325a7a962825c45e28c77d37237ec129dd0c34dc5994562938c57f",
+    ),
+    (
+        "control_msgs/action/FollowJointTrajectory_SendGoal_Request",
+        "RIHS01_179c93691f1f6d1d115881ff88c3917b7cc6eac2ba4bf56766cc7c4389e19ef1",
+    ),
+    (
+        "control_msgs/action/FollowJointTrajectory_SendGoal_Response",
+        "RIHS01_e6a48ba740ae254500129a877f0b071be8663a115da1a539b74599cc97921fbf",
+    ),
+    (
+        "control_msgs/msg/JointComponentTolerance",
+        "RIHS01_739ea7566931944d33830fa10f1bf5e7a7fbdc3172bce7a7eaac642bd6e3ffa4",
+    ),
+    (
+        "control_msgs/msg/JointTolerance",
+        "RIHS01_c254f9cece0f3b733017b6990fd46d1326e25242d6b8844398c97d9a88e7d648",
+    ),
+    (
         "diagnostic_msgs/msg/DiagnosticArray",
         "RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e",
     ),
@@ -715,6 +767,22 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     (
         "tf2_msgs/msg/TFMessage",
         "RIHS01_e369d0f05a23ae52508854b66f6aa0437f3449d652e8cbf22d5abe85d020f087",
+    ),
+    (
+        "trajectory_msgs/msg/JointTrajectory",
+        "RIHS01_179b33eba59d676f6d967ac71fe35e7ca2f64b2f3928f4a018cec115e213796e",
+    ),
+    (
+        "trajectory_msgs/msg/JointTrajectoryPoint",
+        "RIHS01_de8907036d8bd45aac6f30cc9044a3d4a329c42cbf719aff7d95a584cfa532d7",
+    ),
+    (
+        "trajectory_msgs/msg/MultiDOFJointTrajectory",
+        "RIHS01_3a18fd095292a65cfde8833c72985a30af981f3ec44494655c6267262b443a4a",
+    ),
+    (
+        "trajectory_msgs/msg/MultiDOFJointTrajectoryPoint",
+        "RIHS01_6ada1085b5ee64eaa069b074968e69f0e27c8c5e6f5bb0586dd1c834ef0e32b8",
     ),
     (
         "unique_identifier_msgs/msg/UUID",

@@ -92,6 +92,15 @@ impl Puma560 {
         }
     }
 
+    /// The constant part of joint `i`'s Denavit–Hartenberg transform (0-based):
+    /// link frame `i` in the frame that joint `i` turns about its z by
+    /// `q[i]`, so that link `i` = link `i - 1` * `Rz(q[i])` * `link_offset(i)`.
+    /// A robot description (URDF) carries it as a fixed joint after the
+    /// revolute one.
+    pub fn link_offset(i: usize) -> Iso3 {
+        dh(0.0, D[i], A[i], ALPHA[i])
+    }
+
     /// The world poses of the six link frames (the last one is the flange).
     pub fn link_poses(&self, q: &Joints) -> [Iso3; 6] {
         let mut t = self.world_from_base;

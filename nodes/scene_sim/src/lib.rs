@@ -10,9 +10,11 @@
 pub mod canonical;
 pub mod hand_sim;
 pub mod physics;
+pub mod robot_description;
 pub mod scanner_arm;
 pub mod scene;
 pub mod stripe_render;
+pub mod trajectory;
 
 use retrieval_geometry::scanner_head::ScannerHead;
 use retrieval_kit::NodeParams;

@@ -12,7 +12,18 @@
 //! - `tactile` (`TactileState`): the finger sensors during hand motions;
 //! - service `~/inject_fault` (`InjectFault`): move, add or remove an object,
 //!   tactile noise;
-//! - `/tf`: both arms' links, tools and the scanner head;
+//! - each arm as a ROS 2 arm driver presents it: action
+//!   `scanner_arm/follow_joint_trajectory` and `hand_arm/follow_joint_trajectory`
+//!   (`control_msgs/action/FollowJointTrajectory`: checked, then followed
+//!   with the controller's interpolation, feedback and error codes), and
+//!   `scanner_arm/joint_states`, `hand_arm/joint_states`
+//!   (`sensor_msgs/JointState`, joints `scanner_joint1`..`6`, `hand_joint1`..`6`);
+//! - `/robot_description` (`std_msgs/String`, transient local): the cell's
+//!   URDF (both PUMA 560s from their DH parameters and joint limits, the
+//!   scanner head, the hand);
+//! - `/tf` (the arms' revolute joints) and `/tf_static` (the fixed ones):
+//!   the transforms `robot_state_publisher` computes from that URDF and the
+//!   joint states;
 //! - `~/ground_truth` (`SceneObjects`) and `~/truth_log` (JSON in
 //!   `std_msgs/String`: objects removed, true collisions (with their peak
 //!   force in the physical world), released on the table, and the physical
@@ -37,21 +48,28 @@ use retrieval_kit::log::Logger;
 use retrieval_kit::node::{ActionServerOf, shutdown_signal};
 use retrieval_kit::{RosNode, error, info, qos, warn};
 use retrieval_msgs::action::{MoveLinear, MoveLinearFeedback, MoveLinearGoal, MoveLinearResult};
+use retrieval_msgs::control_msgs::{
+    FollowJointTrajectory, FollowJointTrajectoryFeedback, FollowJointTrajectoryGoal,
+    FollowJointTrajectoryResult,
+};
 use retrieval_msgs::geometry_msgs::{Transform, TransformStamped, Vector3};
 use retrieval_msgs::msg::{SceneObject, SceneObjects, StripeFrame, TactileState};
 use retrieval_msgs::rosgraph_msgs::Clock;
 use retrieval_msgs::sensor_msgs::Image;
+use retrieval_msgs::sensor_msgs::JointState;
 use retrieval_msgs::srv::{
     HandCommand, HandCommandRequest, HandCommandResponse, InjectFault, InjectFaultRequest,
     InjectFaultResponse,
 };
 use retrieval_msgs::std_msgs::{Header, StringMsg};
 use retrieval_msgs::tf2_msgs::TFMessage;
+use retrieval_msgs::trajectory_msgs::JointTrajectoryPoint;
 use ros2_client::action::GoalEndStatus;
 use ros2_client::dds::Publisher;
 use scene_sim::Params;
 use scene_sim::hand_sim::{HandState, Layout, Touch};
 use scene_sim::physics::{Material, Physics, trapezoid_durations};
+use scene_sim::robot_description::{self, RobotDescription};
 use scene_sim::scanner_arm::ScannerArm;
 use scene_sim::scene::{SceneFile, WorldObject};
 use scene_sim::stripe_render::StripeRenderer;
@@ -160,6 +178,11 @@ impl World {
 
 struct Shared {
     world: Mutex<World>,
+    /// The cell's URDF, from which /tf and /tf_static are computed.
+    description: RobotDescription,
+    /// The arms' joint names, in [`Which`] order.
+    joint_names: [[String; 6]; 2],
+    joint_states: [Publisher<JointState>; 2],
     busy: [AtomicBool; 2],
     params: Params,
     renderer: StripeRenderer,
@@ -412,6 +435,49 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), String> {
     let truth_log = node
         .publisher::<StringMsg>("~/truth_log", qos::results())
         .map_err(e)?;
+    let description = RobotDescription::cell(
+        &params.world_frame,
+        &world.scanner.arm,
+        &world.hand_arm.arm,
+        &params.hand,
+    );
+    let robot_description = node
+        .publisher::<StringMsg>("/robot_description", qos::results())
+        .map_err(e)?;
+    robot_description
+        .publish(StringMsg {
+            data: description.urdf(),
+        })
+        .map_err(|err| format!("/robot_description: {err:?}"))?;
+    let tf_static = node
+        .publisher::<TFMessage>("/tf_static", qos::results())
+        .map_err(e)?;
+    {
+        let (_, fixed) = description.transforms(&[world.scanner.joints, world.hand_arm.joints]);
+        let transforms = fixed
+            .iter()
+            .map(|(parent, child, t)| transform(t, parent, child))
+            .collect();
+        tf_static
+            .publish(TFMessage { transforms })
+            .map_err(|err| format!("/tf_static: {err:?}"))?;
+    }
+    let joint_states = [
+        node.publisher::<JointState>("scanner_arm/joint_states", qos::commands())
+            .map_err(e)?,
+        node.publisher::<JointState>("hand_arm/joint_states", qos::commands())
+            .map_err(e)?,
+    ];
+    let trajectory_actions = [
+        Arc::new(
+            node.action_server::<FollowJointTrajectory>("scanner_arm/follow_joint_trajectory")
+                .map_err(e)?,
+        ),
+        Arc::new(
+            node.action_server::<FollowJointTrajectory>("hand_arm/follow_joint_trajectory")
+                .map_err(e)?,
+        ),
+    ];
     let scanner_action = Arc::new(
         node.action_server::<MoveLinear>("scanner_arm/move_linear")
             .map_err(e)?,
@@ -425,6 +491,12 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), String> {
     let shared = Arc::new(Shared {
         renderer: StripeRenderer::new(params.scanner.clone(), params.noise.clone()),
         world: Mutex::new(world),
+        description,
+        joint_names: [
+            robot_description::joint_names(robot_description::ARMS[0]),
+            robot_description::joint_names(robot_description::ARMS[1]),
+        ],
+        joint_states,
         busy: [AtomicBool::new(false), AtomicBool::new(false)],
         params: params.clone(),
         frames,
@@ -442,6 +514,16 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), String> {
         let shared = Arc::clone(&shared);
         tokio::spawn(async move { serve_arm(which, action, shared).await });
     }
+    for (which, action) in [Which::Scanner, Which::Hand]
+        .into_iter()
+        .zip(trajectory_actions)
+    {
+        let shared = Arc::clone(&shared);
+        tokio::spawn(async move { serve_trajectories(which, action, shared).await });
+    }
+    // The robot description and the static transforms stay with the node
+    // (transient local: late subscribers get them).
+    let _keep = (robot_description, tf_static);
     let mut hand_requests = Box::pin(hand_srv.receive_request_stream());
     let mut fault_requests = Box::pin(fault_srv.receive_request_stream());
     let shutdown = shutdown_signal();
@@ -535,6 +617,201 @@ async fn serve_arm(which: Which, action: Arc<ActionServerOf<MoveLinear>>, shared
     }
 }
 
+async fn serve_trajectories(
+    which: Which,
+    action: Arc<ActionServerOf<FollowJointTrajectory>>,
+    shared: Arc<Shared>,
+) {
+    let k = which as usize;
+    loop {
+        let Ok(handle) = action.receive_new_goal().await else {
+            continue;
+        };
+        let Some(goal) = action.get_new_goal(handle.clone()) else {
+            continue;
+        };
+        if shared.busy[k].swap(true, Ordering::SeqCst) {
+            warn!(
+                shared.logger,
+                "{} arm trajectory rejected: the arm is already moving",
+                which.name()
+            );
+            let _ = action.reject_goal(handle).await;
+            continue;
+        }
+        let (action, shared) = (Arc::clone(&action), Arc::clone(&shared));
+        tokio::spawn(async move {
+            let Ok(accepted) = action.accept_goal(handle).await else {
+                shared.busy[k].store(false, Ordering::SeqCst);
+                return;
+            };
+            let Ok(executing) = action.start_executing_goal(accepted).await else {
+                shared.busy[k].store(false, Ordering::SeqCst);
+                return;
+            };
+            let (status, result) =
+                follow_trajectory(which, &action, &executing, &goal, &shared).await;
+            shared.busy[k].store(false, Ordering::SeqCst);
+            if result.error_code != FollowJointTrajectoryResult::SUCCESSFUL {
+                warn!(
+                    shared.logger,
+                    "{} arm trajectory failed (error code {}): {}",
+                    which.name(),
+                    result.error_code,
+                    result.error_string
+                );
+            }
+            let sent = tokio::time::timeout(
+                Duration::from_secs(10),
+                action.send_result_response(executing, status, result),
+            )
+            .await;
+            if !matches!(sent, Ok(Ok(()))) {
+                warn!(
+                    shared.logger,
+                    "the result of a {} arm trajectory was not collected",
+                    which.name()
+                );
+            }
+        });
+    }
+}
+
+fn trajectory_point(q: &[f64; 6], v: &[f64; 6], a: &[f64; 6], t: f64) -> JointTrajectoryPoint {
+    JointTrajectoryPoint {
+        positions: q.to_vec(),
+        velocities: v.to_vec(),
+        accelerations: a.to_vec(),
+        effort: Vec::new(),
+        time_from_start: retrieval_msgs::builtin_interfaces::Duration::from_secs_f64(t),
+    }
+}
+
+/// Follows a checked joint trajectory at the hand arm's control rate in
+/// simulated time. The arms are position controlled and kinematic: the
+/// actual state is the desired one, so path and goal tolerances hold (the
+/// feedback's error is zero); with the hand arm, the hand moves through the
+/// world on the way (contacts, a held object, the physical world's steps).
+#[allow(clippy::too_many_lines)]
+async fn follow_trajectory(
+    which: Which,
+    action: &ActionServerOf<FollowJointTrajectory>,
+    executing: &ros2_client::action::ExecutingGoalHandle<FollowJointTrajectoryGoal>,
+    goal: &FollowJointTrajectoryGoal,
+    shared: &Shared,
+) -> (GoalEndStatus, FollowJointTrajectoryResult) {
+    let p = &shared.params;
+    let k = which as usize;
+    let names = &shared.joint_names[k];
+    let fail = |code: i32, reason: String| {
+        (
+            GoalEndStatus::Aborted,
+            FollowJointTrajectoryResult {
+                error_code: code,
+                error_string: reason,
+            },
+        )
+    };
+    // A stamp in the future is waited for; one in the past counts the
+    // trajectory from it.
+    let stamp = goal.trajectory.header.stamp.to_nanos();
+    let now = retrieval_msgs::clock_nanos();
+    #[allow(clippy::cast_precision_loss)]
+    let elapsed = if stamp == 0 {
+        0.0
+    } else {
+        (now - stamp) as f64 * 1e-9
+    };
+    let plan = match scene_sim::trajectory::check(goal, names, elapsed.max(0.0)) {
+        Ok(plan) => plan,
+        Err(refusal) => return fail(refusal.code, refusal.reason),
+    };
+    if elapsed < 0.0 {
+        tokio::time::sleep(Duration::from_secs_f64(-elapsed / p.time_scale)).await;
+    }
+    let (start, before) = match shared.world.lock() {
+        Ok(mut w) => {
+            if let Err(why) = interlock(&w, which) {
+                return fail(FollowJointTrajectoryResult::INVALID_GOAL, why);
+            }
+            (w.arm(which).joints, snapshot(&w))
+        }
+        Err(_) => {
+            return fail(
+                FollowJointTrajectoryResult::INVALID_GOAL,
+                "simulator state poisoned".into(),
+            );
+        }
+    };
+    let end = plan.points.last().map_or(0.0, |pt| pt.t);
+    let dt = 1.0 / p.hand_rate_hz;
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let steps = ((end / dt).ceil() as usize).max(1);
+    let zero = [0.0; 6];
+    let mut deadline = tokio::time::Instant::now();
+    for step in 1..=steps {
+        #[allow(clippy::cast_precision_loss)]
+        let t = (step as f64 * dt).min(end);
+        let (q, v, a) = scene_sim::trajectory::sample(&plan, &start, t);
+        if let Ok(mut w) = shared.world.lock() {
+            w.arm(which).joints = q;
+            if which == Which::Hand {
+                let tool = w.hand_arm.tool_pose();
+                hand_step(shared, &mut w, &tool, "trajectory", dt);
+            }
+        }
+        if step % 5 == 0 {
+            publish_tf(shared);
+        }
+        if step % 10 == 0 || step == steps {
+            let desired = trajectory_point(&q, &v, &a, t);
+            let fb = FollowJointTrajectoryFeedback {
+                header: Header::now(""),
+                joint_names: names.to_vec(),
+                actual: desired.clone(),
+                error: trajectory_point(&zero, &zero, &zero, t),
+                desired,
+                ..Default::default()
+            };
+            let _ = action.publish_feedback(executing.clone(), fb).await;
+        }
+        deadline += Duration::from_secs_f64(dt / p.time_scale);
+        tokio::select! {
+            () = tokio::time::sleep_until(deadline) => {}
+            cancel = action.receive_cancel_request() => {
+                if let Ok(cancel) = cancel
+                    && cancel.contains_goal(&executing.goal_id()) {
+                    let _ = action
+                        .respond_to_cancel_requests(&cancel, std::iter::once(executing.goal_id()))
+                        .await;
+                    publish_tf(shared);
+                    return (
+                        GoalEndStatus::Canceled,
+                        FollowJointTrajectoryResult {
+                            error_code: FollowJointTrajectoryResult::SUCCESSFUL,
+                            error_string: format!("canceled at {t:.3} s of {end:.3} s"),
+                        },
+                    );
+                }
+            }
+        }
+    }
+    publish_tf(shared);
+    if which == Which::Hand {
+        if let Ok(mut w) = shared.world.lock() {
+            note_motion(&mut w, &before, "trajectory", None, p);
+        }
+        publish_truth(shared);
+    }
+    (
+        GoalEndStatus::Succeeded,
+        FollowJointTrajectoryResult {
+            error_code: FollowJointTrajectoryResult::SUCCESSFUL,
+            error_string: String::new(),
+        },
+    )
+}
+
 fn object_message(o: &WorldObject) -> SceneObject {
     SceneObject {
         fit_quality: 1.0,
@@ -611,40 +888,25 @@ fn transform(parent_from_child: &Iso3, parent: &str, child: &str) -> TransformSt
 }
 
 fn publish_tf(shared: &Shared) {
-    let (arms, head) = {
+    let q = {
         let Ok(w) = shared.world.lock() else { return };
-        (
-            [
-                (w.scanner.arm, w.scanner.joints, "scanner"),
-                (w.hand_arm.arm, w.hand_arm.joints, "hand"),
-            ],
-            ScannerHead::tool_from_head(),
-        )
+        [w.scanner.joints, w.hand_arm.joints]
     };
-    let mut out = Vec::new();
-    for (arm, joints, name) in arms {
-        let links = arm.link_poses(&joints);
-        out.push(transform(
-            &arm.world_from_base,
-            &shared.params.world_frame,
-            &format!("{name}_base"),
-        ));
-        let mut parent_pose = arm.world_from_base;
-        let mut parent = format!("{name}_base");
-        for (i, l) in links.iter().enumerate() {
-            let child = format!("{name}_link{}", i + 1);
-            out.push(transform(&(parent_pose.inverse() * l), &parent, &child));
-            parent_pose = *l;
-            parent = child;
-        }
-        out.push(transform(
-            &arm.flange_from_tool,
-            &parent,
-            &format!("{name}_tool"),
-        ));
+    let (moving, _) = shared.description.transforms(&q);
+    let transforms = moving
+        .iter()
+        .map(|(parent, child, t)| transform(t, parent, child))
+        .collect();
+    let _ = shared.tf.publish(TFMessage { transforms });
+    for (k, publisher) in shared.joint_states.iter().enumerate() {
+        let _ = publisher.publish(JointState {
+            header: Header::now(""),
+            name: shared.joint_names[k].to_vec(),
+            position: q[k].to_vec(),
+            velocity: Vec::new(),
+            effort: Vec::new(),
+        });
     }
-    out.push(transform(&head, "scanner_tool", "scanner_head"));
-    let _ = shared.tf.publish(TFMessage { transforms: out });
 }
 
 fn tactile_message(t: &Touch, noise: f64, rng: &mut SplitMix64) -> TactileState {

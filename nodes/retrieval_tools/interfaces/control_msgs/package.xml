@@ -1,0 +1,21 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>control_msgs</name>
+  <version>5.8.0</version>
+  <description>The FollowJointTrajectory action of ROS 2 Jazzy's control_msgs (the interface of ros2_control's joint_trajectory_controller and of arm drivers) and the two tolerance messages it uses, alone, for Python environments without a control_msgs wheel; same type names and fields, so it talks to any driver.</description>
+  <maintainer email="maintainers@active-vision-retrieval.org">Active-vision retrieval maintainers</maintainer>
+  <license>Apache-2.0</license>
+  <buildtool_depend>ament_cmake</buildtool_depend>
+  <buildtool_depend>rosidl_default_generators</buildtool_depend>
+  <depend>action_msgs</depend>
+  <depend>builtin_interfaces</depend>
+  <depend>geometry_msgs</depend>
+  <depend>std_msgs</depend>
+  <depend>trajectory_msgs</depend>
+  <exec_depend>rosidl_default_runtime</exec_depend>
+  <member_of_group>rosidl_interface_packages</member_of_group>
+  <export>
+    <build_type>ament_cmake</build_type>
+  </export>
+</package>
