@@ -32,6 +32,19 @@ image_coordinator:
     scanner_tool_length: 0.10
     # Closest |q5| to the wrist singularity accepted, radians.
     wrist_margin: 0.05
+    # The scanner's safe position (tool pointing down), the arm's: the arm
+    # returns there after a scan, and the hand arm may move only while it is there.
+    scanner_safe_position: [0.0, 0.25, 0.6]
+    # The arm driver's joint names, base to wrist (its joint_states and
+    # follow_joint_trajectory).
+    scanner_joints: [scanner_joint1, scanner_joint2, scanner_joint3, scanner_joint4, scanner_joint5, scanner_joint6]
+    # Fastest joint in a free move, rad/s.
+    joint_velocity: 1.0
+    # Joint acceleration of a free move, rad/s^2.
+    joint_acceleration: 4.0
+    # Time between the points of a free move's trajectory, seconds (a
+    # subscan line has one per camera frame).
+    trajectory_period: 0.02
     # Geometry of the scanner head (the same as gus's and the simulator's).
     scanner:
       # Laser source to support plane, metres.

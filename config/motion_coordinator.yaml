@@ -17,6 +17,21 @@ motion_coordinator:
     hand_arm_base: [0.0, -0.65, 0.35, 0.0]
     # Closest |q5| to the wrist singularity accepted, radians.
     wrist_margin: 0.05
+    # The hand arm's safe position [x, y, z] (tool pointing down), the
+    # arm's: it returns there after each grasp, and the scanner may move
+    # only while it is there.
+    hand_safe_position: [0.0, -0.25, 0.6]
+    # The arm driver's joint names, base to wrist (its joint_states and
+    # follow_joint_trajectory).
+    hand_joints: [hand_joint1, hand_joint2, hand_joint3, hand_joint4, hand_joint5, hand_joint6]
+    # Fastest joint in a free move, rad/s.
+    joint_velocity: 1.0
+    # Joint acceleration of a free move, rad/s^2.
+    joint_acceleration: 4.0
+    # The tool's acceleration at the ends of a line, m/s^2.
+    line_acceleration: 1.0
+    # Time between the points of a trajectory, seconds.
+    trajectory_period: 0.02
     # Back-off distance up from where an anomaly stopped the hand, metres.
     back_off: 0.08
     # Attempts of a retrieval goal when it gives none.

@@ -30,9 +30,19 @@ scene_sim:
     hand_arm_base: [0.0, -0.65, 0.35, 0.0]
     # Safe position of the hand arm's wrist, world metres [x, y, z].
     hand_safe_position: [0.0, -0.25, 0.6]
-    # Control rate of the hand arm's Cartesian moves, Hz.
+    # Control rate of the hand arm's trajectories, Hz.
     hand_rate_hz: 50.0
-    # Outer-sensor force at which a guarded move stops, newtons.
+    # The hand arm is moved by another driver (a real arm's, or a stand-in):
+    # the simulator then neither serves hand_arm/follow_joint_trajectory
+    # nor publishes hand_arm/joint_states, but follows the joint states on
+    # hand_arm/joint_states (remap it to the driver's) and moves the hand
+    # through the scene with them.
+    external_hand_arm: false
+    # The joint names in the other driver's joint states, base to wrist
+    # (external_hand_arm only).
+    hand_joints: [hand_joint1, hand_joint2, hand_joint3, hand_joint4, hand_joint5, hand_joint6]
+    # Outer-sensor force at which the hand pushes an object it touches aside
+    # and a true collision is logged (without physics), newtons.
     contact_stop_force: 0.3
     # Grip force of each finger on a held object, newtons.
     grip_force: 5.0
@@ -127,10 +137,6 @@ scene_sim:
       moved_threshold: 0.005
       # An object tilted further than this by a hand motion is logged as toppled, radians.
       topple_angle: 0.5
-      # Largest acceleration of the hand arm's tool along a line, m/s^2.
-      hand_acceleration: 1.0
-      # Largest acceleration of the hand arm's joints in a free move, rad/s^2.
-      joint_acceleration: 4.0
       # A contact of the robot (or the object it carries) with another object above this force is a true collision, newtons.
       collision_force: 0.3
       # Angular damping of the objects, 1/s: the rolling resistance the engine lacks.

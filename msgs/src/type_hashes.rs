@@ -297,50 +297,6 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
         "RIHS01_d30ef4bd364dbdeec05144ce24d7e359ab977d4af06096fa8f5cf09ee4e8651a",
     ),
     (
-        "retrieval_msgs/action/MoveLinear",
-        "RIHS01_66f28a95c2057387a82749399eb0159c4996afdc8c0eccd1117b9bfb288d1658",
-    ),
-    (
-        "retrieval_msgs/action/MoveLinear_Feedback",
-        "RIHS01_717b78f1cb89b0417f731589a776ad9af10ec6316c4b805cb38f526b23a223d5",
-    ),
-    (
-        "retrieval_msgs/action/MoveLinear_FeedbackMessage",
-        "RIHS01_26fe40c849098361995f15c04bdc1d2dffec0853cfb6c8da1acf2f515f254a3c",
-    ),
-    (
-        "retrieval_msgs/action/MoveLinear_GetResult",
-        "RIHS01_6bb25f8305028abcd35329073551081a3aa5718e3556298c21ce1204acc0976a",
-    ),
-    (
-        "retrieval_msgs/action/MoveLinear_GetResult_Request",
-        "RIHS01_32b4145081c8bb371877dd6775b928acec7c9b2aab33f7c84b97d2fa84cb544e",
-    ),
-    (
-        "retrieval_msgs/action/MoveLinear_GetResult_Response",
-        "RIHS01_6ed41ffd1773896f5d7663ce7d42d83f3334bef9465b2021a0603b515c6b39e4",
-    ),
-    (
-        "retrieval_msgs/action/MoveLinear_Goal",
-        "RIHS01_adc134b02b23167152db86a1831374ce9f06848a4d448d594051f5ce81df6844",
-    ),
-    (
-        "retrieval_msgs/action/MoveLinear_Result",
-        "RIHS01_691440d1f0a7c8e8414c148d9c9d70518e5e641746d5e8f4a77db8b457a2deb4",
-    ),
-    (
-        "retrieval_msgs/action/MoveLinear_SendGoal",
-        "RIHS01_2c96538d2ace52db7911ee7169db887cd8bbbb607518dc6bdf5d292c6338d2ab",
-    ),
-    (
-        "retrieval_msgs/action/MoveLinear_SendGoal_Request",
-        "RIHS01_66d08da37dcabc940210e8392dcfa52bc93d618df97542b68e62df5a55c08eab",
-    ),
-    (
-        "retrieval_msgs/action/MoveLinear_SendGoal_Response",
-        "RIHS01_a90bfb8f0e9948940cc1e038de194bf056a883cbf2429ae05168616d65c52fa1",
-    ),
-    (
         "retrieval_msgs/action/RetrieveObjects",
         "RIHS01_21c779e967fe97b86eb095e139b43a25f8acae60128eb909c62395ef4834c737",
     ),
@@ -519,6 +475,18 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     (
         "retrieval_msgs/srv/PlanGrasp_Response",
         "RIHS01_b7c5bfaf87b999ce373247dd1790f4d788c6ef9580e4e98fff45ea974c105e0d",
+    ),
+    (
+        "retrieval_msgs/srv/SetLaser",
+        "RIHS01_0d26901710ab03ea525261002305b698d41bf7affc5387df753186507c7da29d",
+    ),
+    (
+        "retrieval_msgs/srv/SetLaser_Request",
+        "RIHS01_8e40a897f503242ad0569fc006fdfe5afb94491b86759694568bf84f758ffb8e",
+    ),
+    (
+        "retrieval_msgs/srv/SetLaser_Response",
+        "RIHS01_c9fc3a911a48c3b10e04c8b8289cce8b8af73697a934ef05409948de5cec2c56",
     ),
     (
         "rosgraph_msgs/msg/Clock",

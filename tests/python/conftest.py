@@ -5,6 +5,7 @@ import itertools
 import os
 import signal
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -43,6 +44,17 @@ class Processes:
         log = open(self.tmp / f"{name}.log", "w+")
         env = dict(os.environ, ROS_DOMAIN_ID=str(self.domain))
         p = subprocess.Popen([str(exe), *args], stdout=log, stderr=subprocess.STDOUT, env=env, cwd=REPO)
+        self.procs[name] = (p, log)
+        return p
+
+    def start_python(self, script, *args, name=None):
+        """Starts a Python node of the tests (`tests/python/<script>`) with this
+        interpreter, the venv's rclpy."""
+        name = name or Path(script).stem
+        log = open(self.tmp / f"{name}.log", "w+")
+        env = dict(os.environ, ROS_DOMAIN_ID=str(self.domain))
+        p = subprocess.Popen([sys.executable, str(Path(__file__).parent / script), *args], stdout=log,
+                             stderr=subprocess.STDOUT, env=env, cwd=REPO)
         self.procs[name] = (p, log)
         return p
 

@@ -68,6 +68,9 @@ build_interfaces() {
     -DPython3_EXECUTABLE="$venv/bin/python" -DCMAKE_INSTALL_PREFIX="$venv" >"$build/configure.log" 2>&1 \
     || { tail -40 "$build/configure.log"; exit 1; }
   cmake --build "$build" -j "$(nproc)" >"$build/build.log" 2>&1 || { tail -40 "$build/build.log"; exit 1; }
+  # What an earlier build installed goes first: an interface removed from the
+  # package must not linger in the venv.
+  rm -rf "$venv/share/$name" "$venv/include/$name" "$venv"/lib/python3*/site-packages/"$name" "$venv"/lib/lib"$name"__*.so
   cmake --install "$build" --prefix "$venv" >"$build/install.log" 2>&1 || { tail -20 "$build/install.log"; exit 1; }
 }
 build_interfaces "$repo/msgs" retrieval_msgs

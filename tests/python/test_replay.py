@@ -145,9 +145,10 @@ def test_a_recording_made_from_rclpy_opens_in_rosbags_and_mcap_readers(procs, do
         for name in ("/tf", "/subscan_sets", "/scene_sim/ground_truth", "/scan_region/_action/feedback",
                      "/scan_region/_action/status"):
             assert name in topics and topics[name].count > 0, (name, log)
-        # The arm's own action topics are recorded too (a short move may send no feedback).
-        assert topics["/scanner_arm/move_linear/_action/status"].count > 0, log
-        assert "/scanner_arm/move_linear/_action/feedback" in topics
+        # The arm driver's action and joint states are recorded too.
+        assert topics["/scanner_arm/follow_joint_trajectory/_action/status"].count > 0, log
+        assert topics["/scanner_arm/follow_joint_trajectory/_action/feedback"].count > 0, log
+        assert topics["/scanner_arm/joint_states"].count > 0, log
         assert topics["/tf"].type_name == "tf2_msgs/msg/TFMessage"
         (sset,) = [m for _, m in bag.decoded("/subscan_sets")]
         assert sset.subscans[0].range_image.encoding == "32FC1"

@@ -179,48 +179,47 @@ def test_bad_goals_are_refused_with_a_reason(procs, ros):
     assert r.outcome == ExecuteGrasp.Result.OUTCOME_UNREACHABLE and "out of reach" in r.message
 
 
-def move_goal(x, y, z):
-    from retrieval_msgs.action import MoveLinear
-
-    g = MoveLinear.Goal(velocity=0.05)
-    for p in (g.start, g.end):
-        p.position.x, p.position.y, p.position.z = x, y, z
-        p.orientation.x, p.orientation.w = 1.0, 0.0  # tool pointing down
-    g.end.position.y = y + 0.02
-    return g
-
-
 def test_the_interlock_keeps_one_arm_out_of_the_workspace_at_a_time(procs, ros):
-    """No scan while the hand is out, no hand motion while the scanner is out."""
+    """No scan while the hand is out, no hand motion while the scanner is out:
+    the arms' drivers refuse the trajectory, and the scan says why."""
+    from control_msgs.action import FollowJointTrajectory
     from rclpy.action import ActionClient
-    from retrieval_msgs.action import MoveLinear, ScanRegion
+    from retrieval_msgs.action import ScanRegion
+    from test_arm_driver import Arms
 
     procs.start("scene_sim", "--ros-args", "-p", "scene_file:=single", "-p", f"time_scale:={FAST}")
     procs.start("gus")
     procs.start("image_coordinator", "--ros-args", "-p", f"time_scale:={FAST}", "-p", "max_retries:=0")
-    hand = ActionClient(ros.node, MoveLinear, "/hand_arm/move_linear")
-    scanner = ActionClient(ros.node, MoveLinear, "/scanner_arm/move_linear")
+    arms = Arms(ros)
     scan = ActionClient(ros.node, ScanRegion, "/scan_region")
-    for c in (hand, scanner, scan):
-        assert ros.spin_until(c.server_is_ready, 60)
+    assert ros.spin_until(scan.server_is_ready, 60)
+    home = {arm: arms.joints(arm) for arm in ("hand", "scanner")}
 
-    def run(client, goal):
-        h = ros.wait_future(client.send_goal_async(goal), 30)
+    def out(arm):
+        q = home[arm]
+        return arms.follow(arm, list(q), [(1.0, [v + 0.1 for v in q.values()], None)])[1]
+
+    def back(arm):
+        q = home[arm]
+        return arms.follow(arm, list(q), [(1.0, list(q.values()), None)])[1]
+
+    def run(goal):
+        h = ros.wait_future(scan.send_goal_async(goal), 30)
         return ros.wait_future(h.get_result_async(), 120).result
 
-    assert run(hand, move_goal(0.1, -0.2, 0.35)).success, "the hand goes out"
+    assert out("hand").error_code == 0, "the hand goes out"
     region = ScanRegion.Goal(length_x=0.05, length_y=0.05, directions=1)
     region.world_from_region.orientation.w = 1.0
-    r = run(scan, region)
+    r = run(region)
     assert not r.success and "interlock: the hand arm is out of its safe position" in r.message, r.message
-    back = MoveLinear.Goal(to_safe_position=True)
-    assert run(hand, back).success
-    assert run(scan, region).success, "with the hand home the scan runs"
-    assert run(scanner, move_goal(0.0, 0.1, 0.45)).success, "the scanner goes out"
-    r = run(hand, move_goal(0.1, -0.2, 0.35))
-    assert not r.success and "interlock: the scanner arm is out of its safe position" in r.message, r.message
-    assert run(scanner, back).success
-    assert run(hand, move_goal(0.1, -0.2, 0.35)).success
+    assert back("hand").error_code == 0
+    assert run(region).success, "with the hand home the scan runs"
+    assert out("scanner").error_code == 0, "the scanner goes out"
+    r = out("hand")
+    assert r.error_code == FollowJointTrajectory.Result.INVALID_GOAL, r.error_string
+    assert "interlock: the scanner arm is out of its safe position" in r.error_string
+    assert back("scanner").error_code == 0
+    assert out("hand").error_code == 0
 
 
 def test_a_planner_killed_mid_task_and_restarted_resumes_from_a_rescan(procs, ros):

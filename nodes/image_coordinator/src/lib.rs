@@ -48,6 +48,19 @@ pub struct Params {
     pub scanner_tool_length: f64,
     /// Closest |q5| to the wrist singularity accepted, radians.
     pub wrist_margin: f64,
+    /// The scanner's safe position (tool pointing down), the arm's: the arm
+    /// returns there after a scan, and the hand arm may move only while it is there.
+    pub scanner_safe_position: Vec<f64>,
+    /// The arm driver's joint names, base to wrist (its `joint_states` and
+    /// `follow_joint_trajectory`).
+    pub scanner_joints: Vec<String>,
+    /// Fastest joint in a free move, rad/s.
+    pub joint_velocity: f64,
+    /// Joint acceleration of a free move, rad/s^2.
+    pub joint_acceleration: f64,
+    /// Time between the points of a free move's trajectory, seconds (a
+    /// subscan line has one per camera frame).
+    pub trajectory_period: f64,
     /// Geometry of the scanner head.
     pub scanner: ScannerHead,
 }
@@ -69,6 +82,11 @@ impl Default for Params {
             scanner_arm_base: vec![0.0, 0.55, 0.35, 0.0],
             scanner_tool_length: 0.10,
             wrist_margin: 0.05,
+            scanner_safe_position: vec![0.0, 0.25, 0.6],
+            scanner_joints: (1..=6).map(|k| format!("scanner_joint{k}")).collect(),
+            joint_velocity: 1.0,
+            joint_acceleration: 4.0,
+            trajectory_period: 0.02,
             scanner: ScannerHead::default(),
         }
     }
@@ -90,6 +108,9 @@ impl NodeParams for Params {
             ("max_subscans", IntAtLeast(1)),
             ("max_retries", IntAtLeast(0)),
             ("wrist_margin", AtLeast(0.0)),
+            ("joint_velocity", Positive),
+            ("joint_acceleration", Positive),
+            ("trajectory_period", Positive),
         ]
     }
 
@@ -98,11 +119,24 @@ impl NodeParams for Params {
         {
             return Err("scanner_arm_base must be four finite numbers".into());
         }
+        if self.scanner_safe_position.len() != 3
+            || !self.scanner_safe_position.iter().all(|v| v.is_finite())
+        {
+            return Err("scanner_safe_position must be three finite numbers".into());
+        }
+        if self.scanner_joints.len() != 6 || self.scanner_joints.iter().any(String::is_empty) {
+            return Err("scanner_joints must name the arm's six joints".into());
+        }
         self.scanner.validate()
     }
 }
 
 impl Params {
+    /// The arm driver's joint names.
+    pub fn joint_names(&self) -> [String; 6] {
+        std::array::from_fn(|k| self.scanner_joints.get(k).cloned().unwrap_or_default())
+    }
+
     /// The decomposition limits.
     pub fn limits(&self) -> Limits {
         Limits {

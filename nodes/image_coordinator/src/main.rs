@@ -2,7 +2,10 @@
 //!
 //! A goal's region is decomposed into subscans ([`image_coordinator::decompose`])
 //! and checked against the scanner arm's reach; then, for each subscan: START
-//! on `scan_trigger`, the line on the arm's `scanner_arm/move_linear` action,
+//! on `scan_trigger`; a free move of the scanner arm to the line's start
+//! and, with the laser on (`scanner/laser`), the line at the scan velocity,
+//! both as joint trajectories on the arm driver's
+//! `scanner_arm/follow_joint_trajectory` (from its `scanner_arm/joint_states`);
 //! STOP, and GUS's range image from `subscans`. A subscan that failed or lost
 //! frames is retried up to `max_retries` times. The complete set goes out on
 //! `subscan_sets`; the arm returns to its safe position. An impossible goal
@@ -13,26 +16,30 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use std::time::Duration;
 
+use arm_client::Arm;
 use futures::StreamExt;
 use image_coordinator::reach::{check_reach, scanner_arm, tool_pose};
 use image_coordinator::{Params, RegionRequest, SubscanPlan, decompose};
-use retrieval_geometry::{iso_from_pose, pose_from_iso};
+use retrieval_geometry::joint_trajectory::{self, LineTiming};
+use retrieval_geometry::puma560::{Joints, Puma560};
+use retrieval_geometry::{Vec3, iso_from_pose, pose_from_iso};
+use retrieval_kit::calls::call_service;
 use retrieval_kit::log::Logger;
-use retrieval_kit::node::{ActionClientOf, ActionServerOf, shutdown_signal};
+use retrieval_kit::node::{ActionServerOf, shutdown_signal};
 use retrieval_kit::{RosNode, error, info, qos, warn};
-use retrieval_msgs::action::{
-    MoveLinear, MoveLinearGoal, ScanRegion, ScanRegionFeedback, ScanRegionGoal, ScanRegionResult,
-};
+use retrieval_msgs::action::{ScanRegion, ScanRegionFeedback, ScanRegionGoal, ScanRegionResult};
 use retrieval_msgs::geometry_msgs::Vector3;
 use retrieval_msgs::msg::{ScanTrigger, Subscan, SubscanSet};
+use retrieval_msgs::srv::{SetLaser, SetLaserRequest, SetLaserResponse};
 use retrieval_msgs::std_msgs::Header;
 use ros2_client::action::GoalEndStatus;
-use ros2_client::dds::Publisher;
+use ros2_client::dds::{Client, Publisher};
 use tokio::sync::{Mutex, mpsc};
 
 struct Shared {
     params: retrieval_kit::ParamStore<Params>,
-    arm: ActionClientOf<MoveLinear>,
+    arm: Arm,
+    laser: Client<SetLaserRequest, SetLaserResponse>,
     triggers: Publisher<ScanTrigger>,
     sets: Publisher<SubscanSet>,
     subscans: Mutex<mpsc::UnboundedReceiver<Subscan>>,
@@ -64,7 +71,9 @@ async fn main() -> ExitCode {
 
 async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError> {
     let server = Arc::new(node.action_server::<ScanRegion>("scan_region")?);
-    let arm = node.action_client::<MoveLinear>("scanner_arm/move_linear")?;
+    let joint_names = node.params.get().joint_names();
+    let arm = Arm::new(node, "scanner_arm", joint_names, "the scanner arm")?;
+    let laser = node.client::<SetLaser>("scanner/laser")?;
     let triggers = node.publisher::<ScanTrigger>("scan_trigger", qos::commands())?;
     let sets = node.publisher::<SubscanSet>("subscan_sets", qos::results())?;
     let subscans = node.subscription::<Subscan>("subscans", qos::commands())?;
@@ -95,6 +104,7 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
     let shared = Arc::new(Shared {
         params: node.params.clone(),
         arm,
+        laser,
         triggers,
         sets,
         subscans: Mutex::new(rx),
@@ -191,6 +201,10 @@ async fn scan(
     if let Err(e) = check_reach(&arm, &plans, p.wrist_margin) {
         return aborted(e, 0, 0, 0);
     }
+    let safe = match safe_joints(&arm, &p) {
+        Ok(q) => q,
+        Err(e) => return aborted(e, 0, 0, 0),
+    };
     let set_id = shared.next_set.fetch_add(1, Ordering::SeqCst);
     #[allow(clippy::cast_possible_truncation)]
     let total = plans.len() as u32;
@@ -224,7 +238,7 @@ async fn scan(
                 ),
             };
             let _ = server.publish_feedback(executing.clone(), fb).await;
-            match one_subscan(plan, set_id, shared, &p, &mut rx).await {
+            match one_subscan(plan, set_id, shared, &p, &arm, &mut rx).await {
                 Ok(s) => {
                     got = Some(s);
                     break;
@@ -238,15 +252,12 @@ async fn scan(
         match got {
             Some(s) => collected.push(s),
             None => {
-                let _ = move_arm(
-                    shared,
-                    MoveLinearGoal {
-                        to_safe_position: true,
-                        ..Default::default()
-                    },
-                    60.0,
-                )
-                .await;
+                if let Err(e) = free_move(shared, &p, &safe).await {
+                    warn!(
+                        shared.logger,
+                        "the scanner did not return to its safe position: {e}"
+                    );
+                }
                 return aborted(
                     format!(
                         "subscan {} failed after {} retries: {last_error}",
@@ -259,16 +270,7 @@ async fn scan(
             }
         }
     }
-    if let Err(e) = move_arm(
-        shared,
-        MoveLinearGoal {
-            to_safe_position: true,
-            ..Default::default()
-        },
-        60.0,
-    )
-    .await
-    {
+    if let Err(e) = free_move(shared, &p, &safe).await {
         warn!(
             shared.logger,
             "the scanner did not return to its safe position: {e}"
@@ -332,24 +334,30 @@ async fn one_subscan(
     set_id: u32,
     shared: &Shared,
     p: &Params,
+    arm: &Puma560,
     rx: &mut mpsc::UnboundedReceiver<Subscan>,
 ) -> Result<Subscan, String> {
     let velocity = plan.resolution_y * p.camera_rate_hz;
+    // One point per camera frame, at the distances the frames are expected at.
+    let current = shared.arm.joints(10.0).await?;
+    let line = joint_trajectory::line(
+        arm,
+        &current,
+        &tool_pose(&plan.start_head),
+        &tool_pose(&plan.end_head),
+        velocity,
+        LineTiming::Constant,
+        1.0 / p.camera_rate_hz,
+        p.wrist_margin,
+    )?;
+    // START well before the first frame (GUS sets up meanwhile).
     let _ = shared
         .triggers
         .publish(trigger(ScanTrigger::START, plan, set_id, velocity));
-    let goal = MoveLinearGoal {
-        start: pose_from_iso(&tool_pose(&plan.start_head)),
-        end: pose_from_iso(&tool_pose(&plan.end_head)),
-        velocity,
-        laser_on: true,
-        to_safe_position: false,
-        guarded: false,
-        set_id,
-        subscan_index: plan.index,
+    let moved = match free_move(shared, p, &line[0].q).await {
+        Ok(()) => scan_line(shared, p, plan, set_id, &line).await,
+        Err(e) => Err(e),
     };
-    let line_time = shared.clock.scaled(plan.length / velocity, p.time_scale);
-    let moved = move_arm(shared, goal, line_time * 3.0 + 30.0).await;
     let _ = shared
         .triggers
         .publish(trigger(ScanTrigger::STOP, plan, set_id, velocity));
@@ -377,19 +385,63 @@ async fn one_subscan(
     }
 }
 
-/// Sends one goal to the arm and waits for its result.
-async fn move_arm(shared: &Shared, goal: MoveLinearGoal, timeout: f64) -> Result<(), String> {
-    let r = retrieval_kit::calls::call_action::<MoveLinear>(
-        &shared.arm,
-        goal,
-        &shared.clock,
-        timeout,
-        "the scanner arm",
-    )
-    .await?;
-    if r.success {
-        Ok(())
-    } else {
-        Err(format!("the scanner arm failed: {}", r.message))
+/// The joints of the scanner's safe position, as the arm's driver computes
+/// them from the same position.
+fn safe_joints(arm: &Puma560, p: &Params) -> Result<Joints, String> {
+    let s = &p.scanner_safe_position;
+    let pose = retrieval_geometry::puma560::tool_down(Vec3::new(s[0], s[1], s[2]), 0.0);
+    arm.inverse(&pose, &[0.0, 0.8, -0.8, 0.0, 0.8, 0.0], p.wrist_margin)
+        .map_err(|e| format!("the scanner's safe position {s:?} is {e}"))
+}
+
+/// A free move of the arm from where it is to `target`.
+async fn free_move(shared: &Shared, p: &Params, target: &Joints) -> Result<(), String> {
+    let current = shared.arm.joints(10.0).await?;
+    let points = joint_trajectory::joint_move(
+        &current,
+        target,
+        p.joint_velocity,
+        p.joint_acceleration,
+        p.trajectory_period,
+    );
+    let duration = points.last().map_or(0.0, |pt| pt.t);
+    let timeout = shared.clock.scaled(duration, p.time_scale) * 3.0 + 30.0;
+    shared
+        .arm
+        .follow(&points, &shared.clock, timeout, std::future::pending())
+        .await
+        .map(|_| ())
+}
+
+/// The subscan line with the laser on; the laser goes off after it
+/// whatever happened.
+async fn scan_line(
+    shared: &Shared,
+    p: &Params,
+    plan: &SubscanPlan,
+    set_id: u32,
+    line: &[joint_trajectory::Point],
+) -> Result<(), String> {
+    let laser = |on: bool| SetLaserRequest {
+        on,
+        set_id,
+        subscan_index: plan.index,
+    };
+    let r = call_service(&shared.laser, laser(true), "the scanner's laser").await?;
+    if !r.success {
+        return Err(format!("the scanner's laser did not go on: {}", r.message));
+    }
+    let duration = line.last().map_or(0.0, |pt| pt.t);
+    let timeout = shared.clock.scaled(duration, p.time_scale) * 3.0 + 30.0;
+    let moved = shared
+        .arm
+        .follow(line, &shared.clock, timeout, std::future::pending())
+        .await;
+    let off = call_service(&shared.laser, laser(false), "the scanner's laser").await;
+    moved?;
+    match off {
+        Ok(r) if r.success => Ok(()),
+        Ok(r) => Err(format!("the scanner's laser did not go off: {}", r.message)),
+        Err(e) => Err(e),
     }
 }

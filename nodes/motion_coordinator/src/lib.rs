@@ -31,6 +31,21 @@ pub struct Params {
     pub hand_arm_base: Vec<f64>,
     /// Closest |q5| to the wrist singularity accepted, radians.
     pub wrist_margin: f64,
+    /// The hand arm's safe position [x, y, z] (tool pointing down), the
+    /// arm's: it returns there after each grasp, and the scanner may move
+    /// only while it is there.
+    pub hand_safe_position: Vec<f64>,
+    /// The arm driver's joint names, base to wrist (its `joint_states` and
+    /// `follow_joint_trajectory`).
+    pub hand_joints: Vec<String>,
+    /// Fastest joint in a free move, rad/s.
+    pub joint_velocity: f64,
+    /// Joint acceleration of a free move, rad/s^2.
+    pub joint_acceleration: f64,
+    /// The tool's acceleration at the ends of a line, m/s^2.
+    pub line_acceleration: f64,
+    /// Time between the points of a trajectory, seconds.
+    pub trajectory_period: f64,
     /// Back-off distance up from where an anomaly stopped the hand, metres.
     pub back_off: f64,
     /// Attempts of a retrieval goal when it gives none.
@@ -79,6 +94,12 @@ impl Default for Params {
             drop_off: vec![0.35, -0.4, 0.3],
             hand_arm_base: vec![0.0, -0.65, 0.35, 0.0],
             wrist_margin: 0.05,
+            hand_safe_position: vec![0.0, -0.25, 0.6],
+            hand_joints: (1..=6).map(|k| format!("hand_joint{k}")).collect(),
+            joint_velocity: 1.0,
+            joint_acceleration: 4.0,
+            line_acceleration: 1.0,
+            trajectory_period: 0.02,
             back_off: 0.08,
             default_max_attempts: 30,
             default_region: vec![0.0, 0.0, 0.0, 0.3, 0.3],
@@ -112,12 +133,24 @@ impl NodeParams for Params {
             ("scan_directions", IntOneOf(&[1, 2, 4])),
             ("default_max_attempts", IntAtLeast(1)),
             ("wrist_margin", AtLeast(0.0)),
+            ("joint_velocity", Positive),
+            ("joint_acceleration", Positive),
+            ("line_acceleration", Positive),
+            ("trajectory_period", Positive),
             ("look_around_margin", AtLeast(0.0)),
             ("max_look_arounds", IntAtLeast(0)),
         ]
     }
 
     fn validate(&self) -> Result<(), String> {
+        if self.hand_safe_position.len() != 3
+            || !self.hand_safe_position.iter().all(|v| v.is_finite())
+        {
+            return Err("hand_safe_position must be three finite numbers".into());
+        }
+        if self.hand_joints.len() != 6 || self.hand_joints.iter().any(String::is_empty) {
+            return Err("hand_joints must name the arm's six joints".into());
+        }
         if self.drop_off.len() != 3
             || self.hand_arm_base.len() != 4
             || self.default_region.len() != 5
@@ -140,6 +173,13 @@ impl NodeParams for Params {
             );
         }
         Ok(())
+    }
+}
+
+impl Params {
+    /// The arm driver's joint names.
+    pub fn joint_names(&self) -> [String; 6] {
+        std::array::from_fn(|k| self.hand_joints.get(k).cloned().unwrap_or_default())
     }
 }
 

@@ -1,9 +1,12 @@
 //! The `motion_coordinator` node.
 //!
 //! - action `execute_grasp` (`ExecuteGrasp`): one grasp plan through the
-//!   motion queue on the hand arm (`hand_arm/move_linear`, `hand/command`),
-//!   watching the tactile sensors (`tactile`); on an unexpected contact or a
-//!   lost target it backs off up and to the safe position and reports it;
+//!   motion queue on the hand arm (joint trajectories on the arm driver's
+//!   `hand_arm/follow_joint_trajectory`, from its `hand_arm/joint_states`;
+//!   `hand/command`), watching the tactile sensors (`tactile`): a guarded
+//!   line's trajectory is cancelled at the first outer contact; on an
+//!   unexpected contact or a lost target it backs off up and to the safe
+//!   position and reports it;
 //! - action `retrieve_objects` (`RetrieveObjects`): the loop: scan
 //!   (`scan_region`), wait for the scene (`scene_objects`), plan the next
 //!   action (`retrieval_planner/plan`), execute; after a success the scene
@@ -18,19 +21,22 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
+use arm_client::Arm;
 use futures::StreamExt;
 use motion_coordinator::queue::{QueueError, Step, hand_arm, motion_queue};
 use motion_coordinator::report::{Attempt, RunReport, ScanRow, object_row};
 use motion_coordinator::{Area, Params};
+use retrieval_geometry::joint_trajectory::{self, LineTiming};
+use retrieval_geometry::puma560::Joints;
 use retrieval_geometry::{Iso3, Vec3, iso_from_pose, pose_from_iso};
 use retrieval_kit::calls::{call_action, call_service};
 use retrieval_kit::log::Logger;
 use retrieval_kit::node::{ActionClientOf, ActionServerOf, shutdown_signal};
 use retrieval_kit::{RosNode, error, info, qos, warn};
 use retrieval_msgs::action::{
-    ExecuteGrasp, ExecuteGraspFeedback, ExecuteGraspGoal, ExecuteGraspResult, MoveLinear,
-    MoveLinearGoal, MoveLinearResult, RetrieveObjects, RetrieveObjectsFeedback,
-    RetrieveObjectsGoal, RetrieveObjectsResult, ScanRegion, ScanRegionGoal,
+    ExecuteGrasp, ExecuteGraspFeedback, ExecuteGraspGoal, ExecuteGraspResult, RetrieveObjects,
+    RetrieveObjectsFeedback, RetrieveObjectsGoal, RetrieveObjectsResult, ScanRegion,
+    ScanRegionGoal,
 };
 use retrieval_msgs::msg::{GraspPlan, SceneObject, SceneObjects, TactileState};
 use retrieval_msgs::srv::{
@@ -44,12 +50,13 @@ use tokio::sync::{Mutex, mpsc};
 
 struct Shared {
     params: retrieval_kit::ParamStore<Params>,
-    arm: ActionClientOf<MoveLinear>,
+    arm: Arm,
     hand: Client<HandCommandRequest, HandCommandResponse>,
     scan: ActionClientOf<ScanRegion>,
     planner: Client<PlanGraspRequest, PlanGraspResponse>,
     scenes: Mutex<mpsc::UnboundedReceiver<SceneObjects>>,
-    tactile: std::sync::Mutex<Option<TactileState>>,
+    /// The newest tactile reading (the guard of a guarded line waits on it).
+    tactile: tokio::sync::watch::Sender<Option<TactileState>>,
     /// The simulator's newest ground truth and truth log, for the report.
     ground_truth: std::sync::Mutex<Option<SceneObjects>>,
     truth_log: std::sync::Mutex<Option<StringMsg>>,
@@ -92,14 +99,15 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
     let scenes_sub = node.subscription::<SceneObjects>("scene_objects", qos::inputs())?;
     let tactile_sub = node.subscription::<TactileState>("tactile", qos::sensor_stream())?;
     let (tx, rx) = mpsc::unbounded_channel();
+    let joint_names = node.params.get().joint_names();
     let shared = Arc::new(Shared {
         params: node.params.clone(),
-        arm: node.action_client::<MoveLinear>("hand_arm/move_linear")?,
+        arm: Arm::new(node, "hand_arm", joint_names, "the hand arm")?,
         hand: node.client::<HandCommand>("hand/command")?,
         scan: node.action_client::<ScanRegion>("scan_region")?,
         planner: node.client::<PlanGrasp>("retrieval_planner/plan")?,
         scenes: Mutex::new(rx),
-        tactile: std::sync::Mutex::new(None),
+        tactile: tokio::sync::watch::Sender::new(None),
         ground_truth: std::sync::Mutex::new(None),
         truth_log: std::sync::Mutex::new(None),
         in_flight: std::sync::Mutex::new(None),
@@ -115,7 +123,17 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
             }
         }
     });
-    keep_newest(tactile_sub, Arc::clone(&shared), |s| &s.tactile);
+    {
+        let shared = Arc::clone(&shared);
+        tokio::spawn(async move {
+            let mut s = Box::pin(tactile_sub.async_stream());
+            while let Some(item) = s.next().await {
+                if let Ok((m, _)) = item {
+                    shared.tactile.send_replace(Some(m));
+                }
+            }
+        });
+    }
     // In simulation, the truth the report compares with (read once: the
     // topics are fixed at start).
     let p = node.params.get();
@@ -269,6 +287,17 @@ async fn hand_cmd(shared: &Shared, req: HandCommandRequest) -> Result<HandComman
     }
 }
 
+/// Where a line ended: the hand's pose, and why it stopped short when a
+/// guard stopped it.
+struct LineEnd {
+    at: Iso3,
+    stopped: Option<String>,
+}
+
+/// A free move of the hand arm to `from`, then the straight line to `to` at
+/// `speed` (ramped at `line_acceleration`), both as joint trajectories;
+/// `guarded`: the line's trajectory is cancelled at the first outer-finger
+/// reading of at least `contact_threshold`.
 async fn line(
     shared: &Shared,
     from: &Iso3,
@@ -276,38 +305,104 @@ async fn line(
     speed: f64,
     guarded: bool,
     p: &Params,
-) -> Result<MoveLinearResult, String> {
-    let goal = MoveLinearGoal {
-        start: pose_from_iso(from),
-        end: pose_from_iso(to),
-        velocity: speed,
-        guarded,
-        ..Default::default()
-    };
-    let length = (to.translation.vector - from.translation.vector).norm();
-    call_action::<MoveLinear>(
-        &shared.arm,
-        goal,
-        &shared.clock,
-        shared.clock.scaled(length / speed, p.time_scale) * 3.0 + 60.0,
-        "the hand arm",
+) -> Result<LineEnd, String> {
+    let arm = hand_arm(&p.hand_arm_base);
+    let current = shared.arm.joints(10.0).await?;
+    let points = joint_trajectory::line(
+        &arm,
+        &current,
+        from,
+        to,
+        speed,
+        LineTiming::Ramped(p.line_acceleration),
+        p.trajectory_period,
+        p.wrist_margin,
     )
-    .await
+    .map_err(|e| {
+        format!(
+            "the line to {:?} is out of reach: {e}",
+            to.translation.vector.as_slice()
+        )
+    })?;
+    free_move(shared, p, &points[0].q).await?;
+    let duration = points.last().map_or(0.0, |pt| pt.t);
+    let timeout = shared.clock.scaled(duration, p.time_scale) * 3.0 + 60.0;
+    let followed = if guarded {
+        let guard = outer_contact(shared.tactile.subscribe(), p.contact_threshold);
+        shared
+            .arm
+            .follow(&points, &shared.clock, timeout, guard)
+            .await?
+    } else {
+        shared
+            .arm
+            .follow(&points, &shared.clock, timeout, std::future::pending())
+            .await?
+    };
+    Ok(LineEnd {
+        at: arm.forward(&followed.joints),
+        stopped: followed.stopped,
+    })
+}
+
+/// Resolves at the first tactile reading after now with an outer finger at
+/// `threshold` or more, naming it.
+async fn outer_contact(
+    mut readings: tokio::sync::watch::Receiver<Option<TactileState>>,
+    threshold: f64,
+) -> String {
+    readings.mark_unchanged();
+    loop {
+        if readings.changed().await.is_err() {
+            return std::future::pending().await;
+        }
+        let peak = readings.borrow_and_update().as_ref().and_then(|t| {
+            t.outer_contacts
+                .iter()
+                .copied()
+                .enumerate()
+                .filter(|(_, f)| *f >= threshold)
+                .max_by(|a, b| a.1.total_cmp(&b.1))
+        });
+        if let Some((finger, force)) = peak {
+            return format!("outer contact {force:.2} N on finger {}", finger + 1);
+        }
+    }
+}
+
+/// A free move of the hand arm from where it is to `target`.
+async fn free_move(shared: &Shared, p: &Params, target: &Joints) -> Result<(), String> {
+    let current = shared.arm.joints(10.0).await?;
+    let points = joint_trajectory::joint_move(
+        &current,
+        target,
+        p.joint_velocity,
+        p.joint_acceleration,
+        p.trajectory_period,
+    );
+    let duration = points.last().map_or(0.0, |pt| pt.t);
+    let timeout = shared.clock.scaled(duration, p.time_scale) * 3.0 + 60.0;
+    shared
+        .arm
+        .follow(&points, &shared.clock, timeout, std::future::pending())
+        .await
+        .map(|_| ())
 }
 
 async fn to_safe(shared: &Shared) -> Result<(), String> {
-    let r = call_action::<MoveLinear>(
-        &shared.arm,
-        MoveLinearGoal {
-            to_safe_position: true,
-            ..Default::default()
-        },
-        &shared.clock,
-        120.0,
-        "the hand arm",
-    )
-    .await?;
-    if r.success { Ok(()) } else { Err(r.message) }
+    let p = shared.params.get();
+    let safe = safe_joints(&p)?;
+    free_move(shared, &p, &safe).await
+}
+
+/// The joints of the hand arm's safe position, as the arm's driver computes
+/// them from the same position.
+fn safe_joints(p: &Params) -> Result<Joints, String> {
+    let s = &p.hand_safe_position;
+    let pose = retrieval_geometry::puma560::tool_down(Vec3::new(s[0], s[1], s[2]), 0.0);
+    hand_arm(&p.hand_arm_base)
+        .inverse(&pose, &[0.0, 0.8, -0.8, 0.0, 0.8, 0.0], p.wrist_margin)
+        .map_err(|e| format!("the hand arm's safe position {s:?} is {e}"))
 }
 
 /// Backs off `back_off` straight up from where the hand is, opens it when
@@ -344,10 +439,9 @@ fn all_inner(t: &TactileState, threshold: f64) -> bool {
 fn inner_held(shared: &Shared, threshold: f64) -> bool {
     shared
         .tactile
-        .lock()
-        .ok()
-        .and_then(|t| t.clone())
-        .is_some_and(|t| all_inner(&t, threshold))
+        .borrow()
+        .as_ref()
+        .is_some_and(|t| all_inner(t, threshold))
 }
 
 /// Executes one grasp plan; `feedback(phase, progress)` is called per step.
@@ -409,23 +503,16 @@ async fn execute(
                         return outcome_result(outcome, format!("{phase}: {e}"));
                     }
                 };
-                let at = iso_from_pose(&r.final_pose);
-                if r.stopped == MoveLinearResult::STOPPED_CONTACT {
+                let at = r.at;
+                if let Some(why) = r.stopped {
                     warn!(
                         shared.logger,
-                        "unexpected contact during {phase}: {}; backing off", r.message
+                        "unexpected contact during {phase}: {why}; backing off"
                     );
                     back_off(shared, &at, holding, &p).await;
                     return outcome_result(
                         ExecuteGraspResult::OUTCOME_UNEXPECTED_CONTACT,
-                        format!("{phase}: {}", r.message),
-                    );
-                }
-                if !r.success {
-                    back_off(shared, &at, holding, &p).await;
-                    return outcome_result(
-                        ExecuteGraspResult::OUTCOME_ABORTED,
-                        format!("{phase}: {}", r.message),
+                        format!("{phase}: stopped by an {why}"),
                     );
                 }
                 if *must_hold && !inner_held(shared, p.inner_contact_threshold) {
@@ -483,9 +570,7 @@ async fn execute(
                         ),
                     );
                 }
-                if let Ok(mut t) = shared.tactile.lock() {
-                    *t = Some(r.tactile.clone());
-                }
+                shared.tactile.send_replace(Some(r.tactile.clone()));
                 holding = true;
             }
             Step::Open => {

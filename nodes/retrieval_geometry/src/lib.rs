@@ -10,6 +10,7 @@
 #![warn(missing_docs)]
 
 pub mod hand;
+pub mod joint_trajectory;
 pub mod puma560;
 pub mod rng;
 pub mod scanner_head;

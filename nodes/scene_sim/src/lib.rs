@@ -51,9 +51,19 @@ pub struct Params {
     pub hand_arm_base: Vec<f64>,
     /// Safe position of the hand arm's wrist, world metres [x, y, z].
     pub hand_safe_position: Vec<f64>,
-    /// Control rate of the hand arm's Cartesian moves, Hz.
+    /// Control rate of the hand arm's trajectories, Hz.
     pub hand_rate_hz: f64,
-    /// Outer-sensor force at which a guarded move stops, newtons.
+    /// The hand arm is moved by another driver (a real arm's, or a stand-in):
+    /// the simulator then neither serves `hand_arm/follow_joint_trajectory`
+    /// nor publishes `hand_arm/joint_states`, but follows the joint states on
+    /// `hand_arm/joint_states` (remap it to the driver's) and moves the hand
+    /// through the scene with them.
+    pub external_hand_arm: bool,
+    /// The joint names in the other driver's joint states, base to wrist
+    /// (`external_hand_arm` only).
+    pub hand_joints: Vec<String>,
+    /// Outer-sensor force at which the hand pushes an object it touches aside
+    /// and a true collision is logged (without physics), newtons.
     pub contact_stop_force: f64,
     /// Grip force of each finger on a held object, newtons.
     pub grip_force: f64,
@@ -89,6 +99,8 @@ impl Default for Params {
             hand_arm_base: vec![0.0, -0.65, 0.35, 0.0],
             hand_safe_position: vec![0.0, -0.25, 0.6],
             hand_rate_hz: 50.0,
+            external_hand_arm: false,
+            hand_joints: (1..=6).map(|k| format!("hand_joint{k}")).collect(),
             contact_stop_force: 0.3,
             grip_force: 5.0,
             table_extent: vec![-0.3, 0.3, -0.3, 0.3],
@@ -124,6 +136,9 @@ impl NodeParams for Params {
     }
 
     fn validate(&self) -> Result<(), String> {
+        if self.hand_joints.len() != 6 || self.hand_joints.iter().any(String::is_empty) {
+            return Err("hand_joints must name the hand arm's six joints".into());
+        }
         if self.scanner_arm_base.len() != 4 || !self.scanner_arm_base.iter().all(|v| v.is_finite())
         {
             return Err("scanner_arm_base must be four finite numbers [x, y, z, yaw]".into());

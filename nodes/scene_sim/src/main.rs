@@ -1,23 +1,17 @@
 //! The `scene_sim` node: the two robots, the scanner, the hand and the scene.
 //!
-//! - action `scanner_arm/move_linear` (`MoveLinear`): free move to the
-//!   start, then a straight fixed-velocity line; with `laser_on` a
-//!   `StripeFrame` per camera frame on `stripe_frames`;
-//! - action `hand_arm/move_linear`: the same for the hand arm; a guarded
-//!   move stops at the first outer-finger contact; a held object moves with
-//!   the hand; an object the hand hits is recorded as a true collision and
-//!   pushed aside;
+//!   the hand moves through the scene on the way: a held object moves with
+//!   it, an object it hits is recorded as a true collision and pushed aside;
+//! - service `scanner/laser` (`SetLaser`): while the laser is on and the
+//!   scanner arm follows a trajectory, a `StripeFrame` per camera period on
+//!   `stripe_frames`;
 //! - service `hand/command` (`HandCommand`): preshape, close, open; an
 //!   object released off the table leaves the scene;
-//! - `tactile` (`TactileState`): the finger sensors during hand motions;
+//! - `tactile` (`TactileState`): the finger sensors at every control period
+//!   of the hand arm's motions (a guarded move is the coordinator's: it
+//!   cancels the trajectory on the reading);
 //! - service `~/inject_fault` (`InjectFault`): move, add or remove an object,
 //!   tactile noise;
-//! - each arm as a ROS 2 arm driver presents it: action
-//!   `scanner_arm/follow_joint_trajectory` and `hand_arm/follow_joint_trajectory`
-//!   (`control_msgs/action/FollowJointTrajectory`: checked, then followed
-//!   with the controller's interpolation, feedback and error codes), and
-//!   `scanner_arm/joint_states`, `hand_arm/joint_states`
-//!   (`sensor_msgs/JointState`, joints `scanner_joint1`..`6`, `hand_joint1`..`6`);
 //! - `/robot_description` (`std_msgs/String`, transient local): the cell's
 //!   URDF (both PUMA 560s from their DH parameters and joint limits, the
 //!   scanner head, the hand);
@@ -47,7 +41,6 @@ use retrieval_geometry::{
 use retrieval_kit::log::Logger;
 use retrieval_kit::node::{ActionServerOf, shutdown_signal};
 use retrieval_kit::{RosNode, error, info, qos, warn};
-use retrieval_msgs::action::{MoveLinear, MoveLinearFeedback, MoveLinearGoal, MoveLinearResult};
 use retrieval_msgs::control_msgs::{
     FollowJointTrajectory, FollowJointTrajectoryFeedback, FollowJointTrajectoryGoal,
     FollowJointTrajectoryResult,
@@ -59,7 +52,7 @@ use retrieval_msgs::sensor_msgs::Image;
 use retrieval_msgs::sensor_msgs::JointState;
 use retrieval_msgs::srv::{
     HandCommand, HandCommandRequest, HandCommandResponse, InjectFault, InjectFaultRequest,
-    InjectFaultResponse,
+    InjectFaultResponse, SetLaser, SetLaserRequest, SetLaserResponse,
 };
 use retrieval_msgs::std_msgs::{Header, StringMsg};
 use retrieval_msgs::tf2_msgs::TFMessage;
@@ -68,7 +61,7 @@ use ros2_client::action::GoalEndStatus;
 use ros2_client::dds::Publisher;
 use scene_sim::Params;
 use scene_sim::hand_sim::{HandState, Layout, Touch};
-use scene_sim::physics::{Material, Physics, trapezoid_durations};
+use scene_sim::physics::{Material, Physics};
 use scene_sim::robot_description::{self, RobotDescription};
 use scene_sim::scanner_arm::ScannerArm;
 use scene_sim::scene::{SceneFile, WorldObject};
@@ -159,6 +152,16 @@ struct World {
     next_id: u32,
     /// The physical world, when `physics.enabled`.
     physics: Option<Physics>,
+    /// The laser, while it is on.
+    laser: Option<Laser>,
+}
+
+/// The laser switched on for a subscan: what its frames are stamped with.
+#[derive(Debug, Clone, Copy)]
+struct Laser {
+    set_id: u32,
+    subscan_index: u32,
+    frames: u32,
 }
 
 impl World {
@@ -168,11 +171,13 @@ impl World {
             Which::Hand => &mut self.hand_arm,
         }
     }
+    /// Within 1 mrad of the safe joints on every joint (a driver's joint
+    /// states at rest are that close).
     fn at_safe(arm: &ScannerArm) -> bool {
         arm.joints
             .iter()
             .zip(&arm.safe_joints)
-            .all(|(a, b)| (a - b).abs() < 1e-6)
+            .all(|(a, b)| (a - b).abs() < 1e-3)
     }
 }
 
@@ -182,7 +187,9 @@ struct Shared {
     description: RobotDescription,
     /// The arms' joint names, in [`Which`] order.
     joint_names: [[String; 6]; 2],
-    joint_states: [Publisher<JointState>; 2],
+    /// The arms' joint states, `None` for an arm another driver moves
+    /// (`external_hand_arm`).
+    joint_states: [Option<Publisher<JointState>>; 2],
     busy: [AtomicBool; 2],
     params: Params,
     renderer: StripeRenderer,
@@ -284,6 +291,7 @@ fn load_world(p: &Params) -> Result<World, String> {
         log: TruthLog::default(),
         next_id,
         physics,
+        laser: None,
     })
 }
 
@@ -462,30 +470,44 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), String> {
             .publish(TFMessage { transforms })
             .map_err(|err| format!("/tf_static: {err:?}"))?;
     }
+    let external = params.external_hand_arm;
     let joint_states = [
-        node.publisher::<JointState>("scanner_arm/joint_states", qos::commands())
-            .map_err(e)?,
-        node.publisher::<JointState>("hand_arm/joint_states", qos::commands())
-            .map_err(e)?,
+        Some(
+            node.publisher::<JointState>("scanner_arm/joint_states", qos::commands())
+                .map_err(e)?,
+        ),
+        if external {
+            None
+        } else {
+            Some(
+                node.publisher::<JointState>("hand_arm/joint_states", qos::commands())
+                    .map_err(e)?,
+            )
+        },
     ];
-    let trajectory_actions = [
+    let mut trajectory_actions = vec![(
+        Which::Scanner,
         Arc::new(
             node.action_server::<FollowJointTrajectory>("scanner_arm/follow_joint_trajectory")
                 .map_err(e)?,
         ),
-        Arc::new(
-            node.action_server::<FollowJointTrajectory>("hand_arm/follow_joint_trajectory")
+    )];
+    let external_states = if external {
+        Some(
+            node.subscription::<JointState>("hand_arm/joint_states", qos::commands())
                 .map_err(e)?,
-        ),
-    ];
-    let scanner_action = Arc::new(
-        node.action_server::<MoveLinear>("scanner_arm/move_linear")
-            .map_err(e)?,
-    );
-    let hand_action = Arc::new(
-        node.action_server::<MoveLinear>("hand_arm/move_linear")
-            .map_err(e)?,
-    );
+        )
+    } else {
+        trajectory_actions.push((
+            Which::Hand,
+            Arc::new(
+                node.action_server::<FollowJointTrajectory>("hand_arm/follow_joint_trajectory")
+                    .map_err(e)?,
+            ),
+        ));
+        None
+    };
+    let laser_srv = node.server::<SetLaser>("scanner/laser").map_err(e)?;
     let hand_srv = node.server::<HandCommand>("hand/command").map_err(e)?;
     let fault_srv = node.server::<InjectFault>("~/inject_fault").map_err(e)?;
     let shared = Arc::new(Shared {
@@ -507,25 +529,25 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), String> {
         logger: node.logger.clone(),
     });
     publish_truth(&shared);
-    for (which, action) in [
-        (Which::Scanner, Arc::clone(&scanner_action)),
-        (Which::Hand, Arc::clone(&hand_action)),
-    ] {
-        let shared = Arc::clone(&shared);
-        tokio::spawn(async move { serve_arm(which, action, shared).await });
-    }
-    for (which, action) in [Which::Scanner, Which::Hand]
-        .into_iter()
-        .zip(trajectory_actions)
-    {
+    for (which, action) in trajectory_actions {
         let shared = Arc::clone(&shared);
         tokio::spawn(async move { serve_trajectories(which, action, shared).await });
+    }
+    if let Some(sub) = external_states {
+        info!(
+            shared.logger,
+            "the hand arm is driven by another driver: following its joint states ({:?})",
+            shared.params.hand_joints
+        );
+        let shared = Arc::clone(&shared);
+        tokio::spawn(async move { follow_external_hand(sub, shared).await });
     }
     // The robot description and the static transforms stay with the node
     // (transient local: late subscribers get them).
     let _keep = (robot_description, tf_static);
     let mut hand_requests = Box::pin(hand_srv.receive_request_stream());
     let mut fault_requests = Box::pin(fault_srv.receive_request_stream());
+    let mut laser_requests = Box::pin(laser_srv.receive_request_stream());
     let shutdown = shutdown_signal();
     tokio::pin!(shutdown);
     if params.clock_rate_hz > 0.0 {
@@ -552,6 +574,12 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), String> {
                 let resp = hand_command(&shared, &req);
                 let _ = hand_srv.async_send_response(id, resp).await;
             }
+            req = laser_requests.next() => {
+                let Some(Ok((id, req))) = req else { continue };
+                let resp = set_laser(&shared, &req);
+                info!(shared.logger, "scanner/laser: {}", resp.message);
+                let _ = laser_srv.async_send_response(id, resp).await;
+            }
             req = fault_requests.next() => {
                 let Some(Ok((id, req))) = req else { continue };
                 let resp = inject_fault(&shared, &req);
@@ -561,60 +589,6 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), String> {
         }
     }
     Ok(())
-}
-
-async fn serve_arm(which: Which, action: Arc<ActionServerOf<MoveLinear>>, shared: Arc<Shared>) {
-    let k = which as usize;
-    loop {
-        let Ok(handle) = action.receive_new_goal().await else {
-            continue;
-        };
-        let Some(goal) = action.get_new_goal(handle.clone()) else {
-            continue;
-        };
-        if shared.busy[k].swap(true, Ordering::SeqCst) {
-            warn!(
-                shared.logger,
-                "{} arm goal rejected: the arm is already moving",
-                which.name()
-            );
-            let _ = action.reject_goal(handle).await;
-            continue;
-        }
-        let (action, shared) = (Arc::clone(&action), Arc::clone(&shared));
-        tokio::spawn(async move {
-            let Ok(accepted) = action.accept_goal(handle).await else {
-                shared.busy[k].store(false, Ordering::SeqCst);
-                return;
-            };
-            let Ok(executing) = action.start_executing_goal(accepted).await else {
-                shared.busy[k].store(false, Ordering::SeqCst);
-                return;
-            };
-            let (status, result) = execute(which, &action, &executing, &goal, &shared).await;
-            shared.busy[k].store(false, Ordering::SeqCst);
-            if !result.success {
-                warn!(
-                    shared.logger,
-                    "{} arm move failed: {}",
-                    which.name(),
-                    result.message
-                );
-            }
-            let sent = tokio::time::timeout(
-                Duration::from_secs(10),
-                action.send_result_response(executing, status, result),
-            )
-            .await;
-            if !matches!(sent, Ok(Ok(()))) {
-                warn!(
-                    shared.logger,
-                    "the result of a {} arm goal was not collected",
-                    which.name()
-                );
-            }
-        });
-    }
 }
 
 async fn serve_trajectories(
@@ -744,20 +718,39 @@ async fn follow_trajectory(
         }
     };
     let end = plan.points.last().map_or(0.0, |pt| pt.t);
-    let dt = 1.0 / p.hand_rate_hz;
+    // The scanner's controller runs at the camera's rate (a frame per
+    // period while the laser is on), the hand arm's at `hand_rate_hz`.
+    let dt = match which {
+        Which::Scanner => 1.0 / p.camera_rate_hz,
+        Which::Hand => 1.0 / p.hand_rate_hz,
+    };
+    // Periods to the end; the last may be short. A trajectory that ends at
+    // a whole number of periods takes that many (no extra period for the
+    // rounding of end / dt).
     #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-    let steps = ((end / dt).ceil() as usize).max(1);
+    let steps = ((end / dt - 1e-9).ceil().max(0.0) as usize).max(1);
     let zero = [0.0; 6];
+    if which == Which::Scanner {
+        // The first frame where the trajectory starts (a point at time 0 is reached at once).
+        let (q, _, _) = scene_sim::trajectory::sample(&plan, &start, 0.0);
+        take_frame(shared, &q);
+    }
     let mut deadline = tokio::time::Instant::now();
     for step in 1..=steps {
         #[allow(clippy::cast_precision_loss)]
         let t = (step as f64 * dt).min(end);
         let (q, v, a) = scene_sim::trajectory::sample(&plan, &start, t);
-        if let Ok(mut w) = shared.world.lock() {
-            w.arm(which).joints = q;
-            if which == Which::Hand {
-                let tool = w.hand_arm.tool_pose();
-                hand_step(shared, &mut w, &tool, "trajectory", dt);
+        match which {
+            Which::Scanner => take_frame(shared, &q),
+            Which::Hand => {
+                if let Ok(mut w) = shared.world.lock() {
+                    w.hand_arm.joints = q;
+                    let tool = w.hand_arm.tool_pose();
+                    let touch = hand_step(shared, &mut w, &tool, "trajectory", dt);
+                    let noise = w.tactile_noise;
+                    let msg = tactile_message(&touch, noise, &mut w.rng);
+                    let _ = shared.tactile.publish(msg);
+                }
             }
         }
         if step % 5 == 0 {
@@ -785,6 +778,12 @@ async fn follow_trajectory(
                         .respond_to_cancel_requests(&cancel, std::iter::once(executing.goal_id()))
                         .await;
                     publish_tf(shared);
+                    if which == Which::Hand {
+                        if let Ok(mut w) = shared.world.lock() {
+                            note_motion(&mut w, &before, "trajectory", None, p);
+                        }
+                        publish_truth(shared);
+                    }
                     return (
                         GoalEndStatus::Canceled,
                         FollowJointTrajectoryResult {
@@ -810,6 +809,158 @@ async fn follow_trajectory(
             error_string: String::new(),
         },
     )
+}
+
+/// The hand arm as another driver moves it (`external_hand_arm`): each of
+/// its joint states moves the hand through the scene over the time since the
+/// one before (their stamps), with the tactile reading after it; when the
+/// arm comes to rest the motion's moved and toppled objects are logged.
+async fn follow_external_hand(sub: ros2_client::Subscription<JointState>, shared: Arc<Shared>) {
+    let p = &shared.params;
+    let names: [String; 6] =
+        std::array::from_fn(|k| p.hand_joints.get(k).cloned().unwrap_or_default());
+    let mut last_stamp: Option<i64> = None;
+    let mut motion_start: Option<Vec<(u32, Iso3)>> = None;
+    let mut warned = false;
+    let mut stream = Box::pin(sub.async_stream());
+    while let Some(item) = stream.next().await {
+        let Ok((msg, _)) = item else { continue };
+        let Some(q) = arm_client::positions_of(&msg, &names) else {
+            if !warned {
+                warned = true;
+                warn!(
+                    shared.logger,
+                    "a joint state of the hand arm without finite positions of {names:?} (it has {:?}): ignored",
+                    msg.name
+                );
+            }
+            continue;
+        };
+        let stamp = msg.header.stamp.to_nanos();
+        #[allow(clippy::cast_precision_loss)]
+        let dt = match last_stamp {
+            Some(t) if stamp > t => ((stamp - t) as f64 * 1e-9).min(0.2),
+            _ => 1.0 / p.hand_rate_hz,
+        };
+        last_stamp = Some(stamp);
+        let Ok(mut w) = shared.world.lock() else {
+            continue;
+        };
+        let moved = w
+            .hand_arm
+            .joints
+            .iter()
+            .zip(&q)
+            .any(|(a, b)| (a - b).abs() > 1e-9);
+        if moved {
+            if motion_start.is_none() {
+                motion_start = Some(snapshot(&w));
+            }
+            w.hand_arm.joints = q;
+            let tool = w.hand_arm.tool_pose();
+            let touch = hand_step(&shared, &mut w, &tool, "trajectory", dt);
+            let noise = w.tactile_noise;
+            let reading = tactile_message(&touch, noise, &mut w.rng);
+            drop(w);
+            let _ = shared.tactile.publish(reading);
+        } else if let Some(before) = motion_start.take() {
+            note_motion(&mut w, &before, "trajectory", None, p);
+            drop(w);
+            publish_truth(&shared);
+        }
+    }
+}
+
+/// Switches the laser: on for a subscan (the frames' stamps), off with the
+/// count of frames it sent.
+fn set_laser(shared: &Shared, req: &SetLaserRequest) -> SetLaserResponse {
+    let Ok(mut w) = shared.world.lock() else {
+        return SetLaserResponse {
+            success: false,
+            message: "simulator state poisoned".into(),
+            frames_published: 0,
+        };
+    };
+    let before = w.laser.take();
+    if req.on {
+        w.laser = Some(Laser {
+            set_id: req.set_id,
+            subscan_index: req.subscan_index,
+            frames: 0,
+        });
+        SetLaserResponse {
+            success: true,
+            message: format!(
+                "laser on for set {} subscan {}",
+                req.set_id, req.subscan_index
+            ),
+            frames_published: 0,
+        }
+    } else {
+        let frames = before.map_or(0, |l| l.frames);
+        SetLaserResponse {
+            success: true,
+            message: match before {
+                Some(l) => format!(
+                    "laser off after {frames} frames of set {} subscan {}",
+                    l.set_id, l.subscan_index
+                ),
+                None => "laser off (it was off)".into(),
+            },
+            frames_published: frames,
+        }
+    }
+}
+
+/// Moves the scanner arm to `q` and, while the laser is on, takes a camera
+/// frame there and sends it (unless the noise model drops it).
+fn take_frame(shared: &Shared, q: &retrieval_geometry::puma560::Joints) {
+    let p = &shared.params;
+    let (img, world_from_head, laser) = {
+        let Ok(mut w) = shared.world.lock() else {
+            return;
+        };
+        w.scanner.joints = *q;
+        let Some(laser) = w.laser else { return };
+        let world_from_head = w.scanner.tool_pose() * ScannerHead::tool_from_head();
+        let World {
+            objects,
+            plane_z,
+            rng,
+            laser: on,
+            ..
+        } = &mut *w;
+        let img = shared
+            .renderer
+            .render(objects, *plane_z, &world_from_head, rng);
+        if let Some(on) = on.as_mut() {
+            on.frames += 1;
+        }
+        if rng.uniform() < p.noise.frame_drop_probability {
+            return;
+        }
+        // `laser` is the state before this frame: its count is the frame's index.
+        (img, world_from_head, laser)
+    };
+    let cam = shared.renderer.camera();
+    #[allow(clippy::cast_possible_truncation)]
+    let msg = StripeFrame {
+        header: Header::now("scanner_head"),
+        set_id: laser.set_id,
+        subscan_index: laser.subscan_index,
+        frame_index: laser.frames,
+        image: Image {
+            header: Header::now("scanner_head"),
+            height: cam.rows as u32,
+            width: cam.width as u32,
+            encoding: "mono8".into(),
+            is_bigendian: 0,
+            step: cam.width as u32,
+            data: img,
+        },
+        world_from_scanner: pose_from_iso(&world_from_head),
+    };
+    let _ = shared.frames.publish(msg);
 }
 
 fn object_message(o: &WorldObject) -> SceneObject {
@@ -899,6 +1050,7 @@ fn publish_tf(shared: &Shared) {
         .collect();
     let _ = shared.tf.publish(TFMessage { transforms });
     for (k, publisher) in shared.joint_states.iter().enumerate() {
+        let Some(publisher) = publisher else { continue };
         let _ = publisher.publish(JointState {
             header: Header::now(""),
             name: shared.joint_names[k].to_vec(),
@@ -922,19 +1074,6 @@ fn tactile_message(t: &Touch, noise: f64, rng: &mut SplitMix64) -> TactileState 
         outer_contacts: t.outer.iter().map(|v| n(*v, rng)).collect(),
         inner_contacts: t.inner.iter().map(|v| n(*v, rng)).collect(),
     }
-}
-
-fn fail(message: String) -> (GoalEndStatus, MoveLinearResult) {
-    (
-        GoalEndStatus::Aborted,
-        MoveLinearResult {
-            success: false,
-            message,
-            frames_published: 0,
-            stopped: MoveLinearResult::STOPPED_NONE,
-            ..Default::default()
-        },
-    )
 }
 
 /// Whether object `id` lies on the hand's axis (between the fingers, ahead
@@ -1088,267 +1227,6 @@ fn hand_step(shared: &Shared, w: &mut World, tool: &Iso3, during: &str, duration
         }
     }
     touch
-}
-
-#[allow(clippy::too_many_lines)]
-async fn execute(
-    which: Which,
-    action: &ActionServerOf<MoveLinear>,
-    executing: &ros2_client::action::ExecutingGoalHandle<MoveLinearGoal>,
-    goal: &MoveLinearGoal,
-    shared: &Shared,
-) -> (GoalEndStatus, MoveLinearResult) {
-    let p = &shared.params;
-    let during = if goal.guarded { "guarded move" } else { "move" };
-    let physical = shared
-        .world
-        .lock()
-        .is_ok_and(|w| w.physics.is_some() && which == Which::Hand);
-    let free_move = |target: retrieval_geometry::puma560::Joints| {
-        let (from, path, before) = shared
-            .world
-            .lock()
-            .map(|mut w| {
-                let arm = w.arm(which);
-                (arm.joints, arm.joint_path(&target, 0.05), snapshot(&w))
-            })
-            .unwrap_or_default();
-        // Simulated seconds per step: 1 rad/s, and with physics a
-        // trapezoidal profile (the hand carries what it holds smoothly).
-        let durations = if physical {
-            // The path's equal steps, each the largest joint's share.
-            let d = from
-                .iter()
-                .zip(&target)
-                .map(|(a, b)| (b - a).abs())
-                .fold(0.0, f64::max);
-            #[allow(clippy::cast_precision_loss)]
-            let step = d / path.len().max(1) as f64;
-            trapezoid_durations(&vec![step; path.len()], 1.0, p.physics.joint_acceleration)
-        } else {
-            vec![0.05; path.len()]
-        };
-        async move {
-            for (q, dt) in path.into_iter().zip(durations) {
-                if let Ok(mut w) = shared.world.lock() {
-                    w.arm(which).joints = q;
-                    if which == Which::Hand {
-                        let tool = w.hand_arm.tool_pose();
-                        hand_step(shared, &mut w, &tool, "free move", dt);
-                    }
-                }
-                tokio::time::sleep(Duration::from_secs_f64(dt / p.time_scale)).await;
-            }
-            if which == Which::Hand
-                && let Ok(mut w) = shared.world.lock()
-            {
-                note_motion(&mut w, &before, "free move", None, p);
-            }
-            publish_tf(shared);
-        }
-    };
-    if goal.to_safe_position {
-        let safe = shared
-            .world
-            .lock()
-            .map(|mut w| w.arm(which).safe_joints)
-            .unwrap_or_default();
-        free_move(safe).await;
-        publish_truth(shared);
-        let final_pose = shared
-            .world
-            .lock()
-            .map(|mut w| pose_from_iso(&w.arm(which).tool_pose()))
-            .unwrap_or_default();
-        return (
-            GoalEndStatus::Succeeded,
-            MoveLinearResult {
-                success: true,
-                message: "at the safe position".into(),
-                frames_published: 0,
-                stopped: 0,
-                final_pose,
-            },
-        );
-    }
-    if !pose_is_finite(&goal.start) || !pose_is_finite(&goal.end) {
-        return fail("start or end is not a finite pose".into());
-    }
-    let (start, end) = (iso_from_pose(&goal.start), iso_from_pose(&goal.end));
-    let rate = if which == Which::Scanner {
-        p.camera_rate_hz
-    } else {
-        p.hand_rate_hz
-    };
-    let line = match shared.world.lock() {
-        Ok(mut w) => match interlock(&w, which) {
-            Ok(()) => w.arm(which).plan_line(&start, &end, goal.velocity, rate),
-            Err(e) => Err(e),
-        },
-        Err(_) => Err("simulator state poisoned".into()),
-    };
-    let line = match line {
-        Ok(l) => l,
-        Err(e) => return fail(e),
-    };
-    free_move(line[0].joints).await;
-    // Simulated seconds per sample: one control period, and with physics a
-    // trapezoidal profile of the goal's speed along the line.
-    let durations = if physical {
-        let lengths: Vec<f64> = line
-            .iter()
-            .enumerate()
-            .map(|(k, s)| {
-                let prev = if k == 0 { &line[0] } else { &line[k - 1] };
-                (s.world_from_tool.translation.vector - prev.world_from_tool.translation.vector)
-                    .norm()
-            })
-            .collect();
-        trapezoid_durations(&lengths, goal.velocity, p.physics.hand_acceleration)
-            .into_iter()
-            .map(|d| d.max(1.0 / rate))
-            .collect()
-    } else {
-        vec![1.0 / rate; line.len()]
-    };
-    let before = shared
-        .world
-        .lock()
-        .map(|w| snapshot(&w))
-        .unwrap_or_default();
-    let mut deadline = tokio::time::Instant::now();
-    let mut published = 0u32;
-    let n = line.len();
-    let tool_from_head = ScannerHead::tool_from_head();
-    for (k, sample) in line.iter().enumerate() {
-        let world_from_head = sample.world_from_tool * tool_from_head;
-        let mut stop = None;
-        let frame = {
-            let Ok(mut w) = shared.world.lock() else {
-                return fail("simulator state poisoned".into());
-            };
-            w.arm(which).joints = sample.joints;
-            match which {
-                Which::Scanner if goal.laser_on => {
-                    let World {
-                        objects,
-                        plane_z,
-                        rng,
-                        ..
-                    } = &mut *w;
-                    let img = shared
-                        .renderer
-                        .render(objects, *plane_z, &world_from_head, rng);
-                    let dropped = rng.uniform() < p.noise.frame_drop_probability;
-                    (!dropped).then_some(img)
-                }
-                Which::Scanner => None,
-                Which::Hand => {
-                    let touch = hand_step(
-                        shared,
-                        &mut w,
-                        &sample.world_from_tool,
-                        during,
-                        durations[k],
-                    );
-                    let noise = w.tactile_noise;
-                    let msg = tactile_message(&touch, noise, &mut w.rng);
-                    let peak = msg.outer_contacts.iter().copied().fold(0.0, f64::max);
-                    let _ = shared.tactile.publish(msg);
-                    if goal.guarded && peak >= p.contact_stop_force {
-                        stop = Some(format!(
-                            "stopped at pose {k} of {n}: outer contact {peak:.2} N with {:?}",
-                            touch.outer_objects
-                        ));
-                    }
-                    None
-                }
-            }
-        };
-        if let Some(img) = frame {
-            let cam = shared.renderer.camera();
-            #[allow(clippy::cast_possible_truncation)]
-            let msg = StripeFrame {
-                header: Header::now("scanner_head"),
-                set_id: goal.set_id,
-                subscan_index: goal.subscan_index,
-                frame_index: k as u32,
-                image: Image {
-                    header: Header::now("scanner_head"),
-                    height: cam.rows as u32,
-                    width: cam.width as u32,
-                    encoding: "mono8".into(),
-                    is_bigendian: 0,
-                    step: cam.width as u32,
-                    data: img,
-                },
-                world_from_scanner: pose_from_iso(&world_from_head),
-            };
-            if shared.frames.publish(msg).is_ok() {
-                published += 1;
-            }
-        }
-        if let Some(message) = stop {
-            if let Ok(mut w) = shared.world.lock() {
-                note_motion(&mut w, &before, during, None, p);
-            }
-            publish_tf(shared);
-            publish_truth(shared);
-            return (
-                GoalEndStatus::Succeeded,
-                MoveLinearResult {
-                    success: false,
-                    message,
-                    frames_published: published,
-                    stopped: MoveLinearResult::STOPPED_CONTACT,
-                    final_pose: pose_from_iso(&sample.world_from_tool),
-                },
-            );
-        }
-        if k % 10 == 0 {
-            publish_tf(shared);
-        }
-        if k % 20 == 0 || k + 1 == n {
-            #[allow(clippy::cast_precision_loss)]
-            let fb = MoveLinearFeedback {
-                progress: (k + 1) as f32 / n as f32,
-                frames_published: published,
-            };
-            let _ = action.publish_feedback(executing.clone(), fb).await;
-        }
-        deadline += Duration::from_secs_f64(durations[k] / p.time_scale);
-        tokio::select! {
-            _ = tokio::time::sleep_until(deadline) => {}
-            cancel = action.receive_cancel_request() => {
-                if let Ok(cancel) = cancel
-                    && cancel.contains_goal(&executing.goal_id()) {
-                    let _ = action.respond_to_cancel_requests(&cancel, std::iter::once(executing.goal_id())).await;
-                    return (GoalEndStatus::Canceled, MoveLinearResult { success: false, message: "canceled".into(), frames_published: published, stopped: 0, final_pose: pose_from_iso(&sample.world_from_tool) });
-                }
-            }
-        }
-    }
-    publish_tf(shared);
-    if which == Which::Hand {
-        if let Ok(mut w) = shared.world.lock() {
-            note_motion(&mut w, &before, during, None, p);
-        }
-        publish_truth(shared);
-    }
-    let final_pose = line
-        .last()
-        .map(|s| pose_from_iso(&s.world_from_tool))
-        .unwrap_or_default();
-    (
-        GoalEndStatus::Succeeded,
-        MoveLinearResult {
-            success: true,
-            message: format!("{n} poses along the line"),
-            frames_published: published,
-            stopped: 0,
-            final_pose,
-        },
-    )
 }
 
 fn hand_command(shared: &Shared, req: &HandCommandRequest) -> HandCommandResponse {

@@ -68,10 +68,6 @@ pub struct PhysicsParams {
     pub moved_threshold: f64,
     /// An object tilted further than this by a hand motion is logged as toppled, radians.
     pub topple_angle: f64,
-    /// Largest acceleration of the hand arm's tool along a line, m/s^2.
-    pub hand_acceleration: f64,
-    /// Largest acceleration of the hand arm's joints in a free move, rad/s^2.
-    pub joint_acceleration: f64,
     /// A contact between the robot (or the object it carries) and another
     /// object above this force is a true collision, newtons.
     pub collision_force: f64,
@@ -96,8 +92,6 @@ impl Default for PhysicsParams {
             hull_samples: 24,
             moved_threshold: 0.005,
             topple_angle: 0.5,
-            hand_acceleration: 1.0,
-            joint_acceleration: 4.0,
             collision_force: 0.3,
             angular_damping: 0.5,
         }
@@ -115,8 +109,6 @@ impl PhysicsParams {
             ("physics.closing_speed", self.closing_speed),
             ("physics.moved_threshold", self.moved_threshold),
             ("physics.topple_angle", self.topple_angle),
-            ("physics.hand_acceleration", self.hand_acceleration),
-            ("physics.joint_acceleration", self.joint_acceleration),
             ("physics.collision_force", self.collision_force),
         ];
         for (name, v) in positive {

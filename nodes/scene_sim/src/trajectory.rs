@@ -2,25 +2,12 @@
 //! position-controlled arm's driver does (ros2_control's
 //! `joint_trajectory_controller` interpolates the same way): the goal is
 //! checked, then sampled in time from the arm's current state through every
-//! point, linearly between points that give positions only, by cubic Hermite
-//! splines where both ends give velocities, by quintic ones where both give
-//! accelerations too.
+//! point with the controller's splines
+//! ([`retrieval_geometry::joint_trajectory::sample`]).
 
+use retrieval_geometry::joint_trajectory::{self, Point};
 use retrieval_geometry::puma560::{Joints, Puma560};
 use retrieval_msgs::control_msgs::{FollowJointTrajectoryGoal, FollowJointTrajectoryResult};
-
-/// One point of a checked trajectory, in the arm's joint order.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Point {
-    /// Seconds after the start.
-    pub t: f64,
-    /// Positions, rad.
-    pub q: Joints,
-    /// Velocities, rad/s, when given.
-    pub v: Option<Joints>,
-    /// Accelerations, rad/s^2, when given.
-    pub a: Option<Joints>,
-}
 
 /// A checked trajectory.
 #[derive(Debug, Clone, PartialEq)]
@@ -190,72 +177,7 @@ pub fn check(
 /// the start, the arm having been at rest at `start` then; after the last
 /// point, its position at rest.
 pub fn sample(plan: &Plan, start: &Joints, t: f64) -> (Joints, Joints, Joints) {
-    let first = Point {
-        t: 0.0,
-        q: *start,
-        v: Some([0.0; 6]),
-        a: Some([0.0; 6]),
-    };
-    let Some(last) = plan.points.last() else {
-        return (*start, [0.0; 6], [0.0; 6]);
-    };
-    if t >= last.t {
-        return (last.q, [0.0; 6], [0.0; 6]);
-    }
-    let mut before = &first;
-    for p in &plan.points {
-        if t < p.t {
-            return segment(before, p, t);
-        }
-        before = p;
-    }
-    (last.q, [0.0; 6], [0.0; 6])
-}
-
-/// The state at `t` between points `p0` and `p1`.
-fn segment(p0: &Point, p1: &Point, t: f64) -> (Joints, Joints, Joints) {
-    let h = p1.t - p0.t;
-    let s = ((t - p0.t) / h).clamp(0.0, 1.0);
-    let mut q = [0.0; 6];
-    let mut v = [0.0; 6];
-    let mut a = [0.0; 6];
-    for j in 0..6 {
-        let (x0, x1) = (p0.q[j], p1.q[j]);
-        match (p0.v, p1.v, p0.a, p1.a) {
-            (Some(v0), Some(v1), Some(a0), Some(a1)) => {
-                // Quintic: positions, velocities and accelerations at both ends.
-                let (v0, v1) = (v0[j] * h, v1[j] * h);
-                let (a0, a1) = (a0[j] * h * h, a1[j] * h * h);
-                let c3 = 10.0 * (x1 - x0) - 6.0 * v0 - 4.0 * v1 - 1.5 * a0 + 0.5 * a1;
-                let c4 = -15.0 * (x1 - x0) + 8.0 * v0 + 7.0 * v1 + 1.5 * a0 - a1;
-                let c5 = 6.0 * (x1 - x0) - 3.0 * (v0 + v1) - 0.5 * a0 + 0.5 * a1;
-                let c2 = 0.5 * a0;
-                q[j] = x0 + v0 * s + c2 * s * s + c3 * s.powi(3) + c4 * s.powi(4) + c5 * s.powi(5);
-                v[j] = (v0
-                    + 2.0 * c2 * s
-                    + 3.0 * c3 * s * s
-                    + 4.0 * c4 * s.powi(3)
-                    + 5.0 * c5 * s.powi(4))
-                    / h;
-                a[j] =
-                    (2.0 * c2 + 6.0 * c3 * s + 12.0 * c4 * s * s + 20.0 * c5 * s.powi(3)) / (h * h);
-            }
-            (Some(v0), Some(v1), ..) => {
-                // Cubic Hermite: positions and velocities at both ends.
-                let (v0, v1) = (v0[j] * h, v1[j] * h);
-                let c2 = 3.0 * (x1 - x0) - 2.0 * v0 - v1;
-                let c3 = -2.0 * (x1 - x0) + v0 + v1;
-                q[j] = x0 + v0 * s + c2 * s * s + c3 * s.powi(3);
-                v[j] = (v0 + 2.0 * c2 * s + 3.0 * c3 * s * s) / h;
-                a[j] = (2.0 * c2 + 6.0 * c3 * s) / (h * h);
-            }
-            _ => {
-                q[j] = x0 + (x1 - x0) * s;
-                v[j] = (x1 - x0) / h;
-            }
-        }
-    }
-    (q, v, a)
+    joint_trajectory::sample(&plan.points, start, t)
 }
 
 #[cfg(test)]
