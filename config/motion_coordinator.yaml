@@ -32,6 +32,11 @@ motion_coordinator:
     line_acceleration: 1.0
     # Time between the points of a trajectory, seconds.
     trajectory_period: 0.02
+    # After a line that must keep the target held, the tactile readings
+    # of this long are waited for before the inner sensors are checked,
+    # seconds (an arm driver's result can come before the readings of
+    # its last periods).
+    settle_time: 0.2
     # Back-off distance up from where an anomaly stopped the hand, metres.
     back_off: 0.08
     # Attempts of a retrieval goal when it gives none.

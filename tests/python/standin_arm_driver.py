@@ -22,7 +22,7 @@ import threading
 import rclpy
 from control_msgs.action import FollowJointTrajectory
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
-from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
@@ -66,13 +66,14 @@ class Driver(Node):
             raise ValueError(f"{len(self.q)} initial_positions for {len(self.names)} joints")
         self.lock = threading.Lock()
         self.active = None
-        group = ReentrantCallbackGroup()
         self.states = self.create_publisher(JointState, "joint_states", 10)
+        # Goals wait in their own threads; the control loop is one thread of
+        # its own, so its joint states go out in order.
         self.server = ActionServer(
             self, FollowJointTrajectory, "joint_trajectory_controller/follow_joint_trajectory",
             execute_callback=self.execute, goal_callback=self.on_goal,
-            cancel_callback=lambda _: CancelResponse.ACCEPT, callback_group=group)
-        self.create_timer(1.0 / rate, self.tick, callback_group=group)
+            cancel_callback=lambda _: CancelResponse.ACCEPT, callback_group=ReentrantCallbackGroup())
+        self.create_timer(1.0 / rate, self.tick, callback_group=MutuallyExclusiveCallbackGroup())
 
     def on_goal(self, _goal):
         with self.lock:

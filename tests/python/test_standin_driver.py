@@ -33,7 +33,7 @@ def parked_posture(procs, ros):
     return dict(zip(states[-1].name, states[-1].position))
 
 
-def test_a_standin_driver_takes_the_hand_arms_place_and_the_retrieval_completes(procs, ros):
+def test_a_standin_driver_takes_the_hand_arms_place_and_the_retrieval_completes(procs, ros, tmp_path):
     from rclpy.action import ActionClient
     from retrieval_msgs.action import RetrieveObjects
     from sensor_msgs.msg import JointState
@@ -42,29 +42,36 @@ def test_a_standin_driver_takes_the_hand_arms_place_and_the_retrieval_completes(
     home = parked_posture(procs, ros)
     initial = [home[f"hand_joint{i}"] for i in range(1, 7)]
     joints = "[" + ", ".join(JOINTS) + "]"
+    # The simulator (its clock, which the driver follows), then the driver,
+    # then the rest, each seen before the next starts, as a cell comes up
+    # (and participants started in the same instant are discovered late:
+    # see the README's known limitations).
+    procs.start("scene_sim", "--ros-args", "-p", "scene_file:=single", "-p", f"time_scale:={SCALE}",
+                "-p", "external_hand_arm:=true", "-p", f"hand_joints:={joints}",
+                "-r", f"hand_arm/joint_states:={STATES}", "-p", f"truth_file:={tmp_path / 'truth.json'}")
+    logs = []
+    ros.node.create_subscription(String, "/scene_sim/truth_log", lambda m: logs.append(json.loads(m.data)),
+                                 reliable(1, transient=True))
+    assert ros.spin_until(lambda: logs, 60), "no truth log from the simulator"
     procs.start_python("standin_arm_driver.py", "--ros-args", "-r", f"__ns:={DRIVER}",
                        "-p", "use_sim_time:=true", "-p", f"joints:={joints}",
                        "-p", "initial_positions:=[" + ", ".join(repr(q) for q in initial) + "]")
-    procs.start("scene_sim", "--ros-args", "-p", "scene_file:=single", "-p", f"time_scale:={SCALE}",
-                "-p", "external_hand_arm:=true", "-p", f"hand_joints:={joints}",
-                "-r", f"hand_arm/joint_states:={STATES}")
+    driven = []
+    ros.node.create_subscription(JointState, STATES, driven.append, reliable(10))
+    assert ros.spin_until(lambda: driven, 60), "the stand-in driver publishes no joint states"
     procs.start("gus")
     procs.start("image_coordinator", "--ros-args", "-p", f"time_scale:={SCALE}")
     procs.start("segmentation")
     procs.start("retrieval_planner")
     procs.start("motion_coordinator", "--ros-args", "-p", f"time_scale:={SCALE}", "-p", f"hand_joints:={joints}",
                 "-r", f"hand_arm/follow_joint_trajectory:={ACTION}", "-r", f"hand_arm/joint_states:={STATES}")
-    driven = []
-    ros.node.create_subscription(JointState, STATES, driven.append, reliable(10))
-    logs = []
-    ros.node.create_subscription(String, "/scene_sim/truth_log", lambda m: logs.append(json.loads(m.data)),
-                                 reliable(1, transient=True))
     client = ActionClient(ros.node, RetrieveObjects, "/retrieve_objects")
     assert ros.spin_until(client.server_is_ready, 60)
     handle = ros.wait_future(client.send_goal_async(RetrieveObjects.Goal(max_attempts=4)), 30)
     assert handle.accepted
     r = ros.wait_future(handle.get_result_async(), 500).result
-    assert r.success and r.objects_removed == 1, (r, procs.log("motion_coordinator")[-3000:])
+    truth = (tmp_path / "truth.json").read_text() if (tmp_path / "truth.json").exists() else ""
+    assert r.success and r.objects_removed == 1, (r, procs.log("motion_coordinator")[-3000:], truth)
     assert r.anomalies == 0, r
     ros.spin_until(lambda: logs and logs[-1]["removed"] == [1], 10)
     assert logs[-1]["removed"] == [1] and logs[-1]["collisions"] == [], logs[-1]

@@ -109,14 +109,21 @@ impl Arm {
         self.state.joints.lock().ok().and_then(|q| *q)
     }
 
-    /// The first joint state after the `count`-th, waiting up to 2 s (real
-    /// time); the newest one when none comes.
-    async fn state_after(&self, count: u64) -> Option<Joints> {
+    /// The arm's joints once the driver's joint states have caught up
+    /// with its result (they travel apart): a state within 1 mrad of `end`
+    /// when the trajectory ran to its end, else the first state after the
+    /// `count`-th; waiting up to 2 s (real time), then the newest one.
+    async fn state_after(&self, count: u64, end: Option<&Joints>) -> Option<Joints> {
         let deadline = tokio::time::Instant::now() + Duration::from_secs(2);
         loop {
             let notified = self.state.changed.notified();
-            if self.state.count.load(Ordering::SeqCst) > count {
-                return self.latest();
+            let latest = self.latest();
+            let caught_up = match (end, latest) {
+                (Some(end), Some(q)) => q.iter().zip(end).all(|(a, b)| (a - b).abs() < 1e-3),
+                _ => self.state.count.load(Ordering::SeqCst) > count,
+            };
+            if caught_up {
+                return latest;
             }
             if tokio::time::timeout_at(deadline, notified).await.is_err() {
                 return self.latest();
@@ -136,7 +143,6 @@ impl Arm {
         timeout: f64,
         stop: impl Future<Output = String>,
     ) -> Result<Followed, String> {
-        let before = self.state.count.load(Ordering::SeqCst);
         let goal = FollowJointTrajectoryGoal {
             trajectory: JointTrajectory {
                 header: Header {
@@ -186,14 +192,19 @@ impl Arm {
                         return Err(format!("{} did not stop within 10 s of the cancel", self.what));
                     }
                 }
-                Some(reason)
+                // The states from here on are the stopped arm's.
+                Some((reason, self.state.count.load(Ordering::SeqCst)))
             }
         };
-        let joints = self
-            .state_after(before)
-            .await
-            .ok_or_else(|| format!("no joint state from {}", self.what))?;
-        Ok(Followed { stopped, joints })
+        let joints = match &stopped {
+            Some((_, before)) => self.state_after(*before, None).await,
+            None => self.state_after(0, points.last().map(|pt| &pt.q)).await,
+        }
+        .ok_or_else(|| format!("no joint state from {}", self.what))?;
+        Ok(Followed {
+            stopped: stopped.map(|(reason, _)| reason),
+            joints,
+        })
     }
 }
 

@@ -46,6 +46,11 @@ pub struct Params {
     pub line_acceleration: f64,
     /// Time between the points of a trajectory, seconds.
     pub trajectory_period: f64,
+    /// After a line that must keep the target held, the tactile readings
+    /// of this long are waited for before the inner sensors are checked,
+    /// seconds (an arm driver's result can come before the readings of
+    /// its last periods).
+    pub settle_time: f64,
     /// Back-off distance up from where an anomaly stopped the hand, metres.
     pub back_off: f64,
     /// Attempts of a retrieval goal when it gives none.
@@ -100,6 +105,7 @@ impl Default for Params {
             joint_acceleration: 4.0,
             line_acceleration: 1.0,
             trajectory_period: 0.02,
+            settle_time: 0.2,
             back_off: 0.08,
             default_max_attempts: 30,
             default_region: vec![0.0, 0.0, 0.0, 0.3, 0.3],
@@ -137,6 +143,7 @@ impl NodeParams for Params {
             ("joint_acceleration", Positive),
             ("line_acceleration", Positive),
             ("trajectory_period", Positive),
+            ("settle_time", AtLeast(0.0)),
             ("look_around_margin", AtLeast(0.0)),
             ("max_look_arounds", IntAtLeast(0)),
         ]

@@ -435,6 +435,26 @@ fn all_inner(t: &TactileState, threshold: f64) -> bool {
     !t.inner_contacts.is_empty() && t.inner_contacts.iter().all(|f| *f >= threshold)
 }
 
+/// Whether the target is still held once the arm has stopped: the newest
+/// reading after `settle_time` (a driver's result can arrive before the
+/// readings of its last periods; a simulator's own arm has sent them all).
+async fn settled_hold(shared: &Shared, p: &Params) -> bool {
+    let mut readings = shared.tactile.subscribe();
+    readings.mark_unchanged();
+    let settle = shared.clock.scaled(p.settle_time, p.time_scale);
+    let _ = shared
+        .clock
+        .timeout(settle, async {
+            loop {
+                if readings.changed().await.is_err() {
+                    return;
+                }
+            }
+        })
+        .await;
+    inner_held(shared, p.inner_contact_threshold)
+}
+
 /// Whether the latest tactile reading still holds the target.
 fn inner_held(shared: &Shared, threshold: f64) -> bool {
     shared
@@ -515,7 +535,7 @@ async fn execute(
                         format!("{phase}: stopped by an {why}"),
                     );
                 }
-                if *must_hold && !inner_held(shared, p.inner_contact_threshold) {
+                if *must_hold && !settled_hold(shared, &p).await {
                     warn!(
                         shared.logger,
                         "lost contact with the target during {phase}; backing off"

@@ -736,6 +736,10 @@ async fn follow_trajectory(
         take_frame(shared, &q);
     }
     let mut deadline = tokio::time::Instant::now();
+    // The first outer contact of this trajectory (period, tool position,
+    // force): how far the hand went on after it is logged when a guard
+    // cancels the trajectory.
+    let mut first_contact: Option<(usize, Vec3, f64)> = None;
     for step in 1..=steps {
         #[allow(clippy::cast_precision_loss)]
         let t = (step as f64 * dt).min(end);
@@ -747,6 +751,10 @@ async fn follow_trajectory(
                     w.hand_arm.joints = q;
                     let tool = w.hand_arm.tool_pose();
                     let touch = hand_step(shared, &mut w, &tool, "trajectory", dt);
+                    let peak = touch.outer.iter().copied().fold(0.0, f64::max);
+                    if first_contact.is_none() && peak >= p.contact_stop_force {
+                        first_contact = Some((step, tool.translation.vector, peak));
+                    }
                     let noise = w.tactile_noise;
                     let msg = tactile_message(&touch, noise, &mut w.rng);
                     let _ = shared.tactile.publish(msg);
@@ -781,6 +789,15 @@ async fn follow_trajectory(
                     if which == Which::Hand {
                         if let Ok(mut w) = shared.world.lock() {
                             note_motion(&mut w, &before, "trajectory", None, p);
+                            if let Some((at, position, force)) = first_contact {
+                                let on = (w.hand_arm.tool_pose().translation.vector - position).norm();
+                                info!(
+                                    shared.logger,
+                                    "hand arm trajectory canceled {} control periods ({:.1} mm) after its first outer contact ({force:.2} N)",
+                                    step - at,
+                                    on * 1e3
+                                );
+                            }
                         }
                         publish_truth(shared);
                     }
@@ -813,8 +830,9 @@ async fn follow_trajectory(
 
 /// The hand arm as another driver moves it (`external_hand_arm`): each of
 /// its joint states moves the hand through the scene over the time since the
-/// one before (their stamps), with the tactile reading after it; when the
-/// arm comes to rest the motion's moved and toppled objects are logged.
+/// one before (their stamps); the tactile sensors read after each one,
+/// moving or at rest (they stream at the driver's rate); when the arm comes
+/// to rest the motion's moved and toppled objects are logged.
 async fn follow_external_hand(sub: ros2_client::Subscription<JointState>, shared: Arc<Shared>) {
     let p = &shared.params;
     let names: [String; 6] =
@@ -837,6 +855,10 @@ async fn follow_external_hand(sub: ros2_client::Subscription<JointState>, shared
             continue;
         };
         let stamp = msg.header.stamp.to_nanos();
+        if last_stamp.is_some_and(|t| stamp != 0 && stamp < t) {
+            // Older than one already followed: the arm was past it.
+            continue;
+        }
         #[allow(clippy::cast_precision_loss)]
         let dt = match last_stamp {
             Some(t) if stamp > t => ((stamp - t) as f64 * 1e-9).min(0.2),
@@ -863,10 +885,23 @@ async fn follow_external_hand(sub: ros2_client::Subscription<JointState>, shared
             let reading = tactile_message(&touch, noise, &mut w.rng);
             drop(w);
             let _ = shared.tactile.publish(reading);
-        } else if let Some(before) = motion_start.take() {
-            note_motion(&mut w, &before, "trajectory", None, p);
+        } else {
+            let tool = w.hand_arm.tool_pose();
+            let touch = match w.physics.as_ref() {
+                Some(ph) => ph.touch(),
+                None => w.hand.touch(&w.objects, w.plane_z, &tool),
+            };
+            let noise = w.tactile_noise;
+            let reading = tactile_message(&touch, noise, &mut w.rng);
+            let rested = motion_start.take();
+            if let Some(before) = &rested {
+                note_motion(&mut w, before, "trajectory", None, p);
+            }
             drop(w);
-            publish_truth(&shared);
+            let _ = shared.tactile.publish(reading);
+            if rested.is_some() {
+                publish_truth(&shared);
+            }
         }
     }
 }
