@@ -50,8 +50,8 @@ def truth_log(ros):
 @pytest.mark.parametrize("world", ["physical", "geometric"])
 @pytest.mark.parametrize("scene,count", [("single", 1), ("three_separated", 3), ("tall_thin", 2)])
 def test_scenes_are_cleared_without_true_collisions(procs, ros, tmp_path, scene, count, world):
+    logs = truth_log(ros)  # subscribed before the nodes start: matched as they come up
     start_all(procs, scene, tmp_path, extra_sim=("-p", f"physics.enabled:={str(world == 'physical').lower()}"))
-    logs = truth_log(ros)
     stages = []
     r = retrieve(ros, feedback=lambda f: stages.append(f.feedback.stage))
     assert r.success, r.message
@@ -78,8 +78,8 @@ def test_with_rescan_after_success_every_retrieval_is_followed_by_a_scan(procs, 
 
 
 def test_an_object_too_large_for_the_hand_is_left_with_the_reason(procs, ros):
-    start_all(procs, "too_large")
     logs = truth_log(ros)
+    start_all(procs, "too_large")
     r = retrieve(ros)
     assert r.success, r.message
     assert r.objects_removed == 1
@@ -94,8 +94,8 @@ def test_objects_cut_off_by_the_region_are_looked_at_again_and_nothing_is_left_u
     too large for the hand half outside it, and a 10 mm cube below the area
     cut. The region grows until the cut objects are seen whole; the can and
     the box are taken, the crate is never touched, and the cube is reported."""
-    start_all(procs, "edge", tmp_path)
     logs = truth_log(ros)
+    start_all(procs, "edge", tmp_path)
     stages, notes = [], []
 
     def feedback(f):
@@ -123,8 +123,8 @@ def test_a_disturbance_mid_task_is_detected_rescanned_and_recovered(procs, ros):
     from retrieval_msgs.srv import InjectFault
     from retrieval_msgs.action import RetrieveObjects
 
-    start_all(procs, "single")
     logs = truth_log(ros)
+    start_all(procs, "single")
     fault = ros.node.create_client(InjectFault, "/scene_sim/inject_fault")
     assert fault.wait_for_service(timeout_sec=30)
     stages = []
