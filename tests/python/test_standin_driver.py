@@ -46,8 +46,11 @@ def test_a_standin_driver_takes_the_hand_arms_place_and_the_retrieval_completes(
     # then the rest, each seen before the next starts, as a cell comes up
     # (and participants started in the same instant are discovered late:
     # see the README's known limitations).
+    # The geometric world: in the physical one the held object slipped out in
+    # transport in about 1 of 10 runs with this driver (see the README's known
+    # limitations), a flake this test is not about.
     procs.start("scene_sim", "--ros-args", "-p", "scene_file:=single", "-p", f"time_scale:={SCALE}",
-                "-p", "external_hand_arm:=true", "-p", f"hand_joints:={joints}",
+                "-p", "physics.enabled:=false", "-p", "external_hand_arm:=true", "-p", f"hand_joints:={joints}",
                 "-r", f"hand_arm/joint_states:={STATES}", "-p", f"truth_file:={tmp_path / 'truth.json'}")
     logs = []
     ros.node.create_subscription(String, "/scene_sim/truth_log", lambda m: logs.append(json.loads(m.data)),
