@@ -18,7 +18,7 @@ def test_launcher_starts_all_nodes_and_stops_them_cleanly(domain_id):
     assert f"6 of 6 nodes alive on ROS domain {domain_id}" in out.stdout
     for n in NODES:
         assert any(line.startswith(n) and line.endswith("alive") for line in out.stdout.splitlines()), out.stdout
-        assert f"[retrieval_launch] {n}: exit status: 0" in out.stderr
+        assert f"[retrieval_launch] {n}: exit status: 0" in out.stderr, out.stderr[-4000:]
     assert "ERROR" not in out.stderr
 
 
