@@ -17,7 +17,7 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use futures::StreamExt;
-use retrieval_geometry::joint_trajectory::Point;
+use retrieval_geometry::joint_trajectory::{self, Point};
 use retrieval_geometry::puma560::Joints;
 use retrieval_kit::clock::Clock;
 use retrieval_kit::log::Logger;
@@ -47,6 +47,17 @@ pub struct Followed {
     pub stopped: Option<String>,
     /// The joints where the arm came to rest (its joint states after the result).
     pub joints: Joints,
+}
+
+/// The profile of a free move ([`joint_trajectory::joint_move`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FreeMove {
+    /// Fastest joint, rad/s.
+    pub velocity: f64,
+    /// Joint acceleration, rad/s^2.
+    pub acceleration: f64,
+    /// Time between the trajectory's points, seconds.
+    pub period: f64,
 }
 
 /// One arm behind its driver's standard interfaces.
@@ -129,6 +140,32 @@ impl Arm {
                 return self.latest();
             }
         }
+    }
+
+    /// A free move from where the arm is to `target`, waiting three times
+    /// its duration (at `time_scale`, [`Clock::scaled`]) plus `slack`
+    /// seconds for the result.
+    pub async fn free_move(
+        &self,
+        target: &Joints,
+        profile: &FreeMove,
+        clock: &Clock,
+        time_scale: f64,
+        slack: f64,
+    ) -> Result<(), String> {
+        let current = self.joints(10.0).await?;
+        let points = joint_trajectory::joint_move(
+            &current,
+            target,
+            profile.velocity,
+            profile.acceleration,
+            profile.period,
+        );
+        let duration = points.last().map_or(0.0, |pt| pt.t);
+        let timeout = clock.scaled(duration, time_scale) * 3.0 + slack;
+        self.follow(&points, clock, timeout, std::future::pending())
+            .await
+            .map(|_| ())
     }
 
     /// Sends `points` as one trajectory (starting on receipt) and waits up

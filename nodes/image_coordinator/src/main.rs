@@ -16,7 +16,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use std::time::Duration;
 
-use arm_client::Arm;
+use arm_client::{Arm, FreeMove};
 use futures::StreamExt;
 use image_coordinator::reach::{check_reach, scanner_arm, tool_pose};
 use image_coordinator::{Params, RegionRequest, SubscanPlan, decompose};
@@ -389,28 +389,21 @@ async fn one_subscan(
 /// them from the same position.
 fn safe_joints(arm: &Puma560, p: &Params) -> Result<Joints, String> {
     let s = &p.scanner_safe_position;
-    let pose = retrieval_geometry::puma560::tool_down(Vec3::new(s[0], s[1], s[2]), 0.0);
-    arm.inverse(&pose, &[0.0, 0.8, -0.8, 0.0, 0.8, 0.0], p.wrist_margin)
+    arm.safe_joints(Vec3::new(s[0], s[1], s[2]), p.wrist_margin)
         .map_err(|e| format!("the scanner's safe position {s:?} is {e}"))
 }
 
 /// A free move of the arm from where it is to `target`.
 async fn free_move(shared: &Shared, p: &Params, target: &Joints) -> Result<(), String> {
-    let current = shared.arm.joints(10.0).await?;
-    let points = joint_trajectory::joint_move(
-        &current,
-        target,
-        p.joint_velocity,
-        p.joint_acceleration,
-        p.trajectory_period,
-    );
-    let duration = points.last().map_or(0.0, |pt| pt.t);
-    let timeout = shared.clock.scaled(duration, p.time_scale) * 3.0 + 30.0;
+    let profile = FreeMove {
+        velocity: p.joint_velocity,
+        acceleration: p.joint_acceleration,
+        period: p.trajectory_period,
+    };
     shared
         .arm
-        .follow(&points, &shared.clock, timeout, std::future::pending())
+        .free_move(target, &profile, &shared.clock, p.time_scale, 30.0)
         .await
-        .map(|_| ())
 }
 
 /// The subscan line with the laser on; the laser goes off after it

@@ -21,7 +21,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use arm_client::Arm;
+use arm_client::{Arm, FreeMove};
 use futures::StreamExt;
 use motion_coordinator::queue::{QueueError, Step, hand_arm, motion_queue};
 use motion_coordinator::report::{Attempt, RunReport, ScanRow, object_row};
@@ -372,21 +372,15 @@ async fn outer_contact(
 
 /// A free move of the hand arm from where it is to `target`.
 async fn free_move(shared: &Shared, p: &Params, target: &Joints) -> Result<(), String> {
-    let current = shared.arm.joints(10.0).await?;
-    let points = joint_trajectory::joint_move(
-        &current,
-        target,
-        p.joint_velocity,
-        p.joint_acceleration,
-        p.trajectory_period,
-    );
-    let duration = points.last().map_or(0.0, |pt| pt.t);
-    let timeout = shared.clock.scaled(duration, p.time_scale) * 3.0 + 60.0;
+    let profile = FreeMove {
+        velocity: p.joint_velocity,
+        acceleration: p.joint_acceleration,
+        period: p.trajectory_period,
+    };
     shared
         .arm
-        .follow(&points, &shared.clock, timeout, std::future::pending())
+        .free_move(target, &profile, &shared.clock, p.time_scale, 60.0)
         .await
-        .map(|_| ())
 }
 
 async fn to_safe(shared: &Shared) -> Result<(), String> {
@@ -399,9 +393,8 @@ async fn to_safe(shared: &Shared) -> Result<(), String> {
 /// them from the same position.
 fn safe_joints(p: &Params) -> Result<Joints, String> {
     let s = &p.hand_safe_position;
-    let pose = retrieval_geometry::puma560::tool_down(Vec3::new(s[0], s[1], s[2]), 0.0);
     hand_arm(&p.hand_arm_base)
-        .inverse(&pose, &[0.0, 0.8, -0.8, 0.0, 0.8, 0.0], p.wrist_margin)
+        .safe_joints(Vec3::new(s[0], s[1], s[2]), p.wrist_margin)
         .map_err(|e| format!("the hand arm's safe position {s:?} is {e}"))
 }
 

@@ -185,6 +185,17 @@ impl Puma560 {
         }
     }
 
+    /// The joints of a safe position: the tool pointing down at `position`,
+    /// solved from one fixed seed, so the simulator's driver and the
+    /// coordinators (whose interlock compares joints) get the same ones.
+    pub fn safe_joints(&self, position: Vec3, wrist_margin: f64) -> Result<Joints, IkError> {
+        self.inverse(
+            &tool_down(position, 0.0),
+            &[0.0, 0.8, -0.8, 0.0, 0.8, 0.0],
+            wrist_margin,
+        )
+    }
+
     /// Follows a slowly moving target from the previous solution `q_prev`
     /// (one damped-least-squares solve; for trajectories sampled finely).
     /// Falls back to [`Puma560::inverse`] when that does not converge.

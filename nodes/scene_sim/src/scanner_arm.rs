@@ -44,9 +44,8 @@ impl ScannerArm {
             UnitQuaternion::from_axis_angle(&Vec3::z_axis(), base[3]),
         );
         let arm = Puma560::new(world_from_base, tool_length);
-        let safe_pose = retrieval_geometry::puma560::tool_down(safe, 0.0);
         let safe_joints = arm
-            .inverse(&safe_pose, &[0.0, 0.8, -0.8, 0.0, 0.8, 0.0], wrist_margin)
+            .safe_joints(safe, wrist_margin)
             .map_err(|e| format!("the scanner's safe position {safe:?} is {e}"))?;
         Ok(Self {
             arm,
