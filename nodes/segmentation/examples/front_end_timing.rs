@@ -4,7 +4,8 @@
 //! ```text
 //! front_end_timing FILE WIDTH HEIGHT [REPEATS]
 //! ```
-//! Prints `regions N median_ms M`.
+//! Prints `regions N median_ms M`, then one line per region:
+//! `region AREA MIN_X MIN_Y MAX_X MAX_Y`.
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -27,12 +28,22 @@ fn main() {
         .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
         .collect();
     let mut times = Vec::new();
-    let mut n = 0;
-    for _ in 0..repeats {
+    let mut regions = Vec::new();
+    for _ in 0..repeats.max(1) {
         let t = std::time::Instant::now();
-        n = segmentation::front_end::front_end(&img, w, h, 0.005, 1).len();
+        regions = segmentation::front_end::front_end(&img, w, h, 0.005, 1).1;
         times.push(t.elapsed().as_secs_f64() * 1e3);
     }
     times.sort_by(f64::total_cmp);
-    println!("regions {n} median_ms {:.3}", times[times.len() / 2]);
+    println!(
+        "regions {} median_ms {:.3}",
+        regions.len(),
+        times[times.len() / 2]
+    );
+    for r in &regions {
+        println!(
+            "region {} {} {} {} {}",
+            r.area, r.min_x, r.min_y, r.max_x, r.max_y
+        );
+    }
 }

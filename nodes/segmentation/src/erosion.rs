@@ -7,6 +7,8 @@
 //! object mask by a square of `radius` (a cell stays set only when its whole
 //! neighbourhood is set), which also cuts one-cell bridges between objects.
 
+use crate::bitmask::BitMask;
+
 /// Drops unsupported returns of a row-major image; returns how many.
 pub fn reject_speckles(
     data: &mut [f32],
@@ -63,50 +65,12 @@ pub fn reject_speckles(
     dropped
 }
 
-/// Erodes a binary mask by a (2 radius + 1) square, separably: a running
-/// count of set cells along each row, then along each column (O(1) per cell
-/// whatever the radius). Cells closer than `radius` to the border are cleared.
+/// Erodes a binary mask by a (2 radius + 1) square (see
+/// [`BitMask::eroded`]). Cells closer than `radius` to the border are cleared.
 pub fn erode_mask(mask: &[bool], width: usize, height: usize, radius: usize) -> Vec<bool> {
-    if radius == 0 {
-        return mask.to_vec();
-    }
-    let k = 2 * radius + 1;
-    let mut rows = vec![false; mask.len()];
-    if width >= k {
-        for v in 0..height {
-            let line = &mask[v * width..(v + 1) * width];
-            let out = &mut rows[v * width..(v + 1) * width];
-            let mut run = line[..k].iter().filter(|b| **b).count();
-            out[radius] = run == k;
-            for u in radius + 1..width - radius {
-                run = run + usize::from(line[u + radius]) - usize::from(line[u - radius - 1]);
-                out[u] = run == k;
-            }
-        }
-    }
-    let mut out = vec![false; mask.len()];
-    if height >= k {
-        let mut count = vec![0u16; width];
-        for y in 0..k {
-            for (c, r) in count.iter_mut().zip(&rows[y * width..(y + 1) * width]) {
-                *c += u16::from(*r);
-            }
-        }
-        #[allow(clippy::cast_possible_truncation)]
-        let full = k as u16;
-        for v in radius..height - radius {
-            for (o, c) in out[v * width..(v + 1) * width].iter_mut().zip(&count) {
-                *o = *c == full;
-            }
-            if v + radius + 1 < height {
-                let (add, sub) = ((v + radius + 1) * width, (v - radius) * width);
-                for u in 0..width {
-                    count[u] = count[u] + u16::from(rows[add + u]) - u16::from(rows[sub + u]);
-                }
-            }
-        }
-    }
-    out
+    BitMask::from_bools(mask, width, height)
+        .eroded(radius)
+        .to_bools()
 }
 
 #[cfg(test)]

@@ -3,21 +3,21 @@
 //! region statistics (area and subwindow), as one call for benchmarks and
 //! for the comparison with OpenCV.
 
-use crate::erosion::erode_mask;
-use crate::region_growing::{Region, label_regions};
+use crate::bitmask::BitMask;
+use crate::region_growing::{Region, label_mask};
 
 /// Thresholds `heights` (row-major, NaN = no return) at `threshold`, erodes
-/// by `radius`, labels; returns the regions.
+/// by `radius`, labels; returns the label image (0 = background) and the
+/// regions.
 pub fn front_end(
     heights: &[f32],
     width: usize,
     height: usize,
     threshold: f32,
     radius: usize,
-) -> Vec<Region> {
-    let mask: Vec<bool> = heights.iter().map(|v| *v > threshold).collect();
-    let mask = erode_mask(&mask, width, height, radius);
-    label_regions(&mask, width, height).1
+) -> (Vec<u32>, Vec<Region>) {
+    let mask = BitMask::above(heights, width, height, threshold).eroded(radius);
+    label_mask(&mask)
 }
 
 /// A synthetic tabletop of `n` boxes and discs on a `w` x `h` grid (seeded).

@@ -140,6 +140,7 @@ mod tests {
 mod input_check;
 pub use input_check::{InputError, check_subscan_set};
 
+pub mod bitmask;
 pub mod convert;
 pub mod erosion;
 pub mod figures;

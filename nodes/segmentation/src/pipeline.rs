@@ -440,9 +440,8 @@ pub fn segment(
     let t1 = Instant::now();
     let (w, h) = (map.width, map.height);
     let thr = p.height_threshold as f32;
-    let mask: Vec<bool> = map.data.iter().map(|v| v.is_finite() && *v > thr).collect();
-    let mask = erode_mask(&mask, w, h, p.erosion_radius as usize);
-    let (mut labels, regions) = label_regions(&mask, w, h);
+    let (mut labels, regions) =
+        crate::front_end::front_end(&map.data, w, h, thr, p.erosion_radius as usize);
     let min_area = p.min_region_area as usize;
     let mut cells: Vec<Vec<usize>> = vec![Vec::new(); regions.len()];
     for (c, l) in labels.iter().enumerate() {

@@ -1,9 +1,10 @@
 //! 8-connected region growing (paper section 2.2) over a binary mask, with
 //! each region's extremal x/y window and area in pixels.
 //!
-//! Two passes with union-find: the first gives each set pixel the label of a
-//! set neighbour among the four already visited (W, NW, N, NE) and records
-//! equivalences; the second resolves them. Linear in the number of pixels.
+//! Run-based, with union-find: see [`label_mask`]. Linear in the number of
+//! words of the mask and in the number of runs of set pixels.
+
+use crate::bitmask::BitMask;
 
 /// One region.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -39,94 +40,91 @@ fn union(parent: &mut [u32], a: u32, b: u32) -> u32 {
 
 /// Labels the 8-connected components of `mask`; returns the label image
 /// (0 = background) and the regions.
-///
-/// The first pass follows the decision tree of Wu, Otoo & Suzuki (SAUF):
-/// when the pixel above is set it carries the label and no merge is needed
-/// (it touches both upper diagonals and the left pixel); otherwise only the
-/// upper-right neighbour can join two labels.
-#[allow(clippy::cast_possible_truncation)]
 pub fn label_regions(mask: &[bool], width: usize, height: usize) -> (Vec<u32>, Vec<Region>) {
-    let mut labels = vec![0u32; width * height];
+    label_mask(&BitMask::from_bools(mask, width, height))
+}
+
+/// One run of set cells: its row, first and last column, provisional label.
+struct Run {
+    row: u32,
+    start: u32,
+    end: u32,
+    label: u32,
+}
+
+/// Labels the 8-connected components of a bit mask, run by run: each row's
+/// runs of set cells are read from the words, a run takes the label of the
+/// runs of the row above that it touches (overlapping or diagonally
+/// adjacent), joining their labels when it touches several; the equivalences
+/// are resolved once, the regions' areas and windows summed from the runs and
+/// the label image filled span by span. The work is in the runs, not the
+/// cells (a 2-Mpixel tabletop has a few thousand).
+#[allow(clippy::cast_possible_truncation)]
+pub fn label_mask(mask: &BitMask) -> (Vec<u32>, Vec<Region>) {
+    let (width, height) = (mask.width(), mask.height());
+    let mut runs: Vec<Run> = Vec::new();
     let mut parent: Vec<u32> = vec![0];
+    let mut row_runs: Vec<(u32, u32)> = Vec::new();
+    let mut prev = 0..0;
     for v in 0..height {
-        let row = v * width;
-        for u in 0..width {
-            if !mask[row + u] {
-                continue;
+        mask.runs(v, &mut row_runs);
+        let first = runs.len();
+        let mut j = prev.start;
+        for &(start, end) in &row_runs {
+            while j < prev.end && runs[j].end + 1 < start {
+                j += 1;
             }
-            let get = |du: isize, dv: usize| -> u32 {
-                if dv > v {
-                    return 0;
-                }
-                let x = u as isize + du;
-                if x < 0 || x as usize >= width {
-                    return 0;
-                }
-                labels[(v - dv) * width + x as usize]
-            };
-            let n = get(0, 1);
-            let l = if n != 0 {
-                n
-            } else {
-                let (ne, w, nw) = (get(1, 1), get(-1, 0), get(-1, 1));
-                if ne != 0 {
-                    if w != 0 {
-                        union(&mut parent, ne, w)
-                    } else if nw != 0 {
-                        union(&mut parent, ne, nw)
-                    } else {
-                        ne
-                    }
-                } else if w != 0 {
-                    w
-                } else if nw != 0 {
-                    nw
+            let mut label = 0u32;
+            let mut k = j;
+            while k < prev.end && runs[k].start <= end + 1 {
+                let above = runs[k].label;
+                label = if label == 0 {
+                    find(&mut parent, above)
                 } else {
-                    let l = parent.len() as u32;
-                    parent.push(l);
-                    l
-                }
-            };
-            labels[row + u] = l;
-        }
-    }
-    // Flatten the equivalences to compact labels in raster order of first appearance.
-    let mut compact = vec![0u32; parent.len()];
-    let mut next = 0u32;
-    let mut regions: Vec<Region> = Vec::new();
-    for v in 0..height {
-        for u in 0..width {
-            let l = labels[v * width + u];
-            if l == 0 {
-                continue;
+                    union(&mut parent, label, above)
+                };
+                k += 1;
             }
-            let c = if compact[l as usize] != 0 {
-                compact[l as usize]
-            } else {
-                let root = find(&mut parent, l) as usize;
-                if compact[root] == 0 {
-                    next += 1;
-                    compact[root] = next;
-                    regions.push(Region {
-                        label: next,
-                        area: 0,
-                        min_x: u,
-                        max_x: u,
-                        min_y: v,
-                        max_y: v,
-                    });
-                }
-                compact[l as usize] = compact[root];
-                compact[root]
-            };
-            labels[v * width + u] = c;
-            let r = &mut regions[c as usize - 1];
-            r.area += 1;
-            r.min_x = r.min_x.min(u);
-            r.max_x = r.max_x.max(u);
-            r.min_y = r.min_y.min(v);
-            r.max_y = r.max_y.max(v);
+            // The last run touched may reach the next run of this row too.
+            j = k.saturating_sub(1).max(j);
+            if label == 0 {
+                label = parent.len() as u32;
+                parent.push(label);
+            }
+            runs.push(Run {
+                row: v as u32,
+                start,
+                end,
+                label,
+            });
         }
+        prev = first..runs.len();
+    }
+    // Compact labels in raster order of first appearance.
+    let mut compact = vec![0u32; parent.len()];
+    let mut regions: Vec<Region> = Vec::new();
+    let mut labels = vec![0u32; width * height];
+    for run in &runs {
+        let root = find(&mut parent, run.label) as usize;
+        let (u0, u1, v) = (run.start as usize, run.end as usize, run.row as usize);
+        if compact[root] == 0 {
+            regions.push(Region {
+                label: regions.len() as u32 + 1,
+                area: 0,
+                min_x: u0,
+                max_x: u1,
+                min_y: v,
+                max_y: v,
+            });
+            compact[root] = regions.len() as u32;
+        }
+        let c = compact[root];
+        let r = &mut regions[c as usize - 1];
+        r.area += u1 - u0 + 1;
+        r.min_x = r.min_x.min(u0);
+        r.max_x = r.max_x.max(u1);
+        r.max_y = v;
+        labels[v * width + u0..=v * width + u1].fill(c);
     }
     (labels, regions)
 }
@@ -136,7 +134,7 @@ mod tests {
     use super::*;
 
     /// Reference: flood fill with an explicit stack.
-    fn flood(mask: &[bool], w: usize, h: usize) -> Vec<usize> {
+    fn flood(mask: &[bool], w: usize, h: usize) -> Vec<(usize, usize, usize, usize, usize)> {
         let mut seen = vec![false; w * h];
         let mut areas = Vec::new();
         for s in 0..w * h {
@@ -146,8 +144,13 @@ mod tests {
             let mut stack = vec![s];
             seen[s] = true;
             let mut n = 0;
+            let (mut x0, mut x1, mut y0, mut y1) = (w, 0, h, 0);
             while let Some(p) = stack.pop() {
                 n += 1;
+                x0 = x0.min(p % w);
+                x1 = x1.max(p % w);
+                y0 = y0.min(p / w);
+                y1 = y1.max(p / w);
                 let (u, v) = ((p % w) as i64, (p / w) as i64);
                 for dv in -1..=1 {
                     for du in -1..=1 {
@@ -162,7 +165,7 @@ mod tests {
                     }
                 }
             }
-            areas.push(n);
+            areas.push((n, x0, x1, y0, y1));
         }
         areas
     }
@@ -191,16 +194,22 @@ mod tests {
     #[test]
     fn u_shapes_merge_and_random_masks_match_flood_fill() {
         let mut rng = retrieval_geometry::SplitMix64::new(9);
-        for density in [0.3, 0.5, 0.7] {
-            let (w, h) = (64, 48);
+        for (density, w, h) in [(0.3, 64, 48), (0.5, 130, 40), (0.7, 64, 48), (0.6, 7, 9)] {
             let m: Vec<bool> = (0..w * h).map(|_| rng.uniform() < density).collect();
             let (labels, regions) = label_regions(&m, w, h);
             let mut want = flood(&m, w, h);
-            let mut got: Vec<usize> = regions.iter().map(|r| r.area).collect();
+            let mut got: Vec<_> = regions
+                .iter()
+                .map(|r| (r.area, r.min_x, r.max_x, r.min_y, r.max_y))
+                .collect();
             want.sort_unstable();
             got.sort_unstable();
             assert_eq!(got, want);
             assert!(labels.iter().zip(&m).all(|(l, s)| (*l > 0) == *s));
+            // Each label's cells are its region's: the areas add up.
+            for r in &regions {
+                assert_eq!(labels.iter().filter(|l| **l == r.label).count(), r.area);
+            }
         }
     }
 }
