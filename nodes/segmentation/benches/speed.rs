@@ -1,5 +1,5 @@
 //! Segmentation speed: one upright fit, the resting fit (upright and lying
-//! hypotheses) and one general fit of 2,000 points (run with
+//! hypotheses), the free fit (`fit_general`) and one general-model solve of 2,000 points (run with
 //! `RAYON_NUM_THREADS=1` for one core); the
 //! front end (threshold + erosion + labelling + region statistics) on a
 //! 2-Mpixel synthetic tabletop; the whole segmentation of the 12-object
@@ -41,6 +41,12 @@ fn bench(c: &mut Criterion) {
     });
     c.bench_function("fit_resting_2000_points", |b| {
         b.iter(|| fit_resting(black_box(&pts), 0.0, &o))
+    });
+    // The free fit (scale-free, six scouted starts, EMS's outlier model) with
+    // the node's options, on the same 2,000 points.
+    let node_options = segmentation::Params::default().fit_options();
+    c.bench_function("fit_free_2000_points", |b| {
+        b.iter(|| segmentation::superquadric_fit::fit_general(black_box(&pts), &node_options))
     });
     let init = [0.0, 0.0, 0.03, 0.0, 0.0, 0.0, 0.03, 0.03, 0.03, 0.5, 0.5];
     c.bench_function("fit_general_2000_points", |b| {

@@ -56,6 +56,20 @@ pub struct Params {
     pub figure_label: String,
 }
 
+impl Params {
+    /// The options of the node's fits: the defaults with this node's inlier
+    /// distance and point budget.
+    #[must_use]
+    #[allow(clippy::cast_sign_loss, clippy::cast_possible_truncation)]
+    pub fn fit_options(&self) -> superquadric_fit::FitOptions {
+        superquadric_fit::FitOptions {
+            inlier_distance: self.inlier_distance,
+            max_points: self.max_fit_points.max(1) as usize,
+            ..superquadric_fit::FitOptions::default()
+        }
+    }
+}
+
 impl Default for Params {
     fn default() -> Self {
         Self {
@@ -144,6 +158,7 @@ pub mod bitmask;
 pub mod convert;
 pub mod erosion;
 pub mod figures;
+pub mod free_fit;
 pub mod front_end;
 pub mod height_map;
 pub mod merge;

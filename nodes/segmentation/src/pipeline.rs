@@ -460,11 +460,7 @@ pub fn segment(
         .map(|c| culled_region(&map, c))
         .collect();
     let t2 = Instant::now();
-    let options = FitOptions {
-        inlier_distance: p.inlier_distance,
-        max_points: p.max_fit_points as usize,
-        ..FitOptions::default()
-    };
+    let options = p.fit_options();
     // Regions are independent: fitted in parallel, numbered in order after.
     let outcomes: Vec<Vec<Part>> = cells
         .par_iter()

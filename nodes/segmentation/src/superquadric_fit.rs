@@ -67,9 +67,6 @@ pub struct FitOptions {
     /// After the fit, points beyond this many median radial distances are
     /// dropped and the fit repeated once (0 = no trimmed pass).
     pub trim_factor: f64,
-    /// [`fit_general`] first drops points whose mean distance to their 8
-    /// nearest neighbours exceeds this many times the median one (0 = keep all).
-    pub sparse_ratio: f64,
 }
 
 impl Default for FitOptions {
@@ -84,7 +81,6 @@ impl Default for FitOptions {
             robust_scale: 3.0,
             inlier_distance: 0.002,
             trim_factor: 0.0,
-            sparse_ratio: 0.0,
             mixture_weights: false,
             tolerance: 1e-4,
         }
@@ -105,6 +101,10 @@ pub enum FitError {
     /// A point is not finite.
     #[error("non-finite point in the region")]
     NonFinite,
+    /// The points span no usable size: all coincide (or their spread
+    /// overflows).
+    #[error("the {0} points span no usable size (they coincide)")]
+    Degenerate(usize),
 }
 
 /// A fitted superquadric and its goodness.
@@ -531,130 +531,11 @@ pub fn fit_with_walls(
     })
 }
 
-const PERCENTILE_EXTENT: f64 = 0.02;
-
-/// Moment initialisation of a free superquadric: centroid, principal axes
-/// (right-handed), half extents along them; the rotation is the model's base.
-#[allow(
-    clippy::cast_precision_loss,
-    clippy::cast_possible_truncation,
-    clippy::cast_sign_loss
-)]
-pub fn general_initial(points: &[Vec3]) -> (Rot3, [f64; 11]) {
-    let n = points.len().max(1) as f64;
-    let c = points.iter().sum::<Vec3>() / n;
-    let mut cov = nalgebra::Matrix3::zeros();
-    for p in points {
-        let d = p - c;
-        cov += d * d.transpose();
-    }
-    let eig = nalgebra::SymmetricEigen::new(cov / n);
-    let mut axes = eig.eigenvectors;
-    if axes.determinant() < 0.0 {
-        axes.column_mut(2).neg_mut();
-    }
-    let r = Rot3::from_matrix_unchecked(axes);
-    // Extents between the 2nd and 98th percentiles along each axis: a few
-    // stray points do not inflate the start.
-    let local: Vec<Vec3> = points.iter().map(|p| r.inverse() * (p - c)).collect();
-    let (mut lo, mut hi) = (Vec3::zeros(), Vec3::zeros());
-    let mut col: Vec<f64> = Vec::with_capacity(local.len());
-    let q = PERCENTILE_EXTENT;
-    for k in 0..3 {
-        col.clear();
-        col.extend(local.iter().map(|v| v[k]));
-        let at = |col: &mut Vec<f64>, f: f64| {
-            let i = ((col.len() - 1) as f64 * f).round() as usize;
-            *col.select_nth_unstable_by(i, f64::total_cmp).1
-        };
-        lo[k] = at(&mut col, q);
-        hi[k] = at(&mut col, 1.0 - q);
-    }
-    let mid = r * ((lo + hi) / 2.0) + c;
-    let half = ((hi - lo) / 2.0).map(|v| v.max(1e-3));
-    (
-        r,
-        [
-            mid.x, mid.y, mid.z, 0.0, 0.0, 0.0, half.x, half.y, half.z, 0.5, 0.5,
-        ],
-    )
-}
-
-/// Mean of the smallest `keep` share of the radial distances (robust to outliers).
-#[allow(
-    clippy::cast_precision_loss,
-    clippy::cast_possible_truncation,
-    clippy::cast_sign_loss
-)]
-fn trimmed_mean_distance(sq: &Superquadric, points: &[Vec3], keep: f64) -> f64 {
-    let mut d: Vec<f64> = points.iter().map(|p| sq.radial_distance(p)).collect();
-    let k = ((d.len() as f64 * keep) as usize).clamp(1, d.len());
-    d.select_nth_unstable_by(k - 1, f64::total_cmp);
-    d[..k].iter().sum::<f64>() / k as f64
-}
-
-/// A free (11-parameter) fit with no prior on the pose: from the moments,
-/// the three choices of which principal axis is the superquadric's z axis
-/// (e1 acts along z, e2 around it, so they are not equivalent) times two
-/// squareness starts, each run a few iterations; the best start is refined.
-/// Then, when `o.trim_factor` is set, the trimmed pass of [`fit_with_walls`].
-/// With `o.sparse_ratio` set, scattered points are dropped first
-/// ([`crate::sparse_filter`]); the goodness is measured on the points kept.
-pub fn fit_general(all_points: &[Vec3], o: &FitOptions) -> Result<Fit, FitError> {
-    let need = Model::General {
-        base: Rot3::identity(),
-    }
-    .size()
-        + 4;
-    if all_points.len() < need {
-        return Err(FitError::TooFewPoints {
-            got: all_points.len(),
-            need,
-        });
-    }
-    if !all_points.iter().all(|p| p.iter().all(|v| v.is_finite())) {
-        return Err(FitError::NonFinite);
-    }
-    let filtered;
-    let points = if o.sparse_ratio > 0.0 {
-        filtered = crate::sparse_filter::drop_sparse_points(all_points, 8, o.sparse_ratio);
-        if filtered.len() < need {
-            all_points
-        } else {
-            &filtered
-        }
-    } else {
-        all_points
-    };
-    let (base, init) = general_initial(points);
-    let scout = FitOptions {
-        max_iterations: o.max_iterations.min(12),
-        trim_factor: 0.0,
-        ..o.clone()
-    };
-    let mut best: Option<(f64, Model, Vec<f64>)> = None;
-    for perm in 0..3 {
-        // Cyclic relabelling of the axes: a proper rotation.
-        let cols: Vec<_> = (0..3)
-            .map(|k| base.matrix().column((k + perm) % 3).into_owned())
-            .collect();
-        let b = Rot3::from_matrix_unchecked(nalgebra::Matrix3::from_columns(&cols));
-        for e0 in [0.3, 0.9] {
-            let mut i = init;
-            for k in 0..3 {
-                i[6 + k] = init[6 + (k + perm) % 3];
-            }
-            i[9] = e0;
-            i[10] = e0;
-            let f = fit(Model::General { base: b }, &i, points, &scout)?;
-            let score = trimmed_mean_distance(&f.sq, points, 0.75);
-            if best.as_ref().is_none_or(|(s, ..)| score < *s) {
-                best = Some((score, f.model, f.parameters));
-            }
-        }
-    }
-    let (_, model, t) = best.expect("six starts");
-    fit(model, &t, points, o)
+/// A free (11-parameter) fit with no prior on the pose: see
+/// [`crate::free_fit::fit_free`] (scale-free, EMS's outlier model, scouted
+/// starts).
+pub fn fit_general(points: &[Vec3], o: &FitOptions) -> Result<Fit, FitError> {
+    crate::free_fit::fit_free(points, o)
 }
 
 /// Moment-based initial guesses for the two resting hypotheses: from the
