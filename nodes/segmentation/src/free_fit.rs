@@ -42,7 +42,7 @@ const A_MAX_RELATIVE: f64 = 20.0;
 /// Points of the scouting subsample.
 const SCOUT_POINTS: usize = 200;
 /// Points the starts' moments and sparse-point test use.
-const START_POINTS: usize = 400;
+const START_POINTS: usize = 600;
 /// Iterations of each scout.
 const SCOUT_ITERATIONS: usize = 16;
 /// Starts scoring within this factor of the best are all refined (at most
