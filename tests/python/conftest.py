@@ -36,25 +36,27 @@ class Processes:
         self.tmp = tmp_path
         self.procs = {}
 
-    def start(self, binary, *args, name=None):
-        """Starts one node."""
+    def start(self, binary, *args, name=None, wrap=None):
+        """Starts one node (`wrap`: a function of the command line, e.g. to
+        run it on another host, see hosts.py)."""
         exe = BIN_DIR / binary
         assert exe.exists(), f"{exe} is not built (cargo build --workspace)"
         name = name or binary
         log = open(self.tmp / f"{name}.log", "w+")
         env = dict(os.environ, ROS_DOMAIN_ID=str(self.domain))
-        p = subprocess.Popen([str(exe), *args], stdout=log, stderr=subprocess.STDOUT, env=env, cwd=REPO)
+        argv = [str(exe), *args]
+        p = subprocess.Popen(wrap(argv) if wrap else argv, stdout=log, stderr=subprocess.STDOUT, env=env, cwd=REPO)
         self.procs[name] = (p, log)
         return p
 
-    def start_python(self, script, *args, name=None):
+    def start_python(self, script, *args, name=None, wrap=None):
         """Starts a Python node of the tests (`tests/python/<script>`) with this
         interpreter, the venv's rclpy."""
         name = name or Path(script).stem
         log = open(self.tmp / f"{name}.log", "w+")
         env = dict(os.environ, ROS_DOMAIN_ID=str(self.domain))
-        p = subprocess.Popen([sys.executable, str(Path(__file__).parent / script), *args], stdout=log,
-                             stderr=subprocess.STDOUT, env=env, cwd=REPO)
+        argv = [sys.executable, str(Path(__file__).parent / script), *args]
+        p = subprocess.Popen(wrap(argv) if wrap else argv, stdout=log, stderr=subprocess.STDOUT, env=env, cwd=REPO)
         self.procs[name] = (p, log)
         return p
 

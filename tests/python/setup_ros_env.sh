@@ -15,10 +15,12 @@ python="${PYTHON:-python3}"
 stamp="$venv/.retrieval_msgs.stamp"
 tf2="$repo/nodes/retrieval_tools/interfaces/tf2_msgs"
 control="$repo/nodes/retrieval_tools/interfaces/control_msgs"
-want_stamp="$(cat "$repo"/msgs/package.xml "$repo"/msgs/CMakeLists.txt "$repo"/msgs/msg/* "$repo"/msgs/srv/* "$repo"/msgs/action/* \
+# The repository's path is part of the stamp: retrieval_tools is installed
+# editable, so a venv set up from another checkout must be set up again.
+want_stamp="$( { echo "$repo"; cat "$repo"/msgs/package.xml "$repo"/msgs/CMakeLists.txt "$repo"/msgs/msg/* "$repo"/msgs/srv/* "$repo"/msgs/action/* \
   "$tf2"/package.xml "$tf2"/CMakeLists.txt "$tf2"/msg/* \
   "$control"/package.xml "$control"/CMakeLists.txt "$control"/msg/* "$control"/action/* \
-  "$repo"/nodes/retrieval_tools/pyproject.toml "$0" | sha256sum | cut -d' ' -f1)"
+  "$repo"/nodes/retrieval_tools/pyproject.toml "$0"; } | sha256sum | cut -d' ' -f1)"
 if [[ -f "$stamp" && "$(cat "$stamp")" == "$want_stamp" ]]; then
   echo "ROS 2 Jazzy venv ready: $venv"
   exit 0
