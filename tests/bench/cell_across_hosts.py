@@ -1,0 +1,106 @@
+"""The demo retrieval with the nodes on one host and split over three hosts
+(network namespaces, tests/python/hosts.py; the rclpy client on a fourth) at
+several packet-loss shares, several runs each, alternating; prints the
+reliability table of the README.
+
+    sudo .venv-ros/bin/python tests/bench/cell_across_hosts.py [--runs 3] [--loss 0,0.02,0.05] [--domain 180]
+
+Needs root, `ip`, `nft`, the release build (cargo build --workspace --release)
+and the ROS venv (tests/python/setup_ros_env.sh).
+"""
+import argparse
+import json
+import os
+import statistics
+import sys
+import tempfile
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO / "tests" / "python"))
+os.environ.setdefault("RETRIEVAL_BIN_DIR", str(REPO / "target" / "release"))
+
+import conftest  # noqa: E402
+import hosts as hosts_mod  # noqa: E402
+from test_hosts import DEMO_OBJECTS, HOSTS, collisions, run_cell  # noqa: E402
+
+
+def waits(procs):
+    """Responses the nodes held back until the client's response reader was
+    discovered (ros2-client change 5), and those written without it."""
+    held = unmatched = 0
+    for name in procs.procs:
+        text = (procs.tmp / f"{name}.log").read_text(errors="replace")
+        held += text.count("for the client's response reader on")
+        unmatched += text.count("without the client's response reader")
+    return held, unmatched
+
+
+def one_run(domain, loss, tmp):
+    procs = conftest.Processes(domain, tmp)
+    try:
+        if loss is None:
+            out = run_cell(procs, None)
+            dropped = 0
+        else:
+            with hosts_mod.Hosts(HOSTS, tag=f"rb{domain}") as h:
+                for name in h.names:
+                    h.set_loss(name, loss)
+                out = run_cell(procs, h)
+                dropped = sum(h.dropped(name) for name in h.names)
+    finally:
+        procs.stop_all()
+    out["held_responses"], out["unmatched_responses"] = waits(procs)
+    return out, dropped
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument("--loss", default="0,0.02,0.05", help="shares of UDP packets each host loses")
+    ap.add_argument("--domain", type=int, default=180)
+    args = ap.parse_args()
+    ok, why = hosts_mod.available()
+    if not ok:
+        sys.exit(f"network namespaces: {why}")
+    configs = [None] + [float(x) for x in args.loss.split(",")]
+    rows = {c: [] for c in configs}
+    domain = args.domain
+    with tempfile.TemporaryDirectory() as tmp:
+        for run in range(args.runs):
+            for c in configs:
+                d = Path(tmp) / f"{c}-{run}"
+                d.mkdir()
+                out, dropped = one_run(domain, c, d)
+                domain += 1
+                rows[c].append((out, dropped))
+                r = out.get("result") or {}
+                print(f"run {run + 1}, {'one host' if c is None else f'{c:.0%} loss'}: "
+                      f"{r.get('objects_removed')} removed, {out.get('elapsed_s')} s, {dropped} packets dropped",
+                      file=sys.stderr, flush=True)
+    reference = [collisions(o) for o, _ in rows[None] if o.get("truth")]
+    print(f"The demo ({DEMO_OBJECTS} objects, time scale 8, physical world), {args.runs} runs each, alternating:\n")
+    print("| placement | loss per host | runs | cleared | objects lost or doubled | true collisions as on one host | client saw accept and result | responses held for the client's reader | packets dropped (median) | time (median) |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for c in configs:
+        outs = rows[c]
+        cleared = sum(1 for o, _ in outs if (o.get("result") or {}).get("success")
+                      and (o.get("result") or {}).get("objects_removed") == DEMO_OBJECTS)
+        # From the simulator's truth (unknown when the client saw no end).
+        known = [o["truth"]["removed"] for o, _ in outs if o.get("truth") and o.get("result")]
+        lost = sum(abs(DEMO_OBJECTS - len(set(r))) + len(r) - len(set(r)) for r in known)
+        lost = f"{lost}" + ("" if len(known) == len(outs) else f" ({len(outs) - len(known)} runs unknown)")
+        held = sum(o.get("held_responses", 0) for o, _ in outs)
+        unmatched = sum(o.get("unmatched_responses", 0) for o, _ in outs)
+        same = sum(1 for o, _ in outs if o.get("truth") and reference and collisions(o) == reference[0])
+        told = sum(1 for o, _ in outs if o.get("accepted") and o.get("result") is not None)
+        times = [o["elapsed_s"] for o, _ in outs if o.get("elapsed_s") is not None]
+        drops = statistics.median([d for _, d in outs])
+        place = "one host" if c is None else "3 hosts + client"
+        loss = "-" if c is None else f"{c:.0%}"
+        print(f"| {place} | {loss} | {len(outs)} | {cleared} | {lost} | {same} | {told} | {held} ({unmatched} written without it) | {drops:.0f} | {statistics.median(times):.1f} s |")
+    print(f"\n(the one-host runs' true collisions: {json.dumps(reference[0] if reference else None)})")
+
+
+if __name__ == "__main__":
+    main()
