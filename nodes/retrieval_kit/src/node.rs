@@ -198,7 +198,6 @@ impl<P: NodeParams> RosNode<P> {
             .and_then(Level::parse)
             .unwrap_or(Level::Info);
         let logger = Logger::with_rosout(&base_name, node.logging_handle(), level);
-        crate::log::forward_library_logs(&base_name);
         let clock = crate::clock::Clock::new(node.clock());
         {
             // Message stamps follow the node's clock.
