@@ -43,12 +43,19 @@ atexit.register(_cleanup_all)
 
 
 def available():
-    """Whether this machine can make hosts (root, ip, nft); the reason if not."""
+    """Whether this machine can make hosts (root, ip, nft, a namespace made
+    and removed); the reason if not."""
     if os.geteuid() != 0:
         return False, "needs root"
     for tool in ("ip", "nft"):
         if shutil.which(tool) is None:
             return False, f"needs {tool}"
+    # The kernel may still refuse namespaces (a container without the right).
+    probe = f"rtprobe{os.getpid()}"
+    made = _ip("netns", "add", probe, check=False)
+    _ip("netns", "del", probe, check=False)
+    if made.returncode != 0:
+        return False, f"cannot create a network namespace: {made.stderr.strip()}"
     return True, ""
 
 
