@@ -41,21 +41,18 @@ class Processes:
         run it on another host, see hosts.py)."""
         exe = BIN_DIR / binary
         assert exe.exists(), f"{exe} is not built (cargo build --workspace)"
-        name = name or binary
-        log = open(self.tmp / f"{name}.log", "w+")
-        env = dict(os.environ, ROS_DOMAIN_ID=str(self.domain))
-        argv = [str(exe), *args]
-        p = subprocess.Popen(wrap(argv) if wrap else argv, stdout=log, stderr=subprocess.STDOUT, env=env, cwd=REPO)
-        self.procs[name] = (p, log)
-        return p
+        return self._spawn(name or binary, [str(exe), *args], wrap)
 
     def start_python(self, script, *args, name=None, wrap=None):
         """Starts a Python node of the tests (`tests/python/<script>`) with this
         interpreter, the venv's rclpy."""
-        name = name or Path(script).stem
+        argv = [sys.executable, str(Path(__file__).parent / script), *args]
+        return self._spawn(name or Path(script).stem, argv, wrap)
+
+    def _spawn(self, name, argv, wrap):
+        """Runs `argv` on this test's domain, its output to `<name>.log`."""
         log = open(self.tmp / f"{name}.log", "w+")
         env = dict(os.environ, ROS_DOMAIN_ID=str(self.domain))
-        argv = [sys.executable, str(Path(__file__).parent / script), *args]
         p = subprocess.Popen(wrap(argv) if wrap else argv, stdout=log, stderr=subprocess.STDOUT, env=env, cwd=REPO)
         self.procs[name] = (p, log)
         return p

@@ -37,24 +37,7 @@ impl BitMask {
     /// When `values` is not `width * height` long.
     #[must_use]
     pub fn above(values: &[f32], width: usize, height: usize, threshold: f32) -> Self {
-        assert_eq!(values.len(), width * height, "image size");
-        let mut m = Self::new(width, height);
-        if width == 0 {
-            return m;
-        }
-        for (row, out) in values
-            .chunks_exact(width)
-            .zip(m.words.chunks_exact_mut(m.words_per_row))
-        {
-            for (chunk, word) in row.chunks(64).zip(out.iter_mut()) {
-                let mut w = 0u64;
-                for (i, v) in chunk.iter().enumerate() {
-                    w |= u64::from(*v > threshold) << i;
-                }
-                *word = w;
-            }
-        }
-        m
+        Self::pack(values, width, height, |v| *v > threshold)
     }
 
     /// The mask of a row-major `bool` image.
@@ -63,6 +46,12 @@ impl BitMask {
     /// When `cells` is not `width * height` long.
     #[must_use]
     pub fn from_bools(cells: &[bool], width: usize, height: usize) -> Self {
+        Self::pack(cells, width, height, |b| *b)
+    }
+
+    /// The cells of a row-major image for which `set` holds, 64 to a word.
+    #[inline]
+    fn pack<T>(cells: &[T], width: usize, height: usize, set: impl Fn(&T) -> bool) -> Self {
         assert_eq!(cells.len(), width * height, "image size");
         let mut m = Self::new(width, height);
         if width == 0 {
@@ -74,8 +63,8 @@ impl BitMask {
         {
             for (chunk, word) in row.chunks(64).zip(out.iter_mut()) {
                 let mut w = 0u64;
-                for (i, b) in chunk.iter().enumerate() {
-                    w |= u64::from(*b) << i;
+                for (i, c) in chunk.iter().enumerate() {
+                    w |= u64::from(set(c)) << i;
                 }
                 *word = w;
             }

@@ -3,11 +3,10 @@
 //! [`reject_speckles`] runs on each subscan before the merge: a return whose
 //! 3 x 3 neighbourhood holds fewer than `min_support` returns within
 //! `tolerance` of it is a spurious measurement (a stray reflection, a mixed
-//! pixel) and becomes a no-return. [`erode_mask`] erodes the thresholded
-//! object mask by a square of `radius` (a cell stays set only when its whole
-//! neighbourhood is set), which also cuts one-cell bridges between objects.
-
-use crate::bitmask::BitMask;
+//! pixel) and becomes a no-return. The thresholded object mask is then eroded
+//! by a square of `radius` ([`crate::bitmask::BitMask::eroded`]: a cell stays
+//! set only when its whole neighbourhood is set), which also cuts one-cell
+//! bridges between objects; its tests are here.
 
 /// Drops unsupported returns of a row-major image; returns how many.
 pub fn reject_speckles(
@@ -65,17 +64,16 @@ pub fn reject_speckles(
     dropped
 }
 
-/// Erodes a binary mask by a (2 radius + 1) square (see
-/// [`BitMask::eroded`]). Cells closer than `radius` to the border are cleared.
-pub fn erode_mask(mask: &[bool], width: usize, height: usize, radius: usize) -> Vec<bool> {
-    BitMask::from_bools(mask, width, height)
-        .eroded(radius)
-        .to_bools()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::bitmask::BitMask;
+
+    fn erode_mask(mask: &[bool], width: usize, height: usize, radius: usize) -> Vec<bool> {
+        BitMask::from_bools(mask, width, height)
+            .eroded(radius)
+            .to_bools()
+    }
 
     #[test]
     fn a_lone_speckle_goes_and_a_surface_stays() {

@@ -212,8 +212,6 @@ struct Consts {
     m: [[f64; 3]; 3],
     c: [f64; 3],
     inv_a: [f64; 3],
-    e1: f64,
-    e2: f64,
     ex: f64,
     ez: f64,
     ratio: f64,
@@ -230,8 +228,6 @@ impl Consts {
             m: [0, 1, 2].map(|i| [0, 1, 2].map(|j| r[(i, j)])),
             c: [s.centre.x, s.centre.y, s.centre.z],
             inv_a: s.a.map(|v| 1.0 / v),
-            e1,
-            e2,
             ex: 2.0 / e2,
             ez: 2.0 / e1,
             ratio: e2 / e1,
@@ -366,8 +362,6 @@ fn kernel_body<const FMA: bool>(s: &Shape, c: &Cloud, d: &mut [f64], jac: Option
         j4[i] = dqz * qx - dqx * qz;
         j5[i] = dqx * qy - dqy * qx;
     }
-    let _ = k.e1;
-    let _ = k.e2;
 }
 
 fn kernel_generic(s: &Shape, c: &Cloud, d: &mut [f64], jac: Option<&mut Jacobian>) {
@@ -542,19 +536,15 @@ fn solve(
     (s, mix, d)
 }
 
-/// Mean of the smallest `keep` share of the absolute distances of the
-/// points to `s`.
+/// Mean of the smallest `keep` share of the absolute distances `d` (those
+/// [`solve`] returns for its shape).
 #[allow(
     clippy::cast_precision_loss,
     clippy::cast_possible_truncation,
     clippy::cast_sign_loss
 )]
-fn trimmed_mean(s: &Shape, c: &Cloud, keep: f64) -> f64 {
-    let mut d = vec![0.0; c.len()];
-    evaluate(s, c, &mut d, None);
-    for v in &mut d {
-        *v = v.abs();
-    }
+fn trimmed_mean(d: &[f64], keep: f64) -> f64 {
+    let mut d: Vec<f64> = d.iter().map(|v| v.abs()).collect();
     let k = ((d.len() as f64 * keep) as usize).clamp(1, d.len());
     d.select_nth_unstable_by(k - 1, f64::total_cmp);
     d[..k].iter().sum::<f64>() / k as f64
@@ -672,8 +662,8 @@ pub fn fit_free(points: &[Vec3], o: &FitOptions) -> Result<Fit, FitError> {
             };
             evaluate(&start, &scout, &mut d, None);
             let mix = Mixture::start(&d, volume);
-            let (s, mix, _) = solve(start, &scout, &bounds, mix, SCOUT_ITERATIONS);
-            scouted.push((trimmed_mean(&s, &scout, 0.75), s, mix));
+            let (s, mix, at_s) = solve(start, &scout, &bounds, mix, SCOUT_ITERATIONS);
+            scouted.push((trimmed_mean(&at_s, 0.75), s, mix));
         }
     }
     scouted.sort_by(|x, y| x.0.total_cmp(&y.0));
@@ -683,8 +673,8 @@ pub fn fit_free(points: &[Vec3], o: &FitOptions) -> Result<Fit, FitError> {
         if best.is_some() && score > AMBIGUOUS * top {
             break;
         }
-        let (s, mix, _) = solve(s, &main, &bounds, mix, o.max_iterations);
-        let score = trimmed_mean(&s, &main, 0.75);
+        let (s, mix, at_s) = solve(s, &main, &bounds, mix, o.max_iterations);
+        let score = trimmed_mean(&at_s, 0.75);
         if best.as_ref().is_none_or(|(b, ..)| score < *b) {
             best = Some((score, s, mix));
         }

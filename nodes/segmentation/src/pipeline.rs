@@ -10,10 +10,11 @@ use std::time::Instant;
 use retrieval_geometry::{Iso3, Superquadric, Vec3};
 
 use crate::Params;
-use crate::erosion::{erode_mask, reject_speckles};
+use crate::bitmask::BitMask;
+use crate::erosion::reject_speckles;
 use crate::height_map::HeightMap;
 use crate::merge::{RangeImage, region_map, splat};
-use crate::region_growing::label_regions;
+use crate::region_growing::label_mask;
 use crate::superquadric_fit::{Fit, FitOptions, fit_resting_with_walls};
 use rayon::prelude::*;
 
@@ -182,8 +183,7 @@ fn split_at_edges(
             keep[c] = false;
         }
     }
-    let keep = erode_mask(&keep, w, h, radius);
-    let (labels, regions) = label_regions(&keep, w, h);
+    let (labels, regions) = label_mask(&BitMask::from_bools(&keep, w, h).eroded(radius));
     let mut parts: Vec<Vec<usize>> = vec![Vec::new(); regions.len()];
     for (c, l) in labels.iter().enumerate() {
         if *l > 0 {

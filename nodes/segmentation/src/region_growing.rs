@@ -38,12 +38,6 @@ fn union(parent: &mut [u32], a: u32, b: u32) -> u32 {
     lo
 }
 
-/// Labels the 8-connected components of `mask`; returns the label image
-/// (0 = background) and the regions.
-pub fn label_regions(mask: &[bool], width: usize, height: usize) -> (Vec<u32>, Vec<Region>) {
-    label_mask(&BitMask::from_bools(mask, width, height))
-}
-
 /// One run of set cells: its row, first and last column, provisional label.
 struct Run {
     row: u32,
@@ -132,6 +126,10 @@ pub fn label_mask(mask: &BitMask) -> (Vec<u32>, Vec<Region>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn label_regions(mask: &[bool], width: usize, height: usize) -> (Vec<u32>, Vec<Region>) {
+        label_mask(&BitMask::from_bools(mask, width, height))
+    }
 
     /// Reference: flood fill with an explicit stack.
     fn flood(mask: &[bool], w: usize, h: usize) -> Vec<(usize, usize, usize, usize, usize)> {
