@@ -9,8 +9,9 @@ nowhere else. Multicast (DDS discovery) flows across the bridge (snooping off,
 a multicast route in every host).
 
 Faults are nftables rules inside a host (the kernels here have no netem):
-random loss of the UDP packets a host sends on eth0, and a partition (all of
-its eth0 traffic dropped, both ways) switched on and off.
+random loss of the UDP packets a host sends on eth0, a partition (all of
+its eth0 traffic dropped, both ways) switched on and off, and a network
+without multicast (the multicast a host sends on eth0 dropped).
 
     with Hosts(["sensing", "motion"]) as hosts:
         p = subprocess.Popen(hosts.wrap("sensing", ["target/release/gus"]))
@@ -122,6 +123,7 @@ class Hosts:
             self._nft(name, "add table inet faults")
             self._nft(name, "add chain inet faults out { type filter hook output priority 0 ; }")
             self._nft(name, "add chain inet faults in { type filter hook input priority 0 ; }")
+            self._nft(name, "add chain inet faults mcast { type filter hook output priority 1 ; }")
 
     def remove(self):
         for ns in [*self.ns.values(), self.switch]:
@@ -156,6 +158,19 @@ class Hosts:
         if cut:
             self._nft(name, "add rule inet faults out oifname eth0 counter drop")
             self._nft(name, "add rule inet faults in iifname eth0 counter drop")
+
+    def block_multicast(self, name, block=True):
+        """Host `name` sends no multicast on eth0 (a network without
+        multicast: DDS discovery then needs static peers), or sends it again."""
+        self._flush(name, "mcast")
+        if block:
+            self._nft(name, "add rule inet faults mcast oifname eth0 ip daddr 224.0.0.0/4 counter drop")
+
+    def multicast_dropped(self, name):
+        """Multicast packets host `name` was kept from sending."""
+        out = subprocess.run(["ip", "netns", "exec", self.ns[name], "nft", "list", "chain", "inet", "faults", "mcast"],
+                             check=True, capture_output=True, text=True).stdout
+        return sum(int(m) for m in re.findall(r"counter packets (\d+)", out))
 
     def dropped(self, name):
         """Packets the host's fault rules have dropped so far."""

@@ -6,6 +6,8 @@ when the goal was accepted, the stages, the result, the last truth log.
     remote_retrieve.py [--timeout S] [--max-attempts N]
 
 Exit code 0 when a result arrived, 1 otherwise (the JSON says where it stopped).
+Each change of stage is printed as it comes ("stage N: executing"), so that a
+test can act at a stage.
 """
 import argparse
 import json
@@ -52,8 +54,15 @@ def main():
     if not spin_until(client.server_is_ready, 90):
         finish(1)
     out["server_seen_s"] = round(time.monotonic() - t0, 2)
+    def on_feedback(f):
+        stage = f.feedback.stage
+        if not out["stages"] or out["stages"][-1] != stage:
+            # One line per stage change, for a test that acts at a stage.
+            print(f"stage {len(out['stages'])}: {stage}", flush=True)
+        out["stages"].append(stage)
+
     sent = client.send_goal_async(RetrieveObjects.Goal(max_attempts=args.max_attempts),
-                                  feedback_callback=lambda f: out["stages"].append(f.feedback.stage))
+                                  feedback_callback=on_feedback)
     if not spin_until(sent.done, 60):
         finish(1)
     handle = sent.result()

@@ -7,10 +7,12 @@ gives with every process on one host (run first, in the same session): the
 same objects removed, each once, the same true collisions, the client told of
 its goal and its result.
 
-Under test: no loss. With loss (1 % already: 2 of 5 runs) the client
-sometimes never learns that its goal was accepted (issue 14, README "Across
-hosts"); lossy runs are measured by tests/bench/cell_across_hosts.py and come
-here once that is fixed."""
+Under test: no loss, and a network without multicast crossed by static
+peers (ROS_STATIC_PEERS), with the discovery range's cases one by one. Lossy
+runs are measured by tests/bench/cell_across_hosts.py: the lost goal
+acceptance is fixed (ros2-client 5), but at 5 % loss rclpy can still miss the
+coordinator's endpoints for good (Fast DDS acknowledges their announcements
+and never matches them, issue 13), so they are not under test."""
 import itertools
 import json
 import os
@@ -40,13 +42,22 @@ DEMO_OBJECTS = 5
 HOSTS = ["sensing", "perception", "motion", "client"]
 
 
-def run_cell(procs, hosts, timeout=420):
+def run_cell(procs, hosts, timeout=420, env=None, meanwhile=None):
     """The nodes on their hosts (all on this one when `hosts` is None), the
-    client on its own; returns what the client saw."""
-    on = (lambda host: (lambda argv: hosts.wrap(host, argv))) if hosts else (lambda host: None)
+    client on its own; returns what the client saw. `env`: variables every
+    process gets (e.g. ROS_STATIC_PEERS); `meanwhile(client)`: called once
+    the client runs (a fault to inject)."""
+    extra = [f"{k}={v}" for k, v in (env or {}).items()]
+
+    def on(host):
+        if hosts:
+            return lambda argv: hosts.wrap(host, ["env", *extra, *argv])
+        return (lambda argv: ["env", *extra, *argv]) if extra else None
     for host, node in PLACEMENT:
         procs.start(node, *ARGS.get(node, []), wrap=on(host))
     client = procs.start_python("remote_retrieve.py", "--timeout", str(timeout), wrap=on("client"))
+    if meanwhile is not None:
+        meanwhile(client)
     client.wait(timeout=timeout + 120)
     lines = [l for l in procs.log("remote_retrieve").splitlines() if l.startswith("{")]
     assert lines, procs.log("remote_retrieve")
@@ -108,6 +119,127 @@ def test_the_demo_across_hosts_with_packet_loss_ends_as_on_one_host(one_host, pr
         assert rx > 0 and tx > 0, (h, rx, tx)
     dropped = sum(hosts.dropped(h) for h in hosts.names)
     assert (dropped > 0) == (loss > 0), dropped
+
+
+def test_the_demo_across_hosts_without_multicast_discovers_through_static_peers(one_host, procs, hosts):
+    """A network without multicast (every host's multicast dropped): every
+    process, the rclpy client too, names the other hosts in ROS_STATIC_PEERS,
+    as a user would on computers that multicast does not join; the demo ends
+    as on one host, and the multicast the nodes sent was really dropped."""
+    for h in hosts.names:
+        hosts.block_multicast(h)
+    peers = ";".join(hosts.addr[h] for h in hosts.names)
+    out = run_cell(procs, hosts, env={"ROS_STATIC_PEERS": peers})
+    print(f"static peers: {json.dumps(out)}")
+    check_complete(out)
+    assert collisions(out) == collisions(one_host), (out["truth"], one_host["truth"])
+    for h in hosts.names:
+        assert hosts.multicast_dropped(h) > 0, h
+    assert "static peers" in procs.log("motion_coordinator"), procs.log("motion_coordinator")
+
+
+def wait_for_stage(procs, client, stage, nth=1, timeout=300):
+    """Waits until the client has announced `stage` for the `nth` time."""
+    import time
+    end = time.monotonic() + timeout
+    while time.monotonic() < end and client.poll() is None:
+        seen = [l.split(": ", 1)[1] for l in procs.log("remote_retrieve").splitlines() if l.startswith("stage ")]
+        if seen.count(stage) >= nth:
+            return True
+        time.sleep(0.05)
+    return False
+
+
+@pytest.mark.parametrize("during,nth", [("executing", 1), ("scanning", 2)])
+def test_the_motion_host_cut_off_for_5_s_mid_task_the_task_completes_or_ends_with_a_reason(one_host, procs, hosts,
+                                                                                           during, nth):
+    """A partition: the motion host (the coordinator) cut off from every other
+    host for 5 s, in the middle of the first grasp, and again (another run)
+    while the second scan runs. The client, on its own host, must get its
+    result; the objects removed are each removed once, those left are
+    reported with a reason, and no true collision happens that the same run
+    on one host does not have."""
+    import time
+    cut = {}
+
+    def partition(client):
+        assert wait_for_stage(procs, client, during, nth), procs.log("remote_retrieve")
+        hosts.partition("motion", True)
+        cut["at"] = time.monotonic()
+        time.sleep(5.0)
+        cut["dropped"] = hosts.dropped("motion")  # before the rules (and counters) go
+        hosts.partition("motion", False)
+
+    out = run_cell(procs, hosts, meanwhile=partition)
+    print(f"partition during {during}: {json.dumps(out)}; dropped {cut.get('dropped')}")
+    assert cut.get("dropped", 0) > 0, cut  # the cut was real
+    assert out["accepted"], out
+    r = out["result"]
+    assert r is not None, out
+    truth = out["truth"]
+    assert truth is not None, out
+    removed = truth["removed"]
+    assert len(removed) == len(set(removed)) == r["objects_removed"], (r, truth)
+    left = {o["id"] for o in truth["objects"]}
+    if r["success"]:
+        assert sorted(removed) == list(range(1, DEMO_OBJECTS + 1)), truth
+    else:
+        assert r["message"], r  # a reason
+        assert left, (r, truth)
+    assert set(collisions(out)) <= set(collisions(one_host)), (out["truth"], one_host["truth"])
+
+
+def probe(procs, hosts, node_host, probe_host, node_env, probe_env, expect_seen, name, timeout=8.0):
+    """Starts gus on `node_host` and an rclpy graph probe on `probe_host`, each
+    with its own discovery environment; returns after the probe, with both
+    stopped, what the probe saw."""
+    def env(e):
+        return ["env", *[f"{k}={v}" for k, v in e.items()]]
+    procs.start("gus", name=f"gus-{name}", wrap=lambda argv: hosts.wrap(node_host, env(node_env) + argv))
+    # Seen cases wait long enough for a lost announcement to be repaired.
+    p = procs.start_python("graph_probe.py", "--expect", "gus", "--timeout", str(timeout if not expect_seen else 30),
+                           name=f"probe-{name}", wrap=lambda argv: hosts.wrap(probe_host, env(probe_env) + argv))
+    p.wait(timeout=60)
+    procs.stop(f"gus-{name}")
+    lines = [l for l in procs.log(f"probe-{name}").splitlines() if l.startswith("{")]
+    assert lines, procs.log(f"probe-{name}")
+    return json.loads(lines[-1])["seen"]["gus"]
+
+
+def test_discovery_range_and_static_peers_are_honoured_as_by_rclpy(procs, hosts):
+    """ROS_AUTOMATIC_DISCOVERY_RANGE and ROS_STATIC_PEERS, case by case as in
+    Jazzy's table (docs: Improved Dynamic Discovery): an rclpy participant
+    sees our node, or does not."""
+    sensing, client = hosts.addr["sensing"], hosts.addr["client"]
+    # LOCALHOST: not seen from another host, though multicast crosses.
+    assert probe(procs, hosts, "sensing", "client", {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}, {},
+                 False, "localhost-remote") is None
+    # LOCALHOST: seen on the same host.
+    assert probe(procs, hosts, "sensing", "sensing", {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}, {},
+                 True, "localhost-local") is not None
+    # OFF: not seen even on the same host.
+    assert probe(procs, hosts, "sensing", "sensing", {"ROS_AUTOMATIC_DISCOVERY_RANGE": "OFF"}, {},
+                 False, "off-local") is None
+    # From here no multicast crosses between hosts.
+    for h in hosts.names:
+        hosts.block_multicast(h)
+    # SUBNET without peers: not seen (the control: the block works).
+    assert probe(procs, hosts, "sensing", "client", {}, {}, False, "subnet-nopeers") is None
+    # Our node names the probe's host: seen.
+    assert probe(procs, hosts, "sensing", "client", {"ROS_STATIC_PEERS": client}, {},
+                 True, "peer-ours") is not None
+    # The probe (Fast DDS) names our host: seen.
+    assert probe(procs, hosts, "sensing", "client", {}, {"ROS_STATIC_PEERS": sensing},
+                 True, "peer-theirs") is not None
+    # LOCALHOST with the probe's host as a static peer: seen from there.
+    assert probe(procs, hosts, "sensing", "client",
+                 {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_STATIC_PEERS": client}, {},
+                 True, "localhost-peer") is not None
+    # OFF ignores its static peers.
+    assert probe(procs, hosts, "sensing", "client",
+                 {"ROS_AUTOMATIC_DISCOVERY_RANGE": "OFF", "ROS_STATIC_PEERS": client}, {"ROS_STATIC_PEERS": sensing},
+                 False, "off-peer") is None
+    assert "discovery range LOCALHOST, static peers" in procs.log("gus-localhost-peer")
 
 
 @pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM"])

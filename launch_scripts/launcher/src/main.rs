@@ -6,7 +6,7 @@
 //!
 //! ```text
 //! retrieval_launch [--check] [--bin-dir DIR] [--config-dir DIR] [--timeout SECONDS]
-//!                  [--param NODE:NAME:=VALUE ...]
+//!                  [--param NODE:NAME:=VALUE ...] [--respawn [--respawn-delay SECONDS]]
 //!                  [--retrieve [--scene NAME] [--out DIR] [--time-scale X] [--record]
 //!                   [--verbose]]
 //! ```
@@ -27,7 +27,13 @@
 //! terminal, a line per change otherwise) and the outcome, while each node's
 //! log (and the recorder's) goes to `OUT/logs/<name>.log`; `--verbose` shows
 //! them on the console instead, with the table of nodes.
-//! The nodes inherit the environment, so `ROS_DOMAIN_ID` selects the domain.
+//! With `--respawn` (`ros2 launch`'s `respawn=True`), a node that ends while
+//! the set runs (crashed, killed) is started again after `--respawn-delay`
+//! seconds (default 1), with the same arguments, its log continued; a
+//! retrieval whose motion coordinator was started again sends its goal anew
+//! (the goal ended with the old process), at most four goals in all.
+//! The nodes inherit the environment, so `ROS_DOMAIN_ID` selects the domain
+//! (and `ROS_AUTOMATIC_DISCOVERY_RANGE`, `ROS_STATIC_PEERS` their discovery).
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitCode, Stdio};
@@ -53,6 +59,7 @@ const NODES: &[&str] = &[
 struct Params {}
 impl NodeParams for Params {}
 
+#[derive(Clone)]
 struct Options {
     check: bool,
     retrieve: bool,
@@ -64,6 +71,9 @@ struct Options {
     verbose: bool,
     /// Extra `(node, "name:=value")` parameters.
     params: Vec<(String, String)>,
+    /// Start a node again when it ends while the set runs (`ros2 launch`'s
+    /// `respawn`), after this delay.
+    respawn: Option<Duration>,
     bin_dir: PathBuf,
     config_dir: PathBuf,
     timeout: Duration,
@@ -83,6 +93,7 @@ fn options() -> Result<Options, String> {
         record: false,
         verbose: false,
         params: Vec::new(),
+        respawn: None,
         config_dir: retrieval_kit::node::default_config_dir()
             .unwrap_or_else(|| PathBuf::from("config")),
         bin_dir: exe_dir,
@@ -95,6 +106,18 @@ fn options() -> Result<Options, String> {
             "--retrieve" => o.retrieve = true,
             "--record" => o.record = true,
             "--verbose" => o.verbose = true,
+            "--respawn" => o.respawn = Some(o.respawn.unwrap_or(Duration::from_secs(1))),
+            "--respawn-delay" => {
+                let s: f64 = args
+                    .next()
+                    .ok_or("--respawn-delay needs a value")?
+                    .parse()
+                    .map_err(|e| format!("--respawn-delay: {e}"))?;
+                if !(0.0..=600.0).contains(&s) {
+                    return Err(format!("--respawn-delay {s}: want 0 to 600 seconds"));
+                }
+                o.respawn = Some(Duration::from_secs_f64(s));
+            }
             "--param" => {
                 let v = args.next().ok_or("--param needs NODE:NAME:=VALUE")?;
                 let (node, rest) = v
@@ -128,7 +151,7 @@ fn options() -> Result<Options, String> {
             }
             "--ros-args" => break,
             "-h" | "--help" => {
-                return Err("usage: retrieval_launch [--check] [--bin-dir DIR] [--config-dir DIR] [--timeout SECONDS] [--param NODE:NAME:=VALUE ...] [--retrieve [--scene NAME] [--out DIR] [--time-scale X] [--record] [--verbose]]".into());
+                return Err("usage: retrieval_launch [--check] [--bin-dir DIR] [--config-dir DIR] [--timeout SECONDS] [--param NODE:NAME:=VALUE ...] [--respawn [--respawn-delay SECONDS]] [--retrieve [--scene NAME] [--out DIR] [--time-scale X] [--record] [--verbose]]".into());
             }
             other => return Err(format!("unknown argument {other:?}")),
         }
@@ -167,10 +190,17 @@ fn scene_name(scene: &str) -> String {
 }
 
 /// Sends a child's stdout and stderr to `logs/<name>.log` (none: the console's).
-fn log_to(cmd: &mut Command, logs: Option<&Path>, name: &str) -> Result<(), String> {
+/// `append`: a respawned node's log goes on after its predecessor's.
+fn log_to(cmd: &mut Command, logs: Option<&Path>, name: &str, append: bool) -> Result<(), String> {
     if let Some(dir) = logs {
         let path = dir.join(format!("{name}.log"));
-        let file = std::fs::File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let file = std::fs::OpenOptions::new()
+            .create(true)
+            .write(true)
+            .append(append)
+            .truncate(!append)
+            .open(&path)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
         let err = file
             .try_clone()
             .map_err(|e| format!("{}: {e}", path.display()))?;
@@ -179,7 +209,13 @@ fn log_to(cmd: &mut Command, logs: Option<&Path>, name: &str) -> Result<(), Stri
     Ok(())
 }
 
-fn spawn(o: &Options, node: &str, extra: &[String], logs: Option<&Path>) -> Result<Child, String> {
+fn spawn(
+    o: &Options,
+    node: &str,
+    extra: &[String],
+    logs: Option<&Path>,
+    append: bool,
+) -> Result<Child, String> {
     let exe = o.bin_dir.join(node);
     let params = o.config_dir.join(format!("{node}.yaml"));
     let mut cmd = Command::new(&exe);
@@ -188,7 +224,7 @@ fn spawn(o: &Options, node: &str, extra: &[String], logs: Option<&Path>) -> Resu
         .args(extra)
         .env("RETRIEVAL_CONFIG_DIR", &o.config_dir)
         .stdin(Stdio::null());
-    log_to(&mut cmd, logs, node)?;
+    log_to(&mut cmd, logs, node, append)?;
     cmd.spawn()
         .map_err(|e| format!("cannot start {}: {e}", exe.display()))
 }
@@ -213,7 +249,7 @@ fn spawn_recorder(o: &Options, out: &Path, logs: Option<&Path>) -> Result<Child,
         // Large messages from the Rust nodes need Fast DDS's bigger socket buffers.
         cmd.env("FASTRTPS_DEFAULT_PROFILES_FILE", profile);
     }
-    log_to(&mut cmd, logs, "retrieval-record")?;
+    log_to(&mut cmd, logs, "retrieval-record", false)?;
     cmd.spawn()
         .map_err(|e| format!("cannot start the recorder ({python} -m retrieval_tools.record): {e}"))
 }
@@ -325,6 +361,7 @@ async fn main() -> ExitCode {
             }
         }
     }
+    let mut extras = Vec::new();
     for name in NODES {
         let mut extra = if o.retrieve {
             run_params(&o, name, &out_dir)
@@ -335,7 +372,9 @@ async fn main() -> ExitCode {
         for (_, v) in o.params.iter().filter(|(n, _)| n == name) {
             extra.extend(["-p".to_string(), v.clone()]);
         }
-        match spawn(&o, name, &extra, logs) {
+        let started = spawn(&o, name, &extra, logs, false);
+        extras.push(((*name).to_string(), extra));
+        match started {
             Ok(c) => children.push(((*name).to_string(), c)),
             Err(e) => {
                 eprintln!("[retrieval_launch] {e}");
@@ -420,12 +459,34 @@ async fn main() -> ExitCode {
         logs.map_or_else(String::new, |d| format!("; logs in {}", d.display()))
     );
     let mut task_ok = true;
+    // Respawn: a supervisor starts again every node that ends while the set
+    // runs (not with --check), and counts the coordinator's restarts.
+    let shared = std::sync::Arc::new(std::sync::Mutex::new(children));
+    let stop_flag = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let (restarts_tx, restarts) = tokio::sync::watch::channel(0u32);
+    let supervisor = match o.respawn {
+        Some(delay) if !o.check && all_alive => Some(tokio::spawn(supervise(
+            std::sync::Arc::clone(&shared),
+            o.clone(),
+            extras,
+            logs.map(Path::to_path_buf),
+            delay,
+            std::sync::Arc::clone(&stop_flag),
+            restarts_tx,
+        ))),
+        _ => None,
+    };
     if o.retrieve && all_alive {
-        task_ok = retrieve(&mut node, &o, &out_dir, logs.is_some()).await;
+        task_ok = retrieve(&mut node, &o, &out_dir, logs.is_some(), restarts).await;
     } else if !o.check && all_alive {
         println!("running; press Ctrl-C to stop");
         shutdown_signal().await;
     }
+    stop_flag.store(true, std::sync::atomic::Ordering::SeqCst);
+    if let Some(s) = supervisor {
+        let _ = s.await;
+    }
+    let mut children = std::mem::take(&mut *shared.lock().unwrap_or_else(|e| e.into_inner()));
     let recording = o.retrieve && o.record;
     let quiet = logs.is_some();
     let clean = if recording && !children.is_empty() {
@@ -451,6 +512,70 @@ async fn main() -> ExitCode {
     }
 }
 
+/// Starts again, `delay` after it ended, every node of `children` that ends
+/// while the set runs, with the arguments it was started with (its log
+/// continued), until `stop`; each restart of the motion coordinator bumps
+/// `coordinator_restarts`.
+async fn supervise(
+    children: std::sync::Arc<std::sync::Mutex<Vec<(String, Child)>>>,
+    o: Options,
+    extras: Vec<(String, Vec<String>)>,
+    logs: Option<PathBuf>,
+    delay: Duration,
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    coordinator_restarts: tokio::sync::watch::Sender<u32>,
+) {
+    use std::sync::atomic::Ordering;
+    let mut due: Vec<(String, Instant)> = Vec::new();
+    while !stop.load(Ordering::SeqCst) {
+        tokio::time::sleep(Duration::from_millis(100)).await;
+        let Ok(mut ch) = children.lock() else { return };
+        for (name, child) in ch.iter_mut() {
+            if !NODES.contains(&name.as_str()) || due.iter().any(|(n, _)| n == name) {
+                continue;
+            }
+            if let Ok(Some(status)) = child.try_wait() {
+                eprintln!(
+                    "[retrieval_launch] {name} ended ({status}); starting it again in {:.1} s",
+                    delay.as_secs_f64()
+                );
+                due.push((name.clone(), Instant::now() + delay));
+            }
+        }
+        let now = Instant::now();
+        let (ready, waiting): (Vec<_>, Vec<_>) = due.drain(..).partition(|(_, t)| *t <= now);
+        due = waiting;
+        for (name, _) in ready {
+            if stop.load(Ordering::SeqCst) {
+                break;
+            }
+            let extra = extras
+                .iter()
+                .find(|(n, _)| *n == name)
+                .map(|(_, e)| e.as_slice())
+                .unwrap_or(&[]);
+            match spawn(&o, &name, extra, logs.as_deref(), true) {
+                Ok(c) => {
+                    eprintln!("[retrieval_launch] {name} started again (pid {})", c.id());
+                    if let Some(slot) = ch.iter_mut().find(|(n, _)| *n == name) {
+                        slot.1 = c;
+                    }
+                    if name == "motion_coordinator" {
+                        coordinator_restarts.send_modify(|n| *n += 1);
+                    }
+                }
+                Err(e) => {
+                    eprintln!(
+                        "[retrieval_launch] {e}; trying again in {:.1} s",
+                        delay.as_secs_f64()
+                    );
+                    due.push((name, Instant::now() + delay));
+                }
+            }
+        }
+    }
+}
+
 /// Runs the retrieval through the motion coordinator's action, printing its progress.
 /// The progress display: a live line on a terminal (quiet runs), else one
 /// printed line per change.
@@ -468,7 +593,13 @@ fn progress_bar(quiet: bool) -> indicatif::ProgressBar {
     bar
 }
 
-async fn retrieve(node: &mut RosNode<Params>, o: &Options, out: &Path, quiet: bool) -> bool {
+async fn retrieve(
+    node: &mut RosNode<Params>,
+    o: &Options,
+    out: &Path,
+    quiet: bool,
+    mut coordinator_restarts: tokio::sync::watch::Receiver<u32>,
+) -> bool {
     use retrieval_msgs::action::{RetrieveObjects, RetrieveObjectsGoal};
     let client = match node.action_client::<RetrieveObjects>("/retrieve_objects") {
         Ok(c) => c,
@@ -482,59 +613,86 @@ async fn retrieve(node: &mut RosNode<Params>, o: &Options, out: &Path, quiet: bo
         o.scene, o.time_scale
     );
     let started = Instant::now();
-    let id = match retrieval_kit::calls::send_goal::<RetrieveObjects>(
-        &client,
-        RetrieveObjectsGoal::default(),
-        "the motion coordinator",
-    )
-    .await
-    {
-        Ok(id) => id,
-        Err(e) => {
-            eprintln!("[retrieval_launch] {e}");
-            return false;
-        }
-    };
-    let bar = progress_bar(quiet);
-    let feedback = async {
-        let mut s = Box::pin(client.feedback_stream(id));
-        let mut last = String::new();
-        while let Some(item) = futures::StreamExt::next(&mut s).await {
-            if let Ok(f) = item {
-                let line = format!(
-                    "{:>10} | removed {:>2} | attempts {:>2} | {}",
-                    f.stage, f.objects_removed, f.attempts, f.message
-                );
-                if line != last {
-                    if bar.is_hidden() {
-                        println!("  [{:>6.1} s] {line}", started.elapsed().as_secs_f64());
-                    } else {
-                        bar.set_message(line.clone());
+    // A goal dies with its coordinator: when the supervisor starts the
+    // coordinator again (--respawn), the goal is sent anew, at most this often.
+    const GOALS: u32 = 4;
+    let mut goals = 0;
+    let outcome = loop {
+        goals += 1;
+        coordinator_restarts.mark_unchanged();
+        let id = match retrieval_kit::calls::send_goal::<RetrieveObjects>(
+            &client,
+            RetrieveObjectsGoal::default(),
+            "the motion coordinator",
+        )
+        .await
+        {
+            Ok(id) => id,
+            Err(e) => {
+                eprintln!("[retrieval_launch] {e}");
+                return false;
+            }
+        };
+        let bar = progress_bar(quiet);
+        let feedback = async {
+            let mut s = Box::pin(client.feedback_stream(id));
+            let mut last = String::new();
+            while let Some(item) = futures::StreamExt::next(&mut s).await {
+                if let Ok(f) = item {
+                    let line = format!(
+                        "{:>10} | removed {:>2} | attempts {:>2} | {}",
+                        f.stage, f.objects_removed, f.attempts, f.message
+                    );
+                    if line != last {
+                        if bar.is_hidden() {
+                            println!("  [{:>6.1} s] {line}", started.elapsed().as_secs_f64());
+                        } else {
+                            bar.set_message(line.clone());
+                        }
+                        last = line;
                     }
-                    last = line;
                 }
             }
-        }
-    };
-    let result = tokio::time::timeout(Duration::from_secs(3600), client.async_request_result(id));
-    // SIGINT / SIGTERM while the retrieval runs: give up on it, and the
-    // caller stops every node (none is left running on the domain).
-    let interrupted = shutdown_signal();
-    tokio::pin!(feedback);
-    tokio::pin!(result);
-    tokio::pin!(interrupted);
-    let outcome = loop {
-        tokio::select! {
-            () = &mut feedback => {}
-            r = &mut result => break r,
-            () = &mut interrupted => {
-                bar.finish_and_clear();
-                eprintln!("[retrieval_launch] interrupted: stopping the nodes");
+        };
+        let result =
+            tokio::time::timeout(Duration::from_secs(3600), client.async_request_result(id));
+        // SIGINT / SIGTERM while the retrieval runs: give up on it, and the
+        // caller stops every node (none is left running on the domain).
+        let interrupted = shutdown_signal();
+        tokio::pin!(feedback);
+        tokio::pin!(result);
+        tokio::pin!(interrupted);
+        let restarted = coordinator_restarts.changed();
+        tokio::pin!(restarted);
+        let got = loop {
+            tokio::select! {
+                () = &mut feedback => {}
+                r = &mut result => break Some(r),
+                _ = &mut restarted => break None,
+                () = &mut interrupted => {
+                    bar.finish_and_clear();
+                    eprintln!("[retrieval_launch] interrupted: stopping the nodes");
+                    return false;
+                }
+            }
+        };
+        bar.finish_and_clear();
+        match got {
+            Some(r) => break r,
+            None if goals < GOALS => eprintln!(
+                "[retrieval_launch] the motion coordinator was started again: its goal ended with \
+                 it; sending the goal again (goal {} of at most {GOALS})",
+                goals + 1
+            ),
+            None => {
+                eprintln!(
+                    "[retrieval_launch] the motion coordinator was started again {goals} times: \
+                     giving up on the retrieval"
+                );
                 return false;
             }
         }
     };
-    bar.finish_and_clear();
     match outcome {
         Ok(Ok((_, r))) => {
             println!(

@@ -133,3 +133,52 @@ macro_rules! error {
 macro_rules! debug {
     ($logger:expr, $($arg:tt)+) => { $crate::log_at!($logger, $crate::log::Level::Debug, $($arg)+) };
 }
+
+/// Records of the libraries' `log` facade that a node's log should carry:
+/// ros2-client's service notes (a response held back until the client's
+/// response reader is discovered, or written without it), printed like the
+/// node's own lines with the library's module after the message. Other
+/// library records stay silent, as before.
+struct LibraryLog {
+    node: String,
+}
+
+impl LibraryLog {
+    const TARGET: &'static str = "ros2_client::service";
+}
+
+impl log::Log for LibraryLog {
+    fn enabled(&self, m: &log::Metadata<'_>) -> bool {
+        m.level() <= log::Level::Info && m.target().starts_with(Self::TARGET)
+    }
+
+    fn log(&self, r: &log::Record<'_>) {
+        if !self.enabled(r.metadata()) {
+            return;
+        }
+        let label = match r.level() {
+            log::Level::Error => "ERROR",
+            log::Level::Warn => "WARN",
+            _ => "INFO",
+        };
+        let nanos = ros2_client::builtin_interfaces::Time::now().to_nanos();
+        eprintln!(
+            "[{label}] [{}.{:09}] [{}]: {} ({})",
+            nanos.div_euclid(1_000_000_000),
+            nanos.rem_euclid(1_000_000_000),
+            self.node,
+            r.args(),
+            r.target()
+        );
+    }
+
+    fn flush(&self) {}
+}
+
+/// Routes the libraries' records of [`LibraryLog`] to stderr under `node`'s
+/// name (once per process; later calls do nothing).
+pub(crate) fn forward_library_logs(node: &str) {
+    if log::set_boxed_logger(Box::new(LibraryLog { node: node.into() })).is_ok() {
+        log::set_max_level(log::LevelFilter::Info);
+    }
+}

@@ -165,8 +165,15 @@ impl<P: NodeParams> RosNode<P> {
 
         let domain = domain_from_env()?;
         retrieval_msgs::register_type_hashes();
-        let context =
-            Context::with_options(ContextOptions::new().domain_id(domain)).map_err(create_err)?;
+        // ROS_AUTOMATIC_DISCOVERY_RANGE and ROS_STATIC_PEERS, as rcl reads them.
+        let (range, peers, discovery_warnings) = ros2_client::discovery_settings_from_env();
+        let context = Context::with_options(
+            ContextOptions::new()
+                .domain_id(domain)
+                .discovery_range(range)
+                .static_peers(peers.clone()),
+        )
+        .map_err(create_err)?;
         let mut options = NodeOptions::new()
             .enable_rosout(true)
             .start_parameter_services(true);
@@ -198,6 +205,7 @@ impl<P: NodeParams> RosNode<P> {
             .and_then(Level::parse)
             .unwrap_or(Level::Info);
         let logger = Logger::with_rosout(&base_name, node.logging_handle(), level);
+        crate::log::forward_library_logs(&base_name);
         let clock = crate::clock::Clock::new(node.clock());
         {
             // Message stamps follow the node's clock.
@@ -218,10 +226,20 @@ impl<P: NodeParams> RosNode<P> {
         tokio::spawn(async move {
             let _ = spinner.spin().await;
         });
+        for w in &discovery_warnings {
+            crate::warn!(this.logger, "{w}");
+        }
+        let peers: Vec<String> = peers.iter().map(ToString::to_string).collect();
         crate::info!(
             this.logger,
-            "node {} started on ROS domain {domain}",
-            this.fully_qualified_name()
+            "node {} started on ROS domain {domain}, discovery range {}{}",
+            this.fully_qualified_name(),
+            range.name(),
+            if peers.is_empty() {
+                String::new()
+            } else {
+                format!(", static peers {}", peers.join(";"))
+            }
         );
         Ok(this)
     }
