@@ -108,11 +108,7 @@ fn options() -> Result<Options, String> {
             "--verbose" => o.verbose = true,
             "--respawn" => o.respawn = Some(o.respawn.unwrap_or(Duration::from_secs(1))),
             "--respawn-delay" => {
-                let s: f64 = args
-                    .next()
-                    .ok_or("--respawn-delay needs a value")?
-                    .parse()
-                    .map_err(|e| format!("--respawn-delay: {e}"))?;
+                let s = seconds(&mut args, "--respawn-delay")?;
                 if !(0.0..=600.0).contains(&s) {
                     return Err(format!("--respawn-delay {s}: want 0 to 600 seconds"));
                 }
@@ -142,11 +138,7 @@ fn options() -> Result<Options, String> {
                 o.config_dir = args.next().ok_or("--config-dir needs a value")?.into()
             }
             "--timeout" => {
-                let s: f64 = args
-                    .next()
-                    .ok_or("--timeout needs a value")?
-                    .parse()
-                    .map_err(|e| format!("--timeout: {e}"))?;
+                let s = seconds(&mut args, "--timeout")?;
                 o.timeout = Duration::from_secs_f64(s.max(1.0));
             }
             "--ros-args" => break,
@@ -157,6 +149,14 @@ fn options() -> Result<Options, String> {
         }
     }
     Ok(o)
+}
+
+/// The number of seconds that follows `flag` on the command line.
+fn seconds(args: &mut impl Iterator<Item = String>, flag: &str) -> Result<f64, String> {
+    args.next()
+        .ok_or(format!("{flag} needs a value"))?
+        .parse()
+        .map_err(|e| format!("{flag}: {e}"))
 }
 
 /// Per-node parameters of a retrieval run: the simulator runs at the time
