@@ -255,7 +255,6 @@ def test_malformed_subscans_are_dropped_with_reasons_and_the_node_keeps_serving(
     procs.start("segmentation")
     diag, rosout = [], []
     ros.node.create_subscription(DiagnosticArray, "/diagnostics", diag.append, reliable(50))
-    ros.node.create_subscription(Log, "/rosout", rosout.append, reliable(100))
     pub = ros.node.create_publisher(SubscanSet, "/subscan_sets", reliable(10, transient=True))
     assert ros.spin_until(lambda: pub.get_subscription_count() > 0, 30)
 
@@ -285,8 +284,16 @@ def test_malformed_subscans_are_dropped_with_reasons_and_the_node_keeps_serving(
     assert "resolution_x = NaN" in log
     assert "holds no subscans" in log
     assert "subscan set 5: 1 subscans, 12 pixels accepted" in log
-    # The same reasons reach /rosout, as warnings of the node.
-    assert ros.spin_until(lambda: any(m.name == "segmentation" and m.level == Log.WARN and "subscan set 2 dropped" in m.msg for m in rosout), 10)
+    # The same reasons reach /rosout, as warnings of the node, and stay in
+    # its history (rcl's rosout QoS: transient local, 1000 deep) for a
+    # console that subscribes after them, as rqt_console or
+    # `ros2 topic echo /rosout` started late would.
+    ros.node.create_subscription(Log, "/rosout", rosout.append, reliable(100, transient=True))
+
+    def warned(n):
+        return any(m.name == "segmentation" and m.level == Log.WARN and f"subscan set {n} dropped" in m.msg for m in rosout)
+
+    assert ros.spin_until(lambda: all(warned(n) for n in (1, 2, 3, 4)), 15), [m.msg for m in rosout]
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])

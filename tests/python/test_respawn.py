@@ -43,11 +43,19 @@ def children_of(pid):
 @pytest.mark.parametrize("victim", ["gus", "image_coordinator", "segmentation", "retrieval_planner",
                                     "motion_coordinator"])
 def test_a_node_killed_mid_retrieval_is_started_again_and_the_retrieval_goes_on(domain_id, ros, tmp_path, victim):
+    from sensor_msgs.msg import JointState
     from std_msgs.msg import String
 
-    logs = []
+    logs, hand = [], []
     ros.node.create_subscription(String, "/scene_sim/truth_log", lambda m: logs.append(json.loads(m.data)),
                                  reliable(1, transient=True))
+    ros.node.create_subscription(JointState, "/hand_arm/joint_states", lambda m: hand.append(list(m.position)),
+                                 reliable(10))
+
+    def hand_away():
+        # The arm starts at its safe position: away is away from the first state.
+        return len(hand) > 1 and max(abs(a - b) for a, b in zip(hand[-1], hand[0])) > 0.01
+
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id))
     out = tmp_path / "run"
     launcher = subprocess.Popen([str(BIN_DIR / "retrieval_launch"), "--config-dir", str(REPO / "config"),
@@ -58,6 +66,11 @@ def test_a_node_killed_mid_retrieval_is_started_again_and_the_retrieval_goes_on(
     try:
         # Work left: the first object is gone, two are on the table.
         assert ros.spin_until(lambda: logs and len(logs[-1]["removed"]) == 1, 240), logs[-1:] or "no truth log"
+        if victim == "motion_coordinator":
+            # Killed with the hand away from its safe position (at the
+            # drop-off or on its way back): the new coordinator must bring
+            # it back before the scanner may move (the interlock).
+            assert hand_away(), hand[-1:]
         before = children_of(launcher.pid)
         assert victim in before, before
         killed = before[victim]

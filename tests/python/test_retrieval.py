@@ -222,6 +222,30 @@ def test_the_interlock_keeps_one_arm_out_of_the_workspace_at_a_time(procs, ros):
     assert out("hand").error_code == 0
 
 
+def test_a_retrieval_that_finds_the_hand_away_from_its_safe_position_brings_it_back_first(procs, ros):
+    """As a coordinator started again after dying mid-motion finds it: the
+    hand arm at rest out in the cell. The scanner may not move until the hand
+    is home (the interlock), so the goal first brings the hand up, to the
+    drop-off (releasing whatever it might hold) and home, then retrieves."""
+    from test_arm_driver import Arms
+
+    start_all(procs, "single")
+    logs = truth_log(ros)
+    arms = Arms(ros)
+    home = arms.joints("hand")
+    away = [v + 0.15 for v in home.values()]
+    assert arms.follow("hand", list(home), [(1.0, away, None)])[1].error_code == 0
+    stages = []
+    r = retrieve(ros, feedback=lambda f: stages.append(f.feedback.stage))
+    assert r.success and r.objects_removed == 1, r.message
+    assert stages[0] == "recovering", stages[:5]
+    log = procs.log("motion_coordinator")
+    assert "found at rest away from its safe position" in log, log[-3000:]
+    assert "back to the safe position" in log, log[-3000:]
+    assert ros.spin_until(lambda: logs and len(logs[-1]["removed"]) == 1, 10), logs[-1:]
+    assert logs[-1]["collisions"] == [], logs[-1]
+
+
 def test_a_planner_killed_mid_task_and_restarted_resumes_from_a_rescan(procs, ros):
     import signal
 

@@ -23,7 +23,7 @@ use std::time::{Duration, Instant};
 
 use arm_client::{Arm, FreeMove};
 use futures::StreamExt;
-use motion_coordinator::queue::{QueueError, Step, hand_arm, motion_queue};
+use motion_coordinator::queue::{QueueError, Step, hand_arm, motion_queue, recovery_queue};
 use motion_coordinator::report::{Attempt, RunReport, ScanRow, object_row};
 use motion_coordinator::{Area, Params};
 use retrieval_geometry::joint_trajectory::{self, LineTiming};
@@ -423,6 +423,127 @@ async fn back_off(shared: &Shared, at: &Iso3, open: bool, p: &Params) {
     }
 }
 
+/// Whether two joint vectors agree within `tolerance` on every joint.
+fn same_joints(a: &Joints, b: &Joints, tolerance: f64) -> bool {
+    a.iter().zip(b).all(|(x, y)| (x - y).abs() < tolerance)
+}
+
+/// The hand arm's joints once it is at rest: unchanged (0.1 mrad) over half
+/// a second of joint states, waiting up to `max_wait` seconds (real time).
+/// A trajectory sent before this goal (by a coordinator that died during
+/// it) may still be running; the arm's driver takes no other until it ends.
+async fn at_rest(shared: &Shared, max_wait: f64) -> Result<Joints, String> {
+    let started = Instant::now();
+    let mut last = shared.arm.joints(10.0).await?;
+    let mut still_since = Instant::now();
+    loop {
+        tokio::time::sleep(Duration::from_millis(100)).await;
+        let q = shared.arm.joints(10.0).await?;
+        if !same_joints(&q, &last, 1e-4) {
+            (last, still_since) = (q, Instant::now());
+        } else if still_since.elapsed() >= Duration::from_millis(500) {
+            return Ok(q);
+        }
+        if started.elapsed().as_secs_f64() > max_wait {
+            return Err(format!(
+                "the hand arm was still moving after {max_wait:.0} s"
+            ));
+        }
+    }
+}
+
+/// Makes sure the hand arm is at its safe position before a goal moves
+/// anything: where a goal finds it elsewhere (this node was started again
+/// after dying mid-motion), it waits for the arm to come to rest and brings
+/// the hand back through [`recovery_queue`]; when that queue is out of
+/// reach, it opens the hand and moves to the safe position. Returns what it
+/// did, `None` when the arm was already there.
+async fn recover(shared: &Shared, p: &Params) -> Result<Option<String>, String> {
+    let safe = safe_joints(p)?;
+    if same_joints(&shared.arm.joints(10.0).await?, &safe, 1e-3) {
+        return Ok(None);
+    }
+    let current = at_rest(shared, 120.0).await?;
+    if same_joints(&current, &safe, 1e-3) {
+        return Ok(None);
+    }
+    let arm = hand_arm(&p.hand_arm_base);
+    let at = arm.forward(&current);
+    let v = at.translation.vector;
+    let found = format!(
+        "the hand arm was found at rest away from its safe position, at ({:.3}, {:.3}, {:.3}) m",
+        v.x, v.y, v.z
+    );
+    let drop = Vec3::new(p.drop_off[0], p.drop_off[1], p.drop_off[2]);
+    let steps = match recovery_queue(&at, drop, &arm, p) {
+        Ok(q) => q,
+        Err(QueueError::Rejected(m) | QueueError::Unreachable(m)) => {
+            warn!(
+                shared.logger,
+                "{found}; the way up and to the drop-off is not possible ({m}): opening the hand and moving to the safe position"
+            );
+            hand_cmd(
+                shared,
+                HandCommandRequest {
+                    command: HandCommandRequest::OPEN,
+                    ..Default::default()
+                },
+            )
+            .await?;
+            to_safe(shared).await?;
+            return Ok(Some(format!(
+                "{found}; opened the hand there and moved to the safe position"
+            )));
+        }
+    };
+    warn!(
+        shared.logger,
+        "{found}; backing off {:.0} mm up, releasing at the drop-off whatever the hand holds, and returning to the safe position",
+        p.back_off * 1e3
+    );
+    for step in &steps {
+        match step {
+            Step::Line {
+                phase,
+                from,
+                to,
+                speed,
+                guarded,
+                ..
+            } => {
+                let r = line(shared, from, to, *speed, *guarded, p)
+                    .await
+                    .map_err(|e| format!("{phase}: {e}"))?;
+                if let Some(why) = r.stopped {
+                    warn!(
+                        shared.logger,
+                        "unexpected contact during {phase}: {why}; backing off"
+                    );
+                    back_off(shared, &r.at, true, p).await;
+                    return Err(format!("{phase}: stopped by an {why}"));
+                }
+            }
+            Step::Open => {
+                hand_cmd(
+                    shared,
+                    HandCommandRequest {
+                        command: HandCommandRequest::OPEN,
+                        ..Default::default()
+                    },
+                )
+                .await?;
+            }
+            Step::Retreat => to_safe(shared)
+                .await
+                .map_err(|e| format!("recovery: retreat: {e}"))?,
+            Step::Preshape { .. } | Step::Close => {}
+        }
+    }
+    Ok(Some(format!(
+        "{found}; brought it up, released at the drop-off, and back to the safe position"
+    )))
+}
+
 /// Whether every finger's inner sensor feels at least `threshold`.
 fn all_inner(t: &TactileState, threshold: f64) -> bool {
     !t.inner_contacts.is_empty() && t.inner_contacts.iter().all(|f| *f >= threshold)
@@ -475,6 +596,16 @@ async fn execute(
             return outcome_result(ExecuteGraspResult::OUTCOME_UNREACHABLE, m);
         }
     };
+    match recover(shared, &p).await {
+        Ok(Some(done)) => info!(shared.logger, "before the grasp: {done}"),
+        Ok(None) => {}
+        Err(e) => {
+            return outcome_result(
+                ExecuteGraspResult::OUTCOME_ABORTED,
+                format!("the hand arm could not be brought to its safe position first: {e}"),
+            );
+        }
+    }
     let n = queue.len();
     let mut holding = false;
     for (k, step) in queue.iter().enumerate() {
@@ -862,6 +993,32 @@ async fn retrieve(
     };
     // The scene of the last scan less the objects taken since (after successes).
     let mut carried: Option<SceneObjects> = None;
+    if !same_joints(
+        &shared.arm.joints(10.0).await.unwrap_or_default(),
+        &safe_joints(&p).unwrap_or_default(),
+        1e-3,
+    ) {
+        let _ = server
+            .publish_feedback(
+                executing.clone(),
+                fb(
+                    "recovering",
+                    &result,
+                    0,
+                    "bringing the hand arm to its safe position".into(),
+                ),
+            )
+            .await;
+    }
+    match recover(shared, &p).await {
+        Ok(Some(done)) => info!(shared.logger, "before the retrieval: {done}"),
+        Ok(None) => {}
+        Err(e) => {
+            result.message =
+                format!("stopped: the hand arm could not be brought to its safe position: {e}");
+            return result;
+        }
+    }
     let final_message;
     loop {
         let fresh = carried.is_none();

@@ -140,20 +140,7 @@ pub fn motion_queue(
         ("transport", &turned, &above_drop),
         ("descent to the drop-off", &above_drop, &drop),
     ];
-    let mut q: Joints = [0.0, 0.8, -0.8, 0.0, 0.8, 0.0];
-    for (name, from, to) in lines {
-        // Every line is checked at its ends and at eight points between.
-        for k in 0..=9 {
-            let s = f64::from(k) / 9.0;
-            let pose = Iso3::from_parts(
-                (from.translation.vector * (1.0 - s) + to.translation.vector * s).into(),
-                from.rotation,
-            );
-            q = arm.inverse(&pose, &q, p.wrist_margin).map_err(|e| {
-                QueueError::Unreachable(format!("the {name} line at {:.0} % is {e}", s * 100.0))
-            })?;
-        }
-    }
+    check_lines(&lines, arm, p)?;
     Ok(vec![
         Step::Preshape {
             aperture: pre,
@@ -201,6 +188,95 @@ pub fn motion_queue(
             guarded: false,
             holding: true,
         },
+        Step::Open,
+        Step::Retreat,
+    ])
+}
+
+/// Every line of `lines` (name, from, to) checked against `arm`'s inverse
+/// kinematics at its ends and at eight points between.
+fn check_lines(
+    lines: &[(&str, &Iso3, &Iso3)],
+    arm: &Puma560,
+    p: &crate::Params,
+) -> Result<(), QueueError> {
+    let mut q: Joints = [0.0, 0.8, -0.8, 0.0, 0.8, 0.0];
+    for (name, from, to) in lines {
+        for k in 0..=9 {
+            let s = f64::from(k) / 9.0;
+            let pose = Iso3::from_parts(
+                (from.translation.vector * (1.0 - s) + to.translation.vector * s).into(),
+                from.rotation,
+            );
+            q = arm.inverse(&pose, &q, p.wrist_margin).map_err(|e| {
+                QueueError::Unreachable(format!("the {name} line at {:.0} % is {e}", s * 100.0))
+            })?;
+        }
+    }
+    Ok(())
+}
+
+/// The queue that brings the hand back from `at`, where a goal found it
+/// away from its safe position (a coordinator started again after dying
+/// mid-motion): `back_off` straight up, the wrist turned to the carrying
+/// posture, a guarded line across to above the drop-off at that height (or
+/// the drop-off's, when higher), down, release, and the safe position. The
+/// hand is released at the drop-off whatever it holds: its driver reports
+/// no state to ask, and an empty hand opens there harmlessly.
+pub fn recovery_queue(
+    at: &Iso3,
+    drop_off: Vec3,
+    arm: &Puma560,
+    p: &crate::Params,
+) -> Result<Vec<Step>, QueueError> {
+    if !(at.translation.vector.iter().all(|v| v.is_finite())) {
+        return Err(QueueError::Rejected("the hand's pose is not finite".into()));
+    }
+    let high = (at.translation.z + p.back_off).max(drop_off.z);
+    let up = Iso3::from_parts(
+        nalgebra::Translation3::new(at.translation.x, at.translation.y, high),
+        at.rotation,
+    );
+    let carry = retrieval_geometry::puma560::tool_down(drop_off, 0.0).rotation;
+    let turned = Iso3::from_parts(up.translation, carry);
+    let above_drop = Iso3::from_parts(
+        nalgebra::Translation3::new(drop_off.x, drop_off.y, high),
+        carry,
+    );
+    let drop = Iso3::from_parts(drop_off.into(), carry);
+    check_lines(
+        &[
+            ("back-off", at, &up),
+            ("transport", &turned, &above_drop),
+            ("descent to the drop-off", &above_drop, &drop),
+        ],
+        arm,
+        p,
+    )?;
+    let line = |phase, from: &Iso3, to: &Iso3, speed, guarded| Step::Line {
+        phase,
+        from: *from,
+        to: *to,
+        speed,
+        guarded,
+        holding: false,
+    };
+    Ok(vec![
+        line("recovery: back-off", at, &up, p.approach_speed, false),
+        line(
+            "recovery: transport",
+            &turned,
+            &above_drop,
+            p.transport_speed,
+            true,
+        ),
+        line(
+            "recovery: descent",
+            &above_drop,
+            &drop,
+            p.transport_speed,
+            false,
+        ),
         Step::Open,
         Step::Retreat,
     ])
@@ -256,6 +332,54 @@ mod tests {
                 ..
             }
         ));
+    }
+
+    #[test]
+    fn a_hand_found_mid_motion_is_brought_up_to_the_drop_off_and_home() {
+        let p = crate::Params::default();
+        let arm = hand_arm(&p.hand_arm_base);
+        let drop = Vec3::new(p.drop_off[0], p.drop_off[1], p.drop_off[2]);
+        let at = tool_down(Vec3::new(0.05, 0.0, 0.12), 0.3);
+        let q = recovery_queue(&at, drop, &arm, &p).expect("reachable");
+        let phases: Vec<&str> = q.iter().map(Step::phase).collect();
+        assert_eq!(
+            phases,
+            [
+                "recovery: back-off",
+                "recovery: transport",
+                "recovery: descent",
+                "release",
+                "retreat"
+            ]
+        );
+        let Step::Line { to, guarded, .. } = &q[0] else {
+            panic!("{q:?}")
+        };
+        assert!(!guarded);
+        assert!(
+            (to.translation.z - 0.3).abs() < 1e-12,
+            "up to the drop-off's height: {to:?}"
+        );
+        let Step::Line {
+            from, to, guarded, ..
+        } = &q[1]
+        else {
+            panic!("{q:?}")
+        };
+        assert!(guarded);
+        assert!((from.translation.z - to.translation.z).abs() < 1e-12);
+        // High already: straight up by the back-off distance.
+        let high = tool_down(Vec3::new(0.05, 0.0, 0.4), 0.3);
+        let q = recovery_queue(&high, drop, &arm, &p).expect("reachable");
+        let Step::Line { to, .. } = &q[0] else {
+            panic!("{q:?}")
+        };
+        assert!((to.translation.z - (0.4 + p.back_off)).abs() < 1e-12);
+        // Out of reach: refused with the line that is.
+        let far = tool_down(Vec3::new(1.5, 0.0, 0.2), 0.0);
+        assert!(
+            matches!(recovery_queue(&far, drop, &arm, &p), Err(QueueError::Unreachable(m)) if m.contains("back-off"))
+        );
     }
 
     #[test]
