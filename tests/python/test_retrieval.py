@@ -67,6 +67,11 @@ def test_scenes_are_cleared_without_true_collisions(procs, ros, tmp_path, scene,
     assert {"scanning", "planning", "executing"} <= set(stages)
     report = (tmp_path / "report.md").read_text()
     assert f"| {count} |" in report and "succeeded" in report
+    # No node warned: every service request (Rust clients' too) carried the
+    # identity a server answers, every response found its client.
+    for name in ("scene_sim", "gus", "image_coordinator", "segmentation", "retrieval_planner", "motion_coordinator"):
+        warnings = [l for l in procs.log(name).splitlines() if "[WARN]" in l or "[ERROR]" in l]
+        assert warnings == [], (name, warnings[:5])
 
 
 def test_with_rescan_after_success_every_retrieval_is_followed_by_a_scan(procs, ros):

@@ -1246,7 +1246,24 @@ async fn retrieve(
             .await;
         let plan_figure = newest_plan_figure(&p.report_dir, plan.set_id);
         let t2 = Instant::now();
-        let r = execute(shared, &plan, |_, _| {}).await;
+        // The motion's phases go out as feedback while it runs ("cylindrical,
+        // top: lift"), so a client sees where the hand is in the queue.
+        let (phases, mut phase_rx) = mpsc::unbounded_channel::<String>();
+        let motion = execute(shared, &plan, move |phase, _| {
+            let _ = phases.send(phase.to_string());
+        });
+        tokio::pin!(motion);
+        let r = loop {
+            tokio::select! {
+                r = &mut motion => break r,
+                Some(phase) = phase_rx.recv() => {
+                    let message = format!("{}: {phase}", grasp_name(&plan));
+                    let _ = server
+                        .publish_feedback(executing.clone(), fb("executing", &result, plan.object_id, message))
+                        .await;
+                }
+            }
+        };
         report.stage_seconds[3] += t2.elapsed().as_secs_f64();
         report.attempts.push(Attempt {
             set_id: plan.set_id,
