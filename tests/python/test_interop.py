@@ -291,7 +291,7 @@ def test_malformed_subscans_are_dropped_with_reasons_and_the_node_keeps_serving(
     ros.node.create_subscription(Log, "/rosout", rosout.append, reliable(100, transient=True))
 
     def warned(n):
-        return any(m.name == "segmentation" and m.level == Log.WARN and f"subscan set {n} dropped" in m.msg for m in rosout)
+        return any(m.name == "segmentation" and m.level == Log.WARN and f"subscan_sets: dropped: subscan set {n}:" in m.msg for m in rosout)
 
     assert ros.spin_until(lambda: all(warned(n) for n in (1, 2, 3, 4)), 15), [m.msg for m in rosout]
 

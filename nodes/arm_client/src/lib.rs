@@ -20,9 +20,9 @@ use futures::StreamExt;
 use retrieval_geometry::joint_trajectory::{self, Point};
 use retrieval_geometry::puma560::Joints;
 use retrieval_kit::clock::Clock;
-use retrieval_kit::log::Logger;
+use retrieval_kit::diagnostics::Health;
 use retrieval_kit::node::ActionClientOf;
-use retrieval_kit::{NodeError, RosNode, qos, warn};
+use retrieval_kit::{NodeError, RosNode, qos};
 use retrieval_msgs::builtin_interfaces;
 use retrieval_msgs::control_msgs::{
     FollowJointTrajectory, FollowJointTrajectoryGoal, FollowJointTrajectoryResult,
@@ -72,11 +72,14 @@ impl Arm {
     /// The client of the arm `prefix` (`hand_arm`: `hand_arm/follow_joint_trajectory`,
     /// `hand_arm/joint_states`) with its six `joint_names` in kinematic
     /// order; `what` names it in errors ("the hand arm").
+    /// Each joint state is counted on `health` (input `<prefix>/joint_states`):
+    /// one without finite positions of the six joints is dropped with the reason.
     pub fn new<P: retrieval_kit::NodeParams>(
         node: &mut RosNode<P>,
         prefix: &str,
         joint_names: [String; 6],
         what: &str,
+        health: Arc<Health>,
     ) -> Result<Self, NodeError> {
         let action = node
             .action_client::<FollowJointTrajectory>(&format!("{prefix}/follow_joint_trajectory"))?;
@@ -87,8 +90,8 @@ impl Arm {
             sub,
             Arc::clone(&state),
             joint_names.clone(),
-            node.logger.clone(),
-            what.to_string(),
+            health,
+            format!("{prefix}/joint_states"),
         );
         Ok(Self {
             what: what.to_string(),
@@ -298,31 +301,36 @@ fn spawn_state_reader(
     sub: ros2_client::Subscription<JointState>,
     state: Arc<State>,
     names: [String; 6],
-    logger: Logger,
-    what: String,
+    health: Arc<Health>,
+    input: String,
 ) {
     tokio::spawn(async move {
-        let mut warned = false;
         let mut s = Box::pin(sub.async_stream());
         while let Some(item) = s.next().await {
-            let Ok((msg, _)) = item else { continue };
+            let msg = match item {
+                Ok((msg, _)) => msg,
+                Err(e) => {
+                    health.reject(&input, format!("undecodable joint state: {e:?}"));
+                    continue;
+                }
+            };
             match positions_of(&msg, &names) {
                 Some(q) => {
+                    health.accept(&input);
                     if let Ok(mut j) = state.joints.lock() {
                         *j = Some(q);
                     }
                     state.count.fetch_add(1, Ordering::SeqCst);
                     state.changed.notify_waiters();
                 }
-                None if !warned => {
-                    warned = true;
-                    warn!(
-                        logger,
-                        "a joint state of {what} without finite positions of {names:?} (it has {:?}): ignored",
-                        msg.name
-                    );
-                }
-                None => {}
+                None => health.reject(
+                    &input,
+                    format!(
+                        "a joint state without finite positions of {names:?} (it names {:?}, {} positions)",
+                        msg.name,
+                        msg.position.len()
+                    ),
+                ),
             }
         }
     });

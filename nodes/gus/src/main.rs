@@ -14,9 +14,8 @@ use std::time::{Duration, Instant};
 use futures::StreamExt;
 use gus::{Assembler, Params, SubscanGeometry};
 use retrieval_geometry::{iso_from_pose, pose_from_iso, pose_is_finite};
-use retrieval_kit::diagnostics::{self, InputHealth};
-use retrieval_kit::{RosNode, info, node::shutdown_signal, qos, warn};
-use retrieval_msgs::diagnostic_msgs::DiagnosticArray;
+use retrieval_kit::diagnostics::Health;
+use retrieval_kit::{RosNode, info, node::shutdown_signal, qos};
 use retrieval_msgs::msg::{ScanTrigger, StripeFrame, Subscan};
 use retrieval_msgs::std_msgs::Header;
 
@@ -42,7 +41,7 @@ async fn main() -> ExitCode {
         node.subscription::<ScanTrigger>("scan_trigger", qos::commands()),
         node.subscription::<StripeFrame>("stripe_frames", qos::sensor_stream()),
         node.publisher::<Subscan>("subscans", qos::commands()),
-        node.publisher::<DiagnosticArray>("/diagnostics", qos::diagnostics()),
+        node.health(),
     );
     let (triggers, frames, out, diag) = match endpoints {
         (Ok(t), Ok(f), Ok(o), Ok(d)) => (t, f, o, d),
@@ -52,14 +51,11 @@ async fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
-    let mut trig_health = InputHealth::default();
-    let mut frame_health = InputHealth::default();
     let mut open: Option<Open> = None;
     let mut early: Vec<StripeFrame> = Vec::new();
     let mut trig_stream = Box::pin(triggers.async_stream());
     let mut frame_stream = Box::pin(frames.async_stream());
     let mut tick = tokio::time::interval(Duration::from_millis(50));
-    let mut diag_tick = tokio::time::interval(Duration::from_secs(1));
     let shutdown = shutdown_signal();
     tokio::pin!(shutdown);
     let res_z = node.params.get().scanner.resolution_z();
@@ -111,12 +107,6 @@ async fn main() -> ExitCode {
         let params = node.params.get();
         tokio::select! {
             _ = &mut shutdown => break,
-            _ = diag_tick.tick() => {
-                let _ = diag.publish(diagnostics::array(vec![
-                    trig_health.status("gus", "scan_trigger"),
-                    frame_health.status("gus", "stripe_frames"),
-                ]));
-            }
             _ = tick.tick() => {
                 let now = Instant::now();
                 let due = open.as_ref().is_some_and(|o| {
@@ -133,15 +123,14 @@ async fn main() -> ExitCode {
                 let t = match item {
                     Ok((t, _)) => t,
                     Err(e) => {
-                        trig_health.reject(format!("undecodable trigger: {e:?}"));
-                        warn!(node.logger, "undecodable trigger dropped: {e:?}");
+                        diag.reject("scan_trigger", format!("undecodable trigger: {e:?}"));
                         continue;
                     }
                 };
                 match t.command {
                     ScanTrigger::START => match geometry_of(&t) {
                         Ok(g) => {
-                            trig_health.accept();
+                            diag.accept("scan_trigger");
                             if let Some(o) = open.take() {
                                 publish(o, &node.logger, "superseded by a new START");
                             }
@@ -150,36 +139,27 @@ async fn main() -> ExitCode {
                             let mut o = Open { trigger: t, asm, opened: Instant::now(), stop_deadline: None, busy: Duration::ZERO };
                             for f in std::mem::take(&mut early) {
                                 if f.set_id == o.trigger.set_id && f.subscan_index == o.trigger.subscan_index {
-                                    add(&mut o, &f, &mut frame_health, &node.logger);
+                                    add(&mut o, &f, &diag);
                                 }
                             }
                             open = Some(o);
                         }
-                        Err(reason) => {
-                            trig_health.reject(reason.clone());
-                            warn!(node.logger, "START trigger {}/{} dropped: {reason}", t.set_id, t.subscan_index);
-                        }
+                        Err(reason) => diag.reject("scan_trigger", format!("START trigger {}/{}: {reason}", t.set_id, t.subscan_index)),
                     },
                     ScanTrigger::STOP => {
                         match open.as_mut() {
                             Some(o) if o.trigger.set_id == t.set_id && o.trigger.subscan_index == t.subscan_index => {
-                                trig_health.accept();
+                                diag.accept("scan_trigger");
                                 o.stop_deadline = Some(Instant::now() + Duration::from_secs_f64(params.late_frame_grace));
                                 if o.asm.frames_received >= o.trigger.frames_expected
                                     && let Some(o) = open.take() {
                                     publish(o, &node.logger, "stopped");
                                 }
                             }
-                            _ => {
-                                trig_health.reject(format!("STOP for {}/{} with no such subscan open", t.set_id, t.subscan_index));
-                                warn!(node.logger, "STOP {}/{} ignored: no such subscan is open", t.set_id, t.subscan_index);
-                            }
+                            _ => diag.reject("scan_trigger", format!("STOP for {}/{} with no such subscan open", t.set_id, t.subscan_index)),
                         }
                     }
-                    c => {
-                        trig_health.reject(format!("unknown trigger command {c}"));
-                        warn!(node.logger, "trigger with unknown command {c} dropped");
-                    }
+                    c => diag.reject("scan_trigger", format!("unknown trigger command {c}")),
                 }
             }
             item = frame_stream.next() => {
@@ -187,14 +167,13 @@ async fn main() -> ExitCode {
                 let f = match item {
                     Ok((f, _)) => f,
                     Err(e) => {
-                        frame_health.reject(format!("undecodable frame: {e:?}"));
-                        warn!(node.logger, "undecodable stripe frame dropped: {e:?}");
+                        diag.reject("stripe_frames", format!("undecodable frame: {e:?}"));
                         continue;
                     }
                 };
                 match open.as_mut() {
                     Some(o) if o.trigger.set_id == f.set_id && o.trigger.subscan_index == f.subscan_index => {
-                        add(o, &f, &mut frame_health, &node.logger);
+                        add(o, &f, &diag);
                         if o.stop_deadline.is_some() && o.asm.frames_received >= o.trigger.frames_expected
                             && let Some(o) = open.take() {
                             publish(o, &node.logger, "stopped");
@@ -215,12 +194,7 @@ async fn main() -> ExitCode {
     ExitCode::SUCCESS
 }
 
-fn add(
-    o: &mut Open,
-    f: &StripeFrame,
-    health: &mut InputHealth,
-    logger: &retrieval_kit::log::Logger,
-) {
+fn add(o: &mut Open, f: &StripeFrame, health: &Health) {
     let img = &f.image;
     let checked = o
         .asm
@@ -249,14 +223,14 @@ fn add(
             r
         });
     match checked {
-        Ok(_) => health.accept(),
-        Err(e) => {
-            health.reject(e.to_string());
-            warn!(
-                logger,
-                "stripe frame {}/{}/{} dropped: {e}", f.set_id, f.subscan_index, f.frame_index
-            );
-        }
+        Ok(_) => health.accept("stripe_frames"),
+        Err(e) => health.reject(
+            "stripe_frames",
+            format!(
+                "stripe frame {}/{}/{}: {e}",
+                f.set_id, f.subscan_index, f.frame_index
+            ),
+        ),
     }
 }
 

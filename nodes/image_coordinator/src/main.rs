@@ -69,27 +69,64 @@ async fn main() -> ExitCode {
     code
 }
 
+/// The largest range image a subscan may carry, pixels (segmentation's
+/// default `max_pixels`).
+const MAX_SUBSCAN_PIXELS: u64 = 1 << 24;
+
+/// Why a subscan from GUS cannot be used, if it cannot: its range image
+/// not a well-formed 32FC1 image, or a resolution that is not a finite
+/// positive number.
+fn subscan_problem(s: &Subscan) -> Option<String> {
+    if let Err(e) =
+        retrieval_kit::image::check_layout(&s.range_image, "32FC1", 4, MAX_SUBSCAN_PIXELS)
+    {
+        return Some(format!("range image: {e}"));
+    }
+    for (name, v) in [
+        ("resolution_x", s.resolution_x),
+        ("resolution_y", s.resolution_y),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Some(format!("{name} = {v} is not a finite positive number"));
+        }
+    }
+    None
+}
+
 async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError> {
     let server = Arc::new(node.action_server::<ScanRegion>("scan_region")?);
     let joint_names = node.params.get().joint_names();
-    let arm = Arm::new(node, "scanner_arm", joint_names, "the scanner arm")?;
+    let health = node.health()?;
+    let arm = Arm::new(
+        node,
+        "scanner_arm",
+        joint_names,
+        "the scanner arm",
+        Arc::clone(&health),
+    )?;
     let laser = node.client::<SetLaser>("scanner/laser")?;
     let triggers = node.publisher::<ScanTrigger>("scan_trigger", qos::commands())?;
     let sets = node.publisher::<SubscanSet>("subscan_sets", qos::results())?;
     let subscans = node.subscription::<Subscan>("subscans", qos::commands())?;
     let (tx, rx) = mpsc::unbounded_channel();
     let logger = node.logger.clone();
-    tokio::spawn({
-        let logger = logger.clone();
-        async move {
-            let mut s = Box::pin(subscans.async_stream());
-            while let Some(item) = s.next().await {
-                match item {
-                    Ok((m, _)) => {
+    // Subscans from GUS: well-formed ones go to the scan that waits for
+    // them; the others are dropped with the reason (counted on /diagnostics).
+    tokio::spawn(async move {
+        let mut s = Box::pin(subscans.async_stream());
+        while let Some(item) = s.next().await {
+            match item {
+                Ok((m, _)) => match subscan_problem(&m) {
+                    None => {
+                        health.accept("subscans");
                         let _ = tx.send(m);
                     }
-                    Err(e) => warn!(logger, "undecodable subscan dropped: {e:?}"),
-                }
+                    Some(why) => health.reject(
+                        "subscans",
+                        format!("subscan {} of set {}: {why}", m.subscan_index, m.set_id),
+                    ),
+                },
+                Err(e) => health.reject("subscans", format!("undecodable subscan: {e:?}")),
             }
         }
     });

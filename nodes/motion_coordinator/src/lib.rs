@@ -210,6 +210,101 @@ mod tests {
     }
 }
 
+/// Why a scene on `scene_objects` cannot be used, if it cannot: two
+/// objects with one id, or an object whose pose or size is not finite (or
+/// whose size is not positive). Segmentation never sends such a scene; a
+/// scan whose scene is dropped times out and is scanned again.
+pub fn scene_problem(scene: &retrieval_msgs::msg::SceneObjects) -> Option<String> {
+    let mut ids = std::collections::BTreeSet::new();
+    for o in &scene.objects {
+        if !ids.insert(o.id) {
+            return Some(format!("object id {} appears twice", o.id));
+        }
+        let pose = [o.x, o.y, o.z, o.phi, o.theta, o.psi];
+        if !pose.iter().all(|v| v.is_finite()) {
+            return Some(format!("object {}: its pose is not finite", o.id));
+        }
+        if ![o.a1, o.a2, o.a3, o.e1, o.e2]
+            .iter()
+            .all(|v| v.is_finite() && *v > 0.0)
+        {
+            return Some(format!(
+                "object {}: sizes and squareness must be finite positive numbers",
+                o.id
+            ));
+        }
+    }
+    None
+}
+
+/// Why a tactile reading cannot be used, if it cannot: no fingers, the
+/// outer and inner sensors of different counts, or a force that is not a
+/// finite number of at least zero.
+pub fn tactile_problem(t: &retrieval_msgs::msg::TactileState) -> Option<String> {
+    if t.outer_contacts.is_empty() || t.outer_contacts.len() != t.inner_contacts.len() {
+        return Some(format!(
+            "{} outer and {} inner sensors: one of each per finger is expected",
+            t.outer_contacts.len(),
+            t.inner_contacts.len()
+        ));
+    }
+    let forces = t.outer_contacts.iter().chain(&t.inner_contacts);
+    if let Some(f) = forces.clone().find(|f| !(f.is_finite() && **f >= 0.0)) {
+        return Some(format!(
+            "a force of {f} N: forces are finite and at least 0"
+        ));
+    }
+    None
+}
+
+#[cfg(test)]
+mod input_tests {
+    use super::*;
+    use retrieval_msgs::msg::{SceneObject, SceneObjects, TactileState};
+
+    fn object(id: u32) -> SceneObject {
+        SceneObject {
+            id,
+            a1: 0.02,
+            a2: 0.02,
+            a3: 0.03,
+            e1: 0.1,
+            e2: 1.0,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn malformed_scenes_and_readings_are_named() {
+        let mut scene = SceneObjects {
+            objects: vec![object(1), object(2)],
+            ..Default::default()
+        };
+        assert_eq!(scene_problem(&scene), None);
+        scene.objects[1].id = 1;
+        assert!(scene_problem(&scene).is_some_and(|m| m.contains("twice")));
+        scene.objects[1].id = 2;
+        scene.objects[1].x = f64::NAN;
+        assert!(scene_problem(&scene).is_some_and(|m| m.contains("object 2: its pose")));
+        scene.objects[1].x = 0.0;
+        scene.objects[1].a2 = -1.0;
+        assert!(scene_problem(&scene).is_some_and(|m| m.contains("finite positive")));
+        let mut t = TactileState {
+            outer_contacts: vec![0.0; 3],
+            inner_contacts: vec![0.1; 3],
+            ..Default::default()
+        };
+        assert_eq!(tactile_problem(&t), None);
+        t.inner_contacts.pop();
+        assert!(tactile_problem(&t).is_some_and(|m| m.contains("3 outer and 2 inner")));
+        t.inner_contacts.push(f64::INFINITY);
+        assert!(tactile_problem(&t).is_some_and(|m| m.contains("inf N")));
+        t.inner_contacts[2] = -0.5;
+        assert!(tactile_problem(&t).is_some_and(|m| m.contains("-0.5 N")));
+        assert!(tactile_problem(&TactileState::default()).is_some());
+    }
+}
+
 /// An axis-aligned rectangle of the table, world frame: centre and lengths.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Area {

@@ -100,9 +100,16 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
     let tactile_sub = node.subscription::<TactileState>("tactile", qos::sensor_stream())?;
     let (tx, rx) = mpsc::unbounded_channel();
     let joint_names = node.params.get().joint_names();
+    let health = node.health()?;
     let shared = Arc::new(Shared {
         params: node.params.clone(),
-        arm: Arm::new(node, "hand_arm", joint_names, "the hand arm")?,
+        arm: Arm::new(
+            node,
+            "hand_arm",
+            joint_names,
+            "the hand arm",
+            Arc::clone(&health),
+        )?,
         hand: node.client::<HandCommand>("hand/command")?,
         scan: node.action_client::<ScanRegion>("scan_region")?,
         planner: node.client::<PlanGrasp>("retrieval_planner/plan")?,
@@ -115,21 +122,42 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
         logger: node.logger.clone(),
         clock: node.clock.clone(),
     });
-    tokio::spawn(async move {
-        let mut s = Box::pin(scenes_sub.async_stream());
-        while let Some(item) = s.next().await {
-            if let Ok((m, _)) = item {
-                let _ = tx.send(m);
+    // Scenes from segmentation and the tactile readings: the well-formed
+    // ones are used, the others dropped with the reason (on /diagnostics).
+    {
+        let health = Arc::clone(&health);
+        tokio::spawn(async move {
+            let mut s = Box::pin(scenes_sub.async_stream());
+            while let Some(item) = s.next().await {
+                match item {
+                    Ok((m, _)) => match motion_coordinator::scene_problem(&m) {
+                        None => {
+                            health.accept("scene_objects");
+                            let _ = tx.send(m);
+                        }
+                        Some(why) => {
+                            health.reject("scene_objects", format!("scene {}: {why}", m.set_id))
+                        }
+                    },
+                    Err(e) => health.reject("scene_objects", format!("undecodable scene: {e:?}")),
+                }
             }
-        }
-    });
+        });
+    }
     {
         let shared = Arc::clone(&shared);
         tokio::spawn(async move {
             let mut s = Box::pin(tactile_sub.async_stream());
             while let Some(item) = s.next().await {
-                if let Ok((m, _)) = item {
-                    shared.tactile.send_replace(Some(m));
+                match item {
+                    Ok((m, _)) => match motion_coordinator::tactile_problem(&m) {
+                        None => {
+                            health.accept("tactile");
+                            shared.tactile.send_replace(Some(m));
+                        }
+                        Some(why) => health.reject("tactile", why),
+                    },
+                    Err(e) => health.reject("tactile", format!("undecodable reading: {e:?}")),
                 }
             }
         });

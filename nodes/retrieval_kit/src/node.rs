@@ -302,6 +302,20 @@ impl<P: NodeParams> RosNode<P> {
             .map_err(create_err)
     }
 
+    /// The counters of this node's inputs, published on `/diagnostics`
+    /// ([`crate::diagnostics::Health`]).
+    pub fn health(&mut self) -> Result<std::sync::Arc<crate::diagnostics::Health>, NodeError> {
+        let publisher = self.publisher::<retrieval_msgs::diagnostic_msgs::DiagnosticArray>(
+            "/diagnostics",
+            crate::qos::diagnostics(),
+        )?;
+        Ok(crate::diagnostics::Health::new(
+            &self.base_name,
+            self.logger.clone(),
+            publisher,
+        ))
+    }
+
     /// A subscription to `T` on `topic`.
     pub fn subscription<T: Message + RosType + 'static>(
         &mut self,

@@ -7,12 +7,9 @@
 //! marked ungraspable with theirs; "nothing graspable" is a normal plan.
 
 use std::process::ExitCode;
-use std::time::Duration;
 
 use futures::StreamExt;
-use retrieval_kit::diagnostics::{self, InputHealth};
 use retrieval_kit::{RosNode, info, node::shutdown_signal, qos, warn};
-use retrieval_msgs::diagnostic_msgs::DiagnosticArray;
 use retrieval_msgs::msg::{GraspPlan, SceneObjects};
 use retrieval_msgs::srv::{PlanGrasp, PlanGraspRequest, PlanGraspResponse};
 use retrieval_msgs::visualization_msgs::MarkerArray;
@@ -137,7 +134,7 @@ async fn main() -> ExitCode {
         node.subscription::<SceneObjects>("scene_objects", qos::inputs()),
         node.publisher::<GraspPlan>("grasp_plan", qos::results()),
         node.publisher::<MarkerArray>("~/markers", qos::results()),
-        node.publisher::<DiagnosticArray>("/diagnostics", qos::diagnostics()),
+        node.health(),
         node.server::<PlanGrasp>("~/plan"),
     );
     let (scenes, plans, marker_pub, diag, server) = match endpoints {
@@ -152,18 +149,13 @@ async fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
-    let mut health = InputHealth::default();
     let mut scene_stream = Box::pin(scenes.async_stream());
     let mut requests = Box::pin(server.receive_request_stream());
-    let mut tick = tokio::time::interval(Duration::from_secs(1));
     let shutdown = shutdown_signal();
     tokio::pin!(shutdown);
     loop {
         tokio::select! {
             _ = &mut shutdown => break,
-            _ = tick.tick() => {
-                let _ = diag.publish(diagnostics::array(vec![health.status("retrieval_planner", "scene_objects")]));
-            }
             item = scene_stream.next() => {
                 let Some(item) = item else { break };
                 match item {
@@ -173,21 +165,15 @@ async fn main() -> ExitCode {
                         let req = PlanGraspRequest { scene, ..Default::default() };
                         match plan(&req, &node.params.get(), &node.logger) {
                             Ok((msg, m, summary)) => {
-                                health.accept();
+                                diag.accept("scene_objects");
                                 info!(node.logger, "scene {set_id}: {summary}");
                                 let _ = plans.publish(msg);
                                 let _ = marker_pub.publish(m);
                             }
-                            Err(e) => {
-                                health.reject(e.clone());
-                                warn!(node.logger, "scene {set_id} refused: {e}");
-                            }
+                            Err(e) => diag.reject("scene_objects", format!("scene {set_id} refused: {e}")),
                         }
                     }
-                    Err(e) => {
-                        health.reject(format!("undecodable scene: {e:?}"));
-                        warn!(node.logger, "undecodable scene dropped: {e:?}");
-                    }
+                    Err(e) => diag.reject("scene_objects", format!("undecodable scene: {e:?}")),
                 }
             }
             req = requests.next() => {

@@ -9,13 +9,10 @@
 //! merged range image and the superquadrics as PNGs when `figure_dir` is set.
 
 use std::process::ExitCode;
-use std::time::Duration;
 
 use futures::StreamExt;
 use retrieval_geometry::{iso_from_pose, pose_is_finite};
-use retrieval_kit::diagnostics::{self, InputHealth};
 use retrieval_kit::{RosNode, info, node::shutdown_signal, qos, warn};
-use retrieval_msgs::diagnostic_msgs::DiagnosticArray;
 use retrieval_msgs::msg::{SceneObjects, SubscanSet};
 use retrieval_msgs::sensor_msgs::{Image, PointCloud2};
 use retrieval_msgs::srv::{FitRangeImage, FitRangeImageRequest, FitRangeImageResponse};
@@ -143,7 +140,7 @@ async fn main() -> ExitCode {
     };
     let endpoints = (
         node.subscription::<SubscanSet>("subscan_sets", qos::inputs()),
-        node.publisher::<DiagnosticArray>("/diagnostics", qos::diagnostics()),
+        node.health(),
         node.publisher::<SceneObjects>("scene_objects", qos::results()),
         node.publisher::<Image>("height_map", qos::results()),
         node.publisher::<PointCloud2>("cloud", qos::results()),
@@ -175,25 +172,19 @@ async fn main() -> ExitCode {
         }
     };
     info!(node.logger, "parameters: {:?}", node.params.get());
-    let mut health = InputHealth::default();
     let mut stream = Box::pin(sets.async_stream());
     let mut requests = Box::pin(server.receive_request_stream());
-    let mut tick = tokio::time::interval(Duration::from_secs(1));
     let shutdown = shutdown_signal();
     tokio::pin!(shutdown);
     loop {
         tokio::select! {
             _ = &mut shutdown => break,
-            _ = tick.tick() => {
-                let _ = diag.publish(diagnostics::array(vec![health.status("segmentation", "subscan_sets")]));
-            }
             item = stream.next() => {
                 let Some(item) = item else { break };
                 let set = match item {
                     Ok((set, _)) => set,
                     Err(e) => {
-                        health.reject(format!("undecodable message: {e:?}"));
-                        warn!(node.logger, "undecodable subscan set dropped: {e:?}");
+                        diag.reject("subscan_sets", format!("undecodable message: {e:?}"));
                         continue;
                     }
                 };
@@ -201,13 +192,11 @@ async fn main() -> ExitCode {
                 let images = match images_of(&set, &p) {
                     Ok(i) => i,
                     Err(e) => {
-                        health.reject(e.clone());
-                        warn!(node.logger, "subscan set {} dropped: {e}", set.set_id);
-                        let _ = diag.publish(diagnostics::array(vec![health.status("segmentation", "subscan_sets")]));
+                        diag.reject("subscan_sets", format!("subscan set {}: {e}", set.set_id));
                         continue;
                     }
                 };
-                health.accept();
+                diag.accept("subscan_sets");
                 let pixels: usize = images.iter().map(|i| i.data.len()).sum();
                 info!(node.logger, "subscan set {}: {} subscans, {} pixels accepted", set.set_id, set.subscans.len(), pixels);
                 let region = iso_from_pose(&set.world_from_region);
@@ -226,7 +215,6 @@ async fn main() -> ExitCode {
                 let _ = out.maps.publish(height_map_image(&seg, &header));
                 let _ = out.clouds.publish(cloud(&seg, &header));
                 let _ = out.markers.publish(markers(&seg, &header));
-                let _ = diag.publish(diagnostics::array(vec![health.status("segmentation", "subscan_sets")]));
             }
             req = requests.next() => {
                 let Some(req) = req else { break };
