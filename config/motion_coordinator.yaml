@@ -39,6 +39,11 @@ motion_coordinator:
     settle_time: 0.2
     # Back-off distance up from where an anomaly stopped the hand, metres.
     back_off: 0.08
+    # Silence of the hand arm's joint states that counts as the link to
+    # its driver lost (a network partition, a stopped driver): a guarded
+    # line is cancelled, the attempt ends once the link is back, and the
+    # loop scans again; seconds, 0 = never.
+    link_timeout: 1.0
     # Attempts of a retrieval goal when it gives none.
     default_max_attempts: 30
     # Region scanned when a retrieval goal gives a zero size: [x, y, z, length_x, length_y].

@@ -168,3 +168,40 @@ def test_a_false_contact_from_tactile_noise_is_backed_off_from_and_the_retry_suc
     cleared(ros, logs, r, 1)
     # Nothing was touched: the contacts were noise.
     assert logs[-1]["collisions"] == [], logs[-1]
+
+
+def test_a_driver_that_goes_silent_mid_grasp_is_noticed_its_motion_cancelled_and_the_task_completes(procs, ros):
+    """The link to the hand arm's driver lost during the approach: the
+    simulator (the driver) frozen for 4 s (SIGSTOP), as a network cut or a
+    hung driver looks to the coordinator. Its joint states go silent, the
+    motion in flight is cancelled, the hand backs off once the link is back,
+    and the loop scans again and clears the table."""
+    import os
+    import signal
+    import threading
+
+    start_all(procs, "single")
+    logs = truth_log(ros)
+    sim = procs.procs["scene_sim"][0]
+    frozen = []
+
+    def freeze(f):
+        if not frozen and phase("approach")(f.feedback):
+            os.kill(sim.pid, signal.SIGSTOP)
+            frozen.append(threading.Timer(4.0, os.kill, (sim.pid, signal.SIGCONT)))
+            frozen[0].start()
+
+    try:
+        r = retrieve(ros, feedback=freeze)
+    finally:
+        if frozen:
+            frozen[0].join()
+        os.kill(sim.pid, signal.SIGCONT)
+    assert frozen, "never frozen"
+    cleared(ros, logs, r, 1)
+    assert logs[-1]["collisions"] == [], logs[-1]
+    log = procs.log("motion_coordinator")
+    assert "the link to its driver is lost" in log, log[-3000:]
+    assert "the link to the hand arm's driver is back" in log, log[-3000:]
+    assert "the line was cancelled" in log or "the move was cancelled" in log, log[-3000:]
+    assert r.attempts >= 2 and r.rescans >= 1, r

@@ -219,3 +219,51 @@ def test_bad_trajectories_are_refused_with_the_controllers_error_codes(procs, ro
     # The driver keeps serving: a good goal is followed.
     status, result = arms.follow("hand", names, [(0.5, [x + 0.05 for x in q], None)])
     assert status == GoalStatus.STATUS_SUCCEEDED and result.error_code == 0
+
+
+def test_the_hand_and_the_fault_service_refuse_malformed_requests_with_reasons_and_keep_serving(procs, ros):
+    """`hand/command` and `~/inject_fault` (the simulator's services) given
+    NaN, infinities, out-of-range sizes, unknown commands, kinds and ids:
+    each refused with its reason, nothing changed, and the next good request
+    served."""
+    from retrieval_msgs.srv import HandCommand, InjectFault
+
+    procs.start("scene_sim", "--ros-args", "-p", "scene_file:=single", "-p", "time_scale:=10.0")
+    hand = ros.node.create_client(HandCommand, "/hand/command")
+    fault = ros.node.create_client(InjectFault, "/scene_sim/inject_fault")
+    H, F = HandCommand.Request, InjectFault.Request
+    for req, why in [
+        (H(command=H.PRESHAPE, aperture=math.nan), "aperture NaN outside"),
+        (H(command=H.PRESHAPE, aperture=math.inf), "aperture inf outside"),
+        (H(command=H.PRESHAPE, aperture=-0.01), "outside"),
+        (H(command=H.PRESHAPE, aperture=5.0), "outside"),
+        (H(command=9), "9"),
+    ]:
+        r = ros.call(hand, req)
+        assert not r.success and why in r.message, (req, r.message)
+    assert ros.call(hand, H(command=H.PRESHAPE, aperture=0.06)).success
+    assert ros.call(hand, H(command=H.OPEN)).success
+
+    def pose(req, x=0.1, y=0.1, w=1.0):
+        req.pose.position.x, req.pose.position.y, req.pose.orientation.w = x, y, w
+        return req
+
+    for req, why in [
+        (pose(F(kind=F.MOVE_OBJECT, object_id=1), x=math.nan), "pose is not finite"),
+        (pose(F(kind=F.MOVE_OBJECT, object_id=1), w=math.inf), "pose is not finite"),
+        (pose(F(kind=F.MOVE_OBJECT, object_id=77)), "no object 77"),
+        (pose(F(kind=F.ADD_OBJECT, a1=-0.02, a2=0.02, a3=0.02, e1=1.0, e2=1.0)), "sizes must be positive"),
+        (pose(F(kind=F.ADD_OBJECT, a1=0.02, a2=math.nan, a3=0.02, e1=1.0, e2=1.0)), "sizes must be positive"),
+        (pose(F(kind=F.ADD_OBJECT, a1=0.02, a2=0.02, a3=0.02, e1=0.0, e2=9.0)), "e1 and e2 in [0.05, 2]"),
+        (F(kind=F.REMOVE_OBJECT, object_id=77), "no object 77"),
+        (F(kind=F.TACTILE_NOISE, value=-1.0), "must be a finite number >= 0"),
+        (F(kind=F.TACTILE_NOISE, value=math.nan), "must be a finite number >= 0"),
+        (F(kind=42), "unknown fault kind 42"),
+    ]:
+        r = ros.call(fault, req)
+        assert not r.success and why in r.message, (req, r.message)
+    # Nothing changed; good requests are served.
+    r = ros.call(fault, pose(F(kind=F.MOVE_OBJECT, object_id=1), x=0.02, y=0.01))
+    assert r.success and "object 1 moved" in r.message, r.message
+    assert ros.call(fault, F(kind=F.TACTILE_NOISE, value=0.0)).success
+    assert procs.procs["scene_sim"][0].poll() is None

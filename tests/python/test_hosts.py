@@ -158,7 +158,9 @@ def test_the_motion_host_cut_off_for_5_s_mid_task_the_task_completes_or_ends_wit
     while the second scan runs. The client, on its own host, must get its
     result; the objects removed are each removed once, those left are
     reported with a reason, and no true collision happens that the same run
-    on one host does not have."""
+    on one host does not have. The coordinator notices the cut: the hand
+    arm's joint states go silent (a guarded line in flight is cancelled and
+    the attempt ends once the link is back), and it logs the link's return."""
     import time
     cut = {}
 
@@ -187,6 +189,11 @@ def test_the_motion_host_cut_off_for_5_s_mid_task_the_task_completes_or_ends_wit
         assert r["message"], r  # a reason
         assert left, (r, truth)
     assert set(collisions(out)) <= set(collisions(one_host)), (out["truth"], one_host["truth"])
+    # The coordinator noticed the cut (the hand arm's joint states went
+    # silent) and the link's return.
+    log = procs.log("motion_coordinator")
+    assert "the link to its driver is lost" in log, log[-3000:]
+    assert "the link to the hand arm's driver is back" in log, log[-3000:]
 
 
 def probe(procs, hosts, node_host, probe_host, node_env, probe_env, expect_seen, name, timeout=8.0):

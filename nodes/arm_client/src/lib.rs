@@ -14,7 +14,7 @@
 use std::future::Future;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use futures::StreamExt;
 use retrieval_geometry::joint_trajectory::{self, Point};
@@ -36,6 +36,8 @@ use ros2_client::action::GoalStatusEnum;
 #[derive(Default)]
 struct State {
     joints: Mutex<Option<Joints>>,
+    /// When the newest good joint state came (real time).
+    at: Mutex<Option<Instant>>,
     count: AtomicU64,
     changed: tokio::sync::Notify,
 }
@@ -58,6 +60,9 @@ pub struct FreeMove {
     pub acceleration: f64,
     /// Time between the trajectory's points, seconds.
     pub period: f64,
+    /// Silence of the joint states after which the move is cancelled (the
+    /// link to the driver lost: nobody watches the arm), seconds; 0 = never.
+    pub link_timeout: f64,
 }
 
 /// One arm behind its driver's standard interfaces.
@@ -119,6 +124,50 @@ impl Arm {
         }
     }
 
+    /// How long the driver's joint states have been silent (real time),
+    /// `None` before the first one.
+    pub fn silent_for(&self) -> Option<Duration> {
+        self.state
+            .at
+            .lock()
+            .ok()
+            .and_then(|at| at.map(|t| t.elapsed()))
+    }
+
+    /// Resolves once the joint states have been silent for `limit` (the
+    /// link to the driver lost: a partition, or a driver that stopped),
+    /// with the silence; never when `limit` is zero.
+    pub async fn link_lost(&self, limit: Duration) -> Duration {
+        if limit.is_zero() {
+            return std::future::pending().await;
+        }
+        loop {
+            if let Some(s) = self.silent_for()
+                && s >= limit
+            {
+                return s;
+            }
+            tokio::time::sleep(Duration::from_millis(50)).await;
+        }
+    }
+
+    /// Waits up to `wait` (real time) for a joint state newer than now;
+    /// whether one came.
+    pub async fn link_back(&self, wait: Duration) -> bool {
+        let before = self.state.count.load(Ordering::SeqCst);
+        tokio::time::timeout(wait, async {
+            loop {
+                let notified = self.state.changed.notified();
+                if self.state.count.load(Ordering::SeqCst) > before {
+                    return;
+                }
+                notified.await;
+            }
+        })
+        .await
+        .is_ok()
+    }
+
     fn latest(&self) -> Option<Joints> {
         self.state.joints.lock().ok().and_then(|q| *q)
     }
@@ -166,9 +215,22 @@ impl Arm {
         );
         let duration = points.last().map_or(0.0, |pt| pt.t);
         let timeout = clock.scaled(duration, time_scale) * 3.0 + slack;
-        self.follow(&points, clock, timeout, std::future::pending())
-            .await
-            .map(|_| ())
+        let link = async {
+            let silent = self
+                .link_lost(Duration::from_secs_f64(profile.link_timeout))
+                .await;
+            format!(
+                "no joint state from {} for {:.1} s",
+                self.what,
+                silent.as_secs_f64()
+            )
+        };
+        match self.follow(&points, clock, timeout, link).await?.stopped {
+            None => Ok(()),
+            Some(why) => Err(format!(
+                "{why}: the link to its driver is lost, the move was cancelled"
+            )),
+        }
     }
 
     /// Sends `points` as one trajectory (starting on receipt) and waits up
@@ -319,6 +381,9 @@ fn spawn_state_reader(
                     health.accept(&input);
                     if let Ok(mut j) = state.joints.lock() {
                         *j = Some(q);
+                    }
+                    if let Ok(mut at) = state.at.lock() {
+                        *at = Some(Instant::now());
                     }
                     state.count.fetch_add(1, Ordering::SeqCst);
                     state.changed.notify_waiters();

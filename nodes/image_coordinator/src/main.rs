@@ -436,6 +436,9 @@ async fn free_move(shared: &Shared, p: &Params, target: &Joints) -> Result<(), S
         velocity: p.joint_velocity,
         acceleration: p.joint_acceleration,
         period: p.trajectory_period,
+        // The scanner's moves are not cancelled on a silent link: the
+        // subscan's frames tell a failed line, and it is scanned again.
+        link_timeout: 0.0,
     };
     shared
         .arm

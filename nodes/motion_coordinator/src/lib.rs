@@ -53,6 +53,11 @@ pub struct Params {
     pub settle_time: f64,
     /// Back-off distance up from where an anomaly stopped the hand, metres.
     pub back_off: f64,
+    /// Silence of the hand arm's joint states that counts as the link to
+    /// its driver lost (a network partition, a stopped driver): a guarded
+    /// line is cancelled, the attempt ends once the link is back, and the
+    /// loop scans again; seconds, 0 = never.
+    pub link_timeout: f64,
     /// Attempts of a retrieval goal when it gives none.
     pub default_max_attempts: i64,
     /// Region scanned when a retrieval goal gives a zero size: [x, y, z, length_x, length_y].
@@ -107,6 +112,7 @@ impl Default for Params {
             trajectory_period: 0.02,
             settle_time: 0.2,
             back_off: 0.08,
+            link_timeout: 1.0,
             default_max_attempts: 30,
             default_region: vec![0.0, 0.0, 0.0, 0.3, 0.3],
             max_region: vec![0.0, 0.0, 0.0, 0.6, 0.6],
@@ -144,6 +150,7 @@ impl NodeParams for Params {
             ("line_acceleration", Positive),
             ("trajectory_period", Positive),
             ("settle_time", AtLeast(0.0)),
+            ("link_timeout", AtLeast(0.0)),
             ("look_around_margin", AtLeast(0.0)),
             ("max_look_arounds", IntAtLeast(0)),
         ]

@@ -162,6 +162,38 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
             }
         });
     }
+    // The link to the hand arm's driver, watched whatever the node is doing
+    // (a scan, a plan, a motion): its joint states going silent and coming
+    // back are logged.
+    {
+        let shared = Arc::clone(&shared);
+        tokio::spawn(async move {
+            let mut lost: Option<Duration> = None;
+            loop {
+                tokio::time::sleep(Duration::from_millis(200)).await;
+                let limit = shared.params.get().link_timeout;
+                let silent = shared.arm.silent_for();
+                match (lost, silent) {
+                    (None, Some(s)) if limit > 0.0 && s.as_secs_f64() >= limit => {
+                        warn!(
+                            shared.logger,
+                            "no joint state from the hand arm for {:.1} s: the link to its driver is lost (a network partition, or the driver stopped)",
+                            s.as_secs_f64()
+                        );
+                        lost = Some(s);
+                    }
+                    (Some(_), Some(s)) if s.as_secs_f64() < limit.max(0.2) => {
+                        info!(
+                            shared.logger,
+                            "the link to the hand arm's driver is back (joint states again)"
+                        );
+                        lost = None;
+                    }
+                    _ => {}
+                }
+            }
+        });
+    }
     // In simulation, the truth the report compares with (read once: the
     // topics are fixed at start).
     let p = node.params.get();
@@ -319,9 +351,24 @@ async fn hand_cmd(shared: &Shared, req: HandCommandRequest) -> Result<HandComman
 /// guard stopped it.
 struct LineEnd {
     at: Iso3,
-    stopped: Option<String>,
+    stopped: Option<Stop>,
 }
 
+/// Why a guard stopped a line.
+enum Stop {
+    /// An outer finger felt a contact.
+    Contact(String),
+    /// The arm's joint states went silent: the link to its driver is lost.
+    LinkLost(String),
+}
+
+/// Logs a line stopped because the link to the arm's driver was lost.
+fn link_lost_during(shared: &Shared, phase: &str, why: &str) {
+    warn!(
+        shared.logger,
+        "during {phase}: {why}: the link to the hand arm's driver is lost; the line was cancelled, backing off once the link is back"
+    );
+}
 /// A free move of the hand arm to `from`, then the straight line to `to` at
 /// `speed` (ramped at `line_acceleration`), both as joint trajectories;
 /// `guarded`: the line's trajectory is cancelled at the first outer-finger
@@ -355,8 +402,20 @@ async fn line(
     free_move(shared, p, &points[0].q).await?;
     let duration = points.last().map_or(0.0, |pt| pt.t);
     let timeout = shared.clock.scaled(duration, p.time_scale) * 3.0 + 60.0;
+    let link_lost = std::sync::atomic::AtomicBool::new(false);
     let followed = if guarded {
-        let guard = outer_contact(shared.tactile.subscribe(), p.contact_threshold);
+        // The guard: the first outer contact, or the silence of the arm's
+        // joint states (the link to its driver lost: the tactile readings
+        // that guard the line may be lost with it).
+        let guard = async {
+            tokio::select! {
+                why = outer_contact(shared.tactile.subscribe(), p.contact_threshold) => why,
+                silent = shared.arm.link_lost(Duration::from_secs_f64(p.link_timeout)) => {
+                    link_lost.store(true, Ordering::SeqCst);
+                    format!("no joint state from the hand arm for {:.1} s", silent.as_secs_f64())
+                }
+            }
+        };
         shared
             .arm
             .follow(&points, &shared.clock, timeout, guard)
@@ -369,7 +428,13 @@ async fn line(
     };
     Ok(LineEnd {
         at: arm.forward(&followed.joints),
-        stopped: followed.stopped,
+        stopped: followed.stopped.map(|why| {
+            if link_lost.load(Ordering::SeqCst) {
+                Stop::LinkLost(why)
+            } else {
+                Stop::Contact(why)
+            }
+        }),
     })
 }
 
@@ -404,6 +469,7 @@ async fn free_move(shared: &Shared, p: &Params, target: &Joints) -> Result<(), S
         velocity: p.joint_velocity,
         acceleration: p.joint_acceleration,
         period: p.trajectory_period,
+        link_timeout: p.link_timeout,
     };
     shared
         .arm
@@ -429,6 +495,35 @@ fn safe_joints(p: &Params) -> Result<Joints, String> {
 /// Backs off `back_off` straight up from where the hand is, opens it when
 /// asked, and returns to the safe position.
 async fn back_off(shared: &Shared, at: &Iso3, open: bool, p: &Params) {
+    // Only with a live link: the arm's own state says where it really is
+    // (a trajectory may have run on after the link was lost).
+    let mut at = *at;
+    let limit = p.link_timeout;
+    if limit > 0.0
+        && shared
+            .arm
+            .silent_for()
+            .is_some_and(|s| s.as_secs_f64() >= limit)
+    {
+        warn!(
+            shared.logger,
+            "backing off waits for the hand arm's joint states (the link to its driver is lost)"
+        );
+        if !shared.arm.link_back(Duration::from_secs_f64(120.0)).await {
+            warn!(
+                shared.logger,
+                "no joint state from the hand arm within 120 s: not backing off"
+            );
+            return;
+        }
+        info!(
+            shared.logger,
+            "the hand arm's joint states are back: backing off"
+        );
+        if let Ok(q) = shared.arm.joints(10.0).await {
+            at = hand_arm(&p.hand_arm_base).forward(&q);
+        }
+    }
     if open {
         let _ = hand_cmd(
             shared,
@@ -443,7 +538,7 @@ async fn back_off(shared: &Shared, at: &Iso3, open: bool, p: &Params) {
         (at.translation.vector + Vec3::new(0.0, 0.0, p.back_off)).into(),
         at.rotation,
     );
-    if let Err(e) = line(shared, at, &up, p.approach_speed, false, p).await {
+    if let Err(e) = line(shared, &at, &up, p.approach_speed, false, p).await {
         warn!(shared.logger, "back-off move failed: {e}");
     }
     if let Err(e) = to_safe(shared).await {
@@ -542,13 +637,23 @@ async fn recover(shared: &Shared, p: &Params) -> Result<Option<String>, String> 
                 let r = line(shared, from, to, *speed, *guarded, p)
                     .await
                     .map_err(|e| format!("{phase}: {e}"))?;
-                if let Some(why) = r.stopped {
-                    warn!(
-                        shared.logger,
-                        "unexpected contact during {phase}: {why}; backing off"
-                    );
-                    back_off(shared, &r.at, true, p).await;
-                    return Err(format!("{phase}: stopped by an {why}"));
+                match r.stopped {
+                    Some(Stop::Contact(why)) => {
+                        warn!(
+                            shared.logger,
+                            "unexpected contact during {phase}: {why}; backing off"
+                        );
+                        back_off(shared, &r.at, true, p).await;
+                        return Err(format!("{phase}: stopped by an {why}"));
+                    }
+                    Some(Stop::LinkLost(why)) => {
+                        link_lost_during(shared, phase, &why);
+                        back_off(shared, &r.at, true, p).await;
+                        return Err(format!(
+                            "{phase}: {why} (the link to the arm's driver was lost)"
+                        ));
+                    }
+                    None => {}
                 }
             }
             Step::Open => {
@@ -676,16 +781,32 @@ async fn execute(
                     }
                 };
                 let at = r.at;
-                if let Some(why) = r.stopped {
-                    warn!(
-                        shared.logger,
-                        "unexpected contact during {phase}: {why}; backing off"
-                    );
-                    back_off(shared, &at, holding, &p).await;
-                    return outcome_result(
-                        ExecuteGraspResult::OUTCOME_UNEXPECTED_CONTACT,
-                        format!("{phase}: stopped by an {why}"),
-                    );
+                match r.stopped {
+                    Some(Stop::Contact(why)) => {
+                        warn!(
+                            shared.logger,
+                            "unexpected contact during {phase}: {why}; backing off"
+                        );
+                        back_off(shared, &at, holding, &p).await;
+                        return outcome_result(
+                            ExecuteGraspResult::OUTCOME_UNEXPECTED_CONTACT,
+                            format!("{phase}: stopped by an {why}"),
+                        );
+                    }
+                    Some(Stop::LinkLost(why)) => {
+                        // The hand's state is unknown (the guard was blind):
+                        // back off as from any anomaly once the link is back,
+                        // and let the loop scan again.
+                        link_lost_during(shared, phase, &why);
+                        back_off(shared, &at, holding, &p).await;
+                        return outcome_result(
+                            ExecuteGraspResult::OUTCOME_ABORTED,
+                            format!(
+                                "{phase}: {why} (the link to the arm's driver was lost); backed off"
+                            ),
+                        );
+                    }
+                    None => {}
                 }
                 if *must_hold && !settled_hold(shared, &p).await {
                     warn!(
@@ -1304,6 +1425,13 @@ async fn retrieve(
         });
         if r.outcome != ExecuteGraspResult::OUTCOME_SUCCEEDED {
             misses_in_a_row += 1;
+            warn!(
+                shared.logger,
+                "attempt {}: {}: {}",
+                result.attempts,
+                outcome_name(r.outcome),
+                r.message
+            );
         }
         if p.stop_after_failures > 0 && misses_in_a_row >= p.stop_after_failures {
             if r.outcome == ExecuteGraspResult::OUTCOME_UNEXPECTED_CONTACT
