@@ -7,6 +7,13 @@
 //!   line's trajectory is cancelled at the first outer contact; on an
 //!   unexpected contact or a lost target it backs off up and to the safe
 //!   position and reports it;
+//! - before either goal moves anything, a hand arm found away from its safe
+//!   position (a coordinator started again after dying mid-motion) is
+//!   brought back: at rest, up, to the drop-off, released, home;
+//! - the link to the hand arm's driver is watched: joint states silent for
+//!   `link_timeout` are logged, the motion in flight is cancelled, and the
+//!   hand backs off once they are back (the attempt ends, the loop scans
+//!   again);
 //! - action `retrieve_objects` (`RetrieveObjects`): the loop: scan
 //!   (`scan_region`), wait for the scene (`scene_objects`), plan the next
 //!   action (`retrieval_planner/plan`), execute; after a success the scene
