@@ -17,6 +17,8 @@ clears the table.
 The world is the physical one (the simulator's default)."""
 import pytest
 
+from conftest import reliable
+
 from test_retrieval import retrieve, start_all, truth_log
 
 pytestmark = pytest.mark.timeout(600)
@@ -180,19 +182,30 @@ def test_a_driver_that_goes_silent_mid_grasp_is_noticed_its_motion_cancelled_and
     import signal
     import threading
 
+    from sensor_msgs.msg import JointState
+
     start_all(procs, "single")
     logs = truth_log(ros)
     sim = procs.procs["scene_sim"][0]
-    frozen = []
+    frozen, armed, last = [], [], []
 
-    def freeze(f):
-        if not frozen and phase("approach")(f.feedback):
+    def arm(f):
+        if phase("approach")(f.feedback):
+            armed.append(True)
+
+    def moving(m):
+        # Frozen while the hand arm moves in the approach: a trajectory is in
+        # flight, the motion the coordinator must cancel.
+        q = list(m.position)
+        if armed and not frozen and last and max(abs(a - b) for a, b in zip(q, last[-1])) > 1e-4:
             os.kill(sim.pid, signal.SIGSTOP)
             frozen.append(threading.Timer(4.0, os.kill, (sim.pid, signal.SIGCONT)))
             frozen[0].start()
+        last.append(q)
 
+    ros.node.create_subscription(JointState, "/hand_arm/joint_states", moving, reliable(10))
     try:
-        r = retrieve(ros, feedback=freeze)
+        r = retrieve(ros, feedback=arm)
     finally:
         if frozen:
             frozen[0].join()
