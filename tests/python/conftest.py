@@ -163,6 +163,16 @@ def ros(domain_id):
     r.close()
 
 
+def diagnostics_of(msgs, name):
+    """The key/values of the newest `/diagnostics` status called `name`
+    among the received DiagnosticArrays `msgs`, or None."""
+    for arr in reversed(msgs):
+        for st in arr.status:
+            if st.name == name:
+                return {kv.key: kv.value for kv in st.values}
+    return None
+
+
 def reliable(depth=10, transient=False):
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 

@@ -17,7 +17,7 @@ import random
 
 import pytest
 
-from conftest import reliable
+from conftest import diagnostics_of, reliable
 from test_retrieval import retrieve, start_all, truth_log
 
 pytestmark = pytest.mark.timeout(600)
@@ -31,14 +31,6 @@ def rss_kb(pid):
             if line.startswith("VmRSS:"):
                 return int(line.split()[1])
     return 0
-
-
-def diagnostics_of(msgs, name):
-    for arr in reversed(msgs):
-        for st in arr.status:
-            if st.name == name:
-                return {kv.key: kv.value for kv in st.values}
-    return None
 
 
 def structured():

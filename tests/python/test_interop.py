@@ -9,7 +9,7 @@ import subprocess
 
 import pytest
 
-from conftest import BIN_DIR, NODES, reliable
+from conftest import BIN_DIR, NODES, diagnostics_of, reliable
 from msg_samples import diff, message_class, sample
 
 pytestmark = pytest.mark.timeout(120)
@@ -235,14 +235,6 @@ def test_large_image_from_rust_arrives_intact(procs, ros):
     assert len(img.data) == 2_000_000
     pixels = np.frombuffer(bytes(img.data), dtype="<f4").reshape(500, 1000)
     assert np.array_equal(pixels, np.arange(500_000, dtype=np.float32).reshape(500, 1000))
-
-
-def diagnostics_of(msgs, name):
-    for arr in reversed(msgs):
-        for st in arr.status:
-            if st.name == name:
-                return {kv.key: kv.value for kv in st.values}
-    return None
 
 
 def test_malformed_subscans_are_dropped_with_reasons_and_the_node_keeps_serving(procs, ros):

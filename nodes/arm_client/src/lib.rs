@@ -369,33 +369,26 @@ fn spawn_state_reader(
     tokio::spawn(async move {
         let mut s = Box::pin(sub.async_stream());
         while let Some(item) = s.next().await {
-            let msg = match item {
-                Ok((msg, _)) => msg,
-                Err(e) => {
-                    health.reject(&input, format!("undecodable joint state: {e:?}"));
-                    continue;
-                }
-            };
-            match positions_of(&msg, &names) {
-                Some(q) => {
-                    health.accept(&input);
-                    if let Ok(mut j) = state.joints.lock() {
-                        *j = Some(q);
-                    }
-                    if let Ok(mut at) = state.at.lock() {
-                        *at = Some(Instant::now());
-                    }
-                    state.count.fetch_add(1, Ordering::SeqCst);
-                    state.changed.notify_waiters();
-                }
-                None => health.reject(
-                    &input,
+            let mut q = None;
+            let accepted = health.checked(&input, "joint state", item, |msg| {
+                q = positions_of(msg, &names);
+                q.is_none().then(|| {
                     format!(
                         "a joint state without finite positions of {names:?} (it names {:?}, {} positions)",
                         msg.name,
                         msg.position.len()
-                    ),
-                ),
+                    )
+                })
+            });
+            if let (Some(_), Some(q)) = (accepted, q) {
+                if let Ok(mut j) = state.joints.lock() {
+                    *j = Some(q);
+                }
+                if let Ok(mut at) = state.at.lock() {
+                    *at = Some(Instant::now());
+                }
+                state.count.fetch_add(1, Ordering::SeqCst);
+                state.changed.notify_waiters();
             }
         }
     });

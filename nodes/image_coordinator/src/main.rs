@@ -115,18 +115,12 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
     tokio::spawn(async move {
         let mut s = Box::pin(subscans.async_stream());
         while let Some(item) = s.next().await {
-            match item {
-                Ok((m, _)) => match subscan_problem(&m) {
-                    None => {
-                        health.accept("subscans");
-                        let _ = tx.send(m);
-                    }
-                    Some(why) => health.reject(
-                        "subscans",
-                        format!("subscan {} of set {}: {why}", m.subscan_index, m.set_id),
-                    ),
-                },
-                Err(e) => health.reject("subscans", format!("undecodable subscan: {e:?}")),
+            let subscan = health.checked("subscans", "subscan", item, |m| {
+                subscan_problem(m)
+                    .map(|why| format!("subscan {} of set {}: {why}", m.subscan_index, m.set_id))
+            });
+            if let Some(m) = subscan {
+                let _ = tx.send(m);
             }
         }
     });

@@ -136,17 +136,12 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
         tokio::spawn(async move {
             let mut s = Box::pin(scenes_sub.async_stream());
             while let Some(item) = s.next().await {
-                match item {
-                    Ok((m, _)) => match motion_coordinator::scene_problem(&m) {
-                        None => {
-                            health.accept("scene_objects");
-                            let _ = tx.send(m);
-                        }
-                        Some(why) => {
-                            health.reject("scene_objects", format!("scene {}: {why}", m.set_id))
-                        }
-                    },
-                    Err(e) => health.reject("scene_objects", format!("undecodable scene: {e:?}")),
+                let scene = health.checked("scene_objects", "scene", item, |m| {
+                    motion_coordinator::scene_problem(m)
+                        .map(|why| format!("scene {}: {why}", m.set_id))
+                });
+                if let Some(m) = scene {
+                    let _ = tx.send(m);
                 }
             }
         });
@@ -156,15 +151,14 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
         tokio::spawn(async move {
             let mut s = Box::pin(tactile_sub.async_stream());
             while let Some(item) = s.next().await {
-                match item {
-                    Ok((m, _)) => match motion_coordinator::tactile_problem(&m) {
-                        None => {
-                            health.accept("tactile");
-                            shared.tactile.send_replace(Some(m));
-                        }
-                        Some(why) => health.reject("tactile", why),
-                    },
-                    Err(e) => health.reject("tactile", format!("undecodable reading: {e:?}")),
+                let reading = health.checked(
+                    "tactile",
+                    "reading",
+                    item,
+                    motion_coordinator::tactile_problem,
+                );
+                if let Some(m) = reading {
+                    shared.tactile.send_replace(Some(m));
                 }
             }
         });

@@ -163,6 +163,36 @@ impl Health {
         }
     }
 
+    /// One sample of `input` as a subscription stream yields it: the
+    /// message when it decoded and `problem` finds nothing wrong with it
+    /// (counted as accepted), else `None`, the sample counted as rejected
+    /// with the reason (`what` names the kind of message for one that did
+    /// not decode).
+    pub fn checked<M, I, E: std::fmt::Debug>(
+        &self,
+        input: &str,
+        what: &str,
+        item: Result<(M, I), E>,
+        problem: impl FnOnce(&M) -> Option<String>,
+    ) -> Option<M> {
+        match item {
+            Ok((m, _)) => match problem(&m) {
+                None => {
+                    self.accept(input);
+                    Some(m)
+                }
+                Some(why) => {
+                    self.reject(input, why);
+                    None
+                }
+            },
+            Err(e) => {
+                self.reject(input, format!("undecodable {what}: {e:?}"));
+                None
+            }
+        }
+    }
+
     /// The counters of `input` (zero when it saw nothing).
     pub fn of(&self, input: &str) -> InputHealth {
         self.state
