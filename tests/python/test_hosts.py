@@ -121,6 +121,38 @@ def test_the_demo_across_hosts_with_packet_loss_ends_as_on_one_host(one_host, pr
     assert (dropped > 0) == (loss > 0), dropped
 
 
+def test_a_cell_started_over_a_lossy_network_is_seen_whole_by_an_rclpy_participant(procs, hosts):
+    """Every host loses 5 % of the UDP packets it sends. Round after round,
+    the six nodes start on their hosts and an rclpy participant on the
+    client's host at once; it must see all six nodes and find the motion
+    coordinator's action server ready. Our discovery repairs arrive out of
+    order when one of their datagrams is lost; before rustdds 18 (INFO_TS on
+    every sample) Fast DDS filed such a sample behind its successors and
+    never delivered it: 7 of 24 such starts missed a node or the action for
+    good (0 of 20 after)."""
+    for h in hosts.names:
+        hosts.set_loss(h, 0.05)
+    nodes = [node for _, node in PLACEMENT]
+    expect = [a for n in nodes for a in ("--expect", n)]
+    for r in range(6):
+        for host, node in PLACEMENT:
+            procs.start(node, *ARGS.get(node, []), name=f"{node}-{r}",
+                        wrap=lambda argv, host=host: hosts.wrap(host, argv))
+        name = f"probe-{r}"
+        p = procs.start_python("graph_probe.py", *expect, "--action", "/retrieve_objects", "--timeout", "30",
+                               name=name, wrap=lambda argv: hosts.wrap("client", argv))
+        p.wait(timeout=90)
+        for node in nodes:
+            procs.stop(f"{node}-{r}")
+        lines = [l for l in procs.log(name).splitlines() if l.startswith("{")]
+        assert lines, procs.log(name)
+        out = json.loads(lines[-1])
+        print(f"round {r}: {json.dumps(out)}")
+        missed = [n for n, t in out["seen"].items() if t is None]
+        assert not missed and out["action"] is not None, (r, out)
+    assert sum(hosts.dropped(h) for h in hosts.names) > 0
+
+
 def test_the_demo_across_hosts_without_multicast_discovers_through_static_peers(one_host, procs, hosts):
     """A network without multicast (every host's multicast dropped): every
     process, the rclpy client too, names the other hosts in ROS_STATIC_PEERS,
