@@ -13,6 +13,7 @@ services and every action's goals have their bad-request tests elsewhere:
 test_arm_driver, test_scanning, test_retrieval, test_planner,
 test_segmentation)."""
 import math
+import os
 import random
 
 import pytest
@@ -183,6 +184,130 @@ def test_every_input_survives_thousands_of_malformed_samples_counts_them_and_ser
     assert "more dropped since the last one logged" in log, log[-2000:]
     assert log.count("[WARN]") < 400, log.count("[WARN]")
     # And the cell still works: a retrieval clears the table.
+    r = retrieve(ros)
+    assert r.success and r.objects_removed == 1, r.message
+    assert ros.spin_until(lambda: logs and logs[-1]["removed"] == [1], 10), logs[-1:]
+
+
+def raw_targets():
+    """Every node's own services and every action's goal requests: (the DDS
+    request topic, its DDS type name, the request class, the (node,
+    diagnostics input) that counts it, or None for ros2-client's parameter
+    services, which log what they drop)."""
+    from control_msgs.action import FollowJointTrajectory
+    from rcl_interfaces.srv import GetParameters
+    from retrieval_msgs.action import ExecuteGrasp, RetrieveObjects, ScanRegion
+    from retrieval_msgs.srv import FitRangeImage, HandCommand, InjectFault, PlanGrasp, SetLaser
+
+    def service(name, srv, counted):
+        pkg = srv.__module__.split(".")[0]
+        return (f"rq{name}Request", f"{pkg}::srv::dds_::{srv.__name__}_Request_", srv.Request, counted)
+
+    def goal(name, action, counted):
+        pkg = action.__module__.split(".")[0]
+        return (f"rq{name}/_action/send_goalRequest", f"{pkg}::action::dds_::{action.__name__}_SendGoal_Request_",
+                action.Impl.SendGoalService.Request, counted)
+
+    return [
+        service("/retrieval_planner/plan", PlanGrasp, ("retrieval_planner", "plan")),
+        service("/segmentation/fit", FitRangeImage, ("segmentation", "fit")),
+        service("/scene_sim/inject_fault", InjectFault, ("scene_sim", "inject_fault")),
+        service("/hand/command", HandCommand, ("scene_sim", "hand/command")),
+        service("/scanner/laser", SetLaser, ("scene_sim", "scanner/laser")),
+        service("/gus/get_parameters", GetParameters, None),
+        goal("/retrieve_objects", RetrieveObjects, ("motion_coordinator", "retrieve_objects")),
+        goal("/execute_grasp", ExecuteGrasp, ("motion_coordinator", "execute_grasp")),
+        goal("/scan_region", ScanRegion, ("image_coordinator", "scan_region")),
+        goal("/hand_arm/follow_joint_trajectory", FollowJointTrajectory,
+             ("scene_sim", "hand_arm/follow_joint_trajectory")),
+        goal("/scanner_arm/follow_joint_trajectory", FollowJointTrajectory,
+             ("scene_sim", "scanner_arm/follow_joint_trajectory")),
+    ]
+
+
+RAW_CUT, RAW_RANDOM, RAW_GOOD = 1200, 300, 50
+
+
+def test_every_service_and_action_goal_survives_thousands_of_raw_samples_counts_them_and_serves_afterwards(
+        procs, ros, tmp_path):
+    """Raw bytes under the right type name from a plain DDS writer
+    (`raw_writer`) into every request topic that rclpy cannot publish raw
+    bytes to: requests cut short and random bytes too short to be any
+    request, so none of them can be taken for a real request that would
+    move an arm or fault the world. No node may crash; each node's own
+    servers count the samples on /diagnostics; afterwards a parameter
+    service answers at once and a retrieval clears the table. The
+    parameter service also gets good requests from the raw writer, which
+    has no response reader: before ros2-client 9 each held the server 10 s
+    waiting for one."""
+    import struct
+    import subprocess
+
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rcl_interfaces.srv import GetParameters
+    from rclpy.serialization import serialize_message
+
+    from conftest import BIN_DIR, REPO
+
+    rng = random.Random(20261220)
+    diag = []
+    ros.node.create_subscription(DiagnosticArray, "/diagnostics", diag.append, reliable(500))
+    logs = truth_log(ros)
+    start_all(procs, "single")
+    assert ros.spin_until(lambda: diagnostics_of(diag, "motion_coordinator: hand_arm/joint_states"), 60)
+    pids = {n: p.pid for n, (p, _) in procs.procs.items()}
+    before = {n: rss_kb(pid) for n, pid in pids.items()}
+    env = dict(os.environ, ROS_DOMAIN_ID=str(procs.domain))
+    for topic, dds_type, request, counted in raw_targets():
+        good = serialize_message(request())
+        body = len(good) - 4
+        payloads = [good[:rng.randrange(0, len(good) - 3)] for _ in range(RAW_CUT)]
+        # Random bytes shorter than the smallest request (less its padding).
+        if body > 4:
+            payloads += [good[:4] + rng.randbytes(rng.randrange(0, body - 3)) for _ in range(RAW_RANDOM)]
+        if counted is None:
+            # Good requests too, from a writer without a response reader:
+            # answered at once (ros2-client 9), they do not hold the server.
+            payloads += [serialize_message(request(names=["use_sim_time"]))] * RAW_GOOD
+        path = tmp_path / f"{topic.replace('/', '_')}.bin"
+        path.write_bytes(b"".join(struct.pack("<I", len(p)) + p for p in payloads))
+        start = int((diagnostics_of(diag, f"{counted[0]}: {counted[1]}") or {}).get("rejected", 0)) if counted else 0
+        out = subprocess.run([str(BIN_DIR / "raw_writer"), "--topic", topic, "--type", dds_type, "--payloads", str(path)],
+                             env=env, cwd=REPO, capture_output=True, text=True, timeout=120)
+        assert out.returncode == 0 and out.stdout.startswith("written"), (topic, out.stdout, out.stderr)
+        written = int(out.stdout.split()[1])
+        assert written == len(payloads), (topic, written, len(payloads))
+        if counted:
+            name = f"{counted[0]}: {counted[1]}"
+
+            def enough():
+                d = diagnostics_of(diag, name)
+                return d and "undecodable" in d["last_rejection"] and int(d["rejected"]) - start >= written // 2
+
+            assert ros.spin_until(enough, 30), (topic, name, diagnostics_of(diag, name))
+
+            def settled():  # no new rejection for a second
+                n = int(diagnostics_of(diag, name)["rejected"])
+                ros.spin_for(1.0)
+                return int(diagnostics_of(diag, name)["rejected"]) == n
+
+            ros.spin_until(settled, 20)
+            d = diagnostics_of(diag, name)
+            print(f"{topic}: {written} written; {name}: {int(d['rejected']) - start} rejected")
+        else:
+            print(f"{topic}: {written} written")
+    for n, (p, _) in procs.procs.items():
+        assert p.poll() is None, (n, procs.log(n)[-3000:])
+    after = {n: rss_kb(pid) for n, pid in pids.items()}
+    for n in pids:
+        print(f"{n}: resident {before[n] // 1024} MB before, {after[n] // 1024} MB after")
+        assert after[n] < before[n] + 128 * 1024, (n, before[n], after[n])
+    # A parameter service answers at once.
+    client = ros.node.create_client(GetParameters, "/gus/get_parameters")
+    assert client.wait_for_service(timeout_sec=10)
+    reply = ros.wait_future(client.call_async(GetParameters.Request(names=["use_sim_time"])), 10)
+    assert len(reply.values) == 1, reply
+    # And the cell works: the planner and the coordinator serve a retrieval.
     r = retrieve(ros)
     assert r.success and r.objects_removed == 1, r.message
     assert ros.spin_until(lambda: logs and logs[-1]["removed"] == [1], 10), logs[-1:]

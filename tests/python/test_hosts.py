@@ -7,12 +7,12 @@ gives with every process on one host (run first, in the same session): the
 same objects removed, each once, the same true collisions, the client told of
 its goal and its result.
 
-Under test: no loss, and a network without multicast crossed by static
-peers (ROS_STATIC_PEERS), with the discovery range's cases one by one. Lossy
-runs are measured by tests/bench/cell_across_hosts.py: the lost goal
-acceptance is fixed (ros2-client 5), but at 5 % loss rclpy can still miss the
-coordinator's endpoints for good (Fast DDS acknowledges their announcements
-and never matches them, issue 13), so they are not under test."""
+Under test: no loss, 2 % and 5 % loss (the lost goal acceptance was fixed
+by ros2-client 5, and rclpy's misses of endpoints whose announcements were
+repaired out of order by rustdds 18), rclpy joining a cell started over a
+lossy network, and a network without multicast crossed by static peers
+(ROS_STATIC_PEERS), with the discovery range's cases one by one. More lossy
+runs: tests/bench/cell_across_hosts.py."""
 import itertools
 import json
 import os
@@ -105,7 +105,7 @@ def hosts(domain_id):
         yield h
 
 
-@pytest.mark.parametrize("loss", [0.0])
+@pytest.mark.parametrize("loss", [0.0, 0.02, 0.05])
 def test_the_demo_across_hosts_with_packet_loss_ends_as_on_one_host(one_host, procs, hosts, loss):
     for h in hosts.names:
         hosts.set_loss(h, loss)

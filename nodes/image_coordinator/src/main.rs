@@ -112,7 +112,9 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
     let logger = node.logger.clone();
     // Subscans from GUS: well-formed ones go to the scan that waits for
     // them; the others are dropped with the reason (counted on /diagnostics).
+    let subscan_health = Arc::clone(&health);
     tokio::spawn(async move {
+        let health = subscan_health;
         let mut s = Box::pin(subscans.async_stream());
         while let Some(item) = s.next().await {
             let subscan = health.checked("subscans", "subscan", item, |m| {
@@ -150,7 +152,7 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
         tokio::select! {
             _ = &mut shutdown => break,
             handle = server.receive_new_goal() => {
-                let Ok(handle) = handle else { continue };
+                let Some(handle) = health.decoded("scan_region", "goal", handle) else { continue };
                 let Some(goal) = server.get_new_goal(handle.clone()) else { continue };
                 if shared.busy.swap(true, Ordering::SeqCst) {
                     warn!(logger, "scan_region goal rejected: a scan is already running");

@@ -147,7 +147,7 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
         });
     }
     {
-        let shared = Arc::clone(&shared);
+        let (shared, health) = (Arc::clone(&shared), Arc::clone(&health));
         tokio::spawn(async move {
             let mut s = Box::pin(tactile_sub.async_stream());
             while let Some(item) = s.next().await {
@@ -215,7 +215,7 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
                 break;
             }
             handle = execute_server.receive_new_goal() => {
-                let Ok(handle) = handle else { continue };
+                let Some(handle) = health.decoded("execute_grasp", "goal", handle) else { continue };
                 let Some(goal) = execute_server.get_new_goal(handle.clone()) else { continue };
                 if shared.busy.swap(true, Ordering::SeqCst) {
                     let _ = execute_server.reject_goal(handle).await;
@@ -239,7 +239,7 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
                 });
             }
             handle = retrieve_server.receive_new_goal() => {
-                let Ok(handle) = handle else { continue };
+                let Some(handle) = health.decoded("retrieve_objects", "goal", handle) else { continue };
                 let Some(goal) = retrieve_server.get_new_goal(handle.clone()) else { continue };
                 if shared.busy.swap(true, Ordering::SeqCst) {
                     warn!(shared.logger, "retrieve_objects goal rejected: busy");

@@ -193,6 +193,28 @@ impl Health {
         }
     }
 
+    /// A request or goal of `input` as its server yields it: the request
+    /// when it decoded (counted as accepted; a request that decoded is
+    /// answered, even when refused), else `None`, counted as rejected with
+    /// the reason ("undecodable `what`: ...").
+    pub fn decoded<T, E: std::fmt::Debug>(
+        &self,
+        input: &str,
+        what: &str,
+        item: Result<T, E>,
+    ) -> Option<T> {
+        match item {
+            Ok(t) => {
+                self.accept(input);
+                Some(t)
+            }
+            Err(e) => {
+                self.reject(input, format!("undecodable {what}: {e:?}"));
+                None
+            }
+        }
+    }
+
     /// The counters of `input` (zero when it saw nothing).
     pub fn of(&self, input: &str) -> InputHealth {
         self.state

@@ -178,10 +178,7 @@ async fn main() -> ExitCode {
             }
             req = requests.next() => {
                 let Some(req) = req else { break };
-                let Ok((id, req)) = req else {
-                    warn!(node.logger, "undecodable plan request dropped");
-                    continue;
-                };
+                let Some((id, req)) = diag.decoded("plan", "request", req) else { continue };
                 let resp = match plan(&req, &node.params.get(), &node.logger) {
                     Ok((msg, _, summary)) => {
                         info!(node.logger, "~/plan: {summary}");

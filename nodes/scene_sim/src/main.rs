@@ -529,9 +529,11 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), String> {
         logger: node.logger.clone(),
     });
     publish_truth(&shared);
+    // Counters of the undecodable requests and goals, on /diagnostics.
+    let health = node.health().map_err(e)?;
     for (which, action) in trajectory_actions {
-        let shared = Arc::clone(&shared);
-        tokio::spawn(async move { serve_trajectories(which, action, shared).await });
+        let (shared, health) = (Arc::clone(&shared), Arc::clone(&health));
+        tokio::spawn(async move { serve_trajectories(which, action, shared, health).await });
     }
     if let Some(sub) = external_states {
         info!(
@@ -570,18 +572,21 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), String> {
             _ = &mut shutdown => break,
             _ = tick.tick() => publish_tf(&shared),
             req = hand_requests.next() => {
-                let Some(Ok((id, req))) = req else { continue };
+                let Some(req) = req else { continue };
+                let Some((id, req)) = health.decoded("hand/command", "request", req) else { continue };
                 let resp = hand_command(&shared, &req);
                 let _ = hand_srv.async_send_response(id, resp).await;
             }
             req = laser_requests.next() => {
-                let Some(Ok((id, req))) = req else { continue };
+                let Some(req) = req else { continue };
+                let Some((id, req)) = health.decoded("scanner/laser", "request", req) else { continue };
                 let resp = set_laser(&shared, &req);
                 info!(shared.logger, "scanner/laser: {}", resp.message);
                 let _ = laser_srv.async_send_response(id, resp).await;
             }
             req = fault_requests.next() => {
-                let Some(Ok((id, req))) = req else { continue };
+                let Some(req) = req else { continue };
+                let Some((id, req)) = health.decoded("inject_fault", "request", req) else { continue };
                 let resp = inject_fault(&shared, &req);
                 info!(shared.logger, "inject_fault: {}", resp.message);
                 let _ = fault_srv.async_send_response(id, resp).await;
@@ -595,10 +600,12 @@ async fn serve_trajectories(
     which: Which,
     action: Arc<ActionServerOf<FollowJointTrajectory>>,
     shared: Arc<Shared>,
+    health: Arc<retrieval_kit::diagnostics::Health>,
 ) {
     let k = which as usize;
+    let input = format!("{}_arm/follow_joint_trajectory", which.name());
     loop {
-        let Ok(handle) = action.receive_new_goal().await else {
+        let Some(handle) = health.decoded(&input, "goal", action.receive_new_goal().await) else {
             continue;
         };
         let Some(goal) = action.get_new_goal(handle.clone()) else {

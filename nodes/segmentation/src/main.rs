@@ -218,10 +218,7 @@ async fn main() -> ExitCode {
             }
             req = requests.next() => {
                 let Some(req) = req else { break };
-                let Ok((id, req)) = req else {
-                    warn!(node.logger, "undecodable ~/fit request dropped");
-                    continue;
-                };
+                let Some((id, req)) = diag.decoded("fit", "request", req) else { continue };
                 let p = node.params.get();
                 let resp = match fit_request(&req, &p) {
                     Ok((images, region, lx, ly)) => match run_segmentation(images, region, lx, ly, p).await {
