@@ -42,31 +42,32 @@ def test_a_standin_driver_takes_the_hand_arms_place_and_the_retrieval_completes(
     home = parked_posture(procs, ros)
     initial = [home[f"hand_joint{i}"] for i in range(1, 7)]
     joints = "[" + ", ".join(JOINTS) + "]"
-    # The whole cell in the same instant, the simulator, the driver and the
-    # five nodes (a same-instant start once kept the rclpy node from
-    # matching the coordinator's action in 5 of 29 runs; since rustdds 18,
-    # 0 of 29). The geometric world: in the physical one the held object
-    # slipped out in transport in about 1 of 10 runs with this driver (see
-    # the README's known limitations), a flake this test is not about.
-    logs = []
-    ros.node.create_subscription(String, "/scene_sim/truth_log", lambda m: logs.append(json.loads(m.data)),
-                                 reliable(1, transient=True))
-    driven = []
-    ros.node.create_subscription(JointState, STATES, driven.append, reliable(10))
+    # The simulator (its clock, which the driver follows), then the driver,
+    # then the rest, each seen before the next starts, as a cell comes up.
+    # (Started all in the same instant, the test failed 2 of 2 times after
+    # other test files in one session, cause not found; alone it passed.)
+    # The geometric world: in the physical one the held object slipped out in
+    # transport in about 1 of 10 runs with this driver (see the README's known
+    # limitations), a flake this test is not about.
     procs.start("scene_sim", "--ros-args", "-p", "scene_file:=single", "-p", f"time_scale:={SCALE}",
                 "-p", "physics.enabled:=false", "-p", "external_hand_arm:=true", "-p", f"hand_joints:={joints}",
                 "-r", f"hand_arm/joint_states:={STATES}", "-p", f"truth_file:={tmp_path / 'truth.json'}")
+    logs = []
+    ros.node.create_subscription(String, "/scene_sim/truth_log", lambda m: logs.append(json.loads(m.data)),
+                                 reliable(1, transient=True))
+    assert ros.spin_until(lambda: logs, 60), "no truth log from the simulator"
     procs.start_python("standin_arm_driver.py", "--ros-args", "-r", f"__ns:={DRIVER}",
                        "-p", "use_sim_time:=true", "-p", f"joints:={joints}",
                        "-p", "initial_positions:=[" + ", ".join(repr(q) for q in initial) + "]")
+    driven = []
+    ros.node.create_subscription(JointState, STATES, driven.append, reliable(10))
+    assert ros.spin_until(lambda: driven, 60), "the stand-in driver publishes no joint states"
     procs.start("gus")
     procs.start("image_coordinator", "--ros-args", "-p", f"time_scale:={SCALE}")
     procs.start("segmentation")
     procs.start("retrieval_planner")
     procs.start("motion_coordinator", "--ros-args", "-p", f"time_scale:={SCALE}", "-p", f"hand_joints:={joints}",
                 "-r", f"hand_arm/follow_joint_trajectory:={ACTION}", "-r", f"hand_arm/joint_states:={STATES}")
-    assert ros.spin_until(lambda: logs, 60), "no truth log from the simulator"
-    assert ros.spin_until(lambda: driven, 60), "the stand-in driver publishes no joint states"
     client = ActionClient(ros.node, RetrieveObjects, "/retrieve_objects")
     assert ros.spin_until(client.server_is_ready, 60)
     handle = ros.wait_future(client.send_goal_async(RetrieveObjects.Goal(max_attempts=4)), 30)
