@@ -22,7 +22,7 @@ os.environ.setdefault("RETRIEVAL_BIN_DIR", str(REPO / "target" / "release"))
 
 import conftest  # noqa: E402
 import hosts as hosts_mod  # noqa: E402
-from test_hosts import ARGS, HOSTS, PLACEMENT  # noqa: E402
+from test_hosts import HOSTS, start_seen_from_rclpy  # noqa: E402
 
 
 def main():
@@ -35,8 +35,6 @@ def main():
     ok, why = hosts_mod.available()
     if not ok:
         sys.exit(f"network namespaces: {why}")
-    nodes = [n for _, n in PLACEMENT]
-    expect = [a for n in nodes for a in ("--expect", n)]
     misses, slowest = 0, 0.0
     with tempfile.TemporaryDirectory() as tmp:
         for k in range(args.starts):
@@ -47,16 +45,13 @@ def main():
                 with hosts_mod.Hosts(HOSTS, tag=f"dl{args.domain + k}") as h:
                     for name in h.names:
                         h.set_loss(name, args.loss)
-                    for host, node in PLACEMENT:
-                        procs.start(node, *ARGS.get(node, []), wrap=lambda a, host=host: h.wrap(host, a))
-                    p = procs.start_python("graph_probe.py", *expect, "--action", "/retrieve_objects",
-                                           "--timeout", str(args.timeout), wrap=lambda a: h.wrap("client", a))
-                    p.wait(timeout=args.timeout + 60)
-                    lines = [l for l in procs.log("graph_probe").splitlines() if l.startswith("{")]
-                    out = json.loads(lines[-1]) if lines else None
+                    try:
+                        out = start_seen_from_rclpy(procs, h, "", args.timeout)
+                    except AssertionError:  # the probe printed nothing
+                        out = None
             finally:
                 procs.stop_all()
-            seen = [] if out is None else [t for t in [*out["seen"].values(), out["action"]]]
+            seen = [] if out is None else [*out["seen"].values(), out["action"]]
             miss = out is None or any(t is None for t in seen)
             misses += miss
             if not miss:

@@ -8,9 +8,10 @@ with the last reason, and afterwards a retrieval must run as usual: every
 input serves good messages again.
 
 The inputs are the nodes' subscriptions of the README's architecture table
-(the simulator subscribes to nothing a stand-in driver does not feed; its
-services and every action's goals have their bad-request tests elsewhere:
-test_arm_driver, test_scanning, test_retrieval, test_planner,
+(the simulator subscribes to nothing a stand-in driver does not feed), and,
+from a plain DDS writer, every node's own services and every action's goal
+requests (raw requests; their decodable bad requests have their tests
+elsewhere: test_arm_driver, test_scanning, test_retrieval, test_planner,
 test_segmentation)."""
 import math
 import os
@@ -32,6 +33,45 @@ def rss_kb(pid):
             if line.startswith("VmRSS:"):
                 return int(line.split()[1])
     return 0
+
+
+def rejected(diag, name):
+    """The rejections `/diagnostics` counts for `name` so far (0 before any)."""
+    return int((diagnostics_of(diag, name) or {}).get("rejected", 0))
+
+
+def cell_under_flood(procs, ros):
+    """The cell up (scene `single`) with the hand arm's state flowing, a
+    `/diagnostics` subscription and the truth log: (diagnostics, truth logs,
+    each process's pid, its resident memory before the flood)."""
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    diag = []
+    ros.node.create_subscription(DiagnosticArray, "/diagnostics", diag.append, reliable(500))
+    logs = truth_log(ros)
+    start_all(procs, "single")
+    # Everyone up and the hand arm's state flowing before the flood.
+    assert ros.spin_until(lambda: diagnostics_of(diag, "motion_coordinator: hand_arm/joint_states"), 60)
+    pids = {n: p.pid for n, (p, _) in procs.procs.items()}
+    return diag, logs, pids, {n: rss_kb(pid) for n, pid in pids.items()}
+
+
+def check_survived(procs, pids, before):
+    """No node died; memory stayed within 128 MB of where it was."""
+    for n, (p, _) in procs.procs.items():
+        assert p.poll() is None, (n, procs.log(n)[-3000:])
+    after = {n: rss_kb(pid) for n, pid in pids.items()}
+    for n in pids:
+        print(f"{n}: resident {before[n] // 1024} MB before, {after[n] // 1024} MB after; "
+              f"{procs.log(n).count('[WARN]')} warnings logged")
+        assert after[n] < before[n] + 128 * 1024, (n, before[n], after[n])
+
+
+def check_a_retrieval_clears(ros, logs):
+    """The cell still works: a retrieval clears the table."""
+    r = retrieve(ros)
+    assert r.success and r.objects_removed == 1, r.message
+    assert ros.spin_until(lambda: logs and logs[-1]["removed"] == [1], 10), logs[-1:]
 
 
 def structured():
@@ -111,23 +151,15 @@ COUNTED = {
 
 
 def test_every_input_survives_thousands_of_malformed_samples_counts_them_and_serves_afterwards(procs, ros):
-    from diagnostic_msgs.msg import DiagnosticArray
     from rclpy.serialization import serialize_message
 
     rng = random.Random(20261219)
-    diag = []
-    ros.node.create_subscription(DiagnosticArray, "/diagnostics", diag.append, reliable(500))
-    logs = truth_log(ros)
-    start_all(procs, "single")
-    # Everyone up and the hand arm's state flowing before the flood.
-    assert ros.spin_until(lambda: diagnostics_of(diag, "motion_coordinator: hand_arm/joint_states"), 60)
-    pids = {n: p.pid for n, (p, _) in procs.procs.items()}
-    before = {n: rss_kb(pid) for n, pid in pids.items()}
+    diag, logs, pids, before = cell_under_flood(procs, ros)
     sent = {}
     for topic, (msg_type, good, variants) in structured().items():
         pub = ros.node.create_publisher(msg_type, topic, reliable(1000))
         assert ros.spin_until(lambda: pub.get_subscription_count() > 0, 30), topic
-        start = {k: int((diagnostics_of(diag, f"{n}: {i}") or {}).get("rejected", 0)) for k, (n, i) in enumerate(COUNTED[topic])}
+        start = {k: rejected(diag, f"{n}: {i}") for k, (n, i) in enumerate(COUNTED[topic])}
         sample = serialize_message(good if good is not None else msg_type())
         seeds = [serialize_message(v) for v in variants] + [sample]
         k = 0
@@ -171,22 +203,12 @@ def test_every_input_survives_thousands_of_malformed_samples_counts_them_and_ser
             print(f"{topic}: {k} sent; {name}: {int(d['rejected']) - start[j]} rejected, accepted {d['accepted']} in all")
         ros.node.destroy_publisher(pub)
     assert sum(sent.values()) >= 8 * CUT
-    # No node died; memory stayed bounded.
-    for n, (p, _) in procs.procs.items():
-        assert p.poll() is None, (n, procs.log(n)[-3000:])
-    after = {n: rss_kb(pid) for n, pid in pids.items()}
-    for n in pids:
-        print(f"{n}: resident {before[n] // 1024} MB before, {after[n] // 1024} MB after; "
-              f"{procs.log(n).count('[WARN]')} warnings logged")
-        assert after[n] < before[n] + 128 * 1024, (n, before[n], after[n])
+    check_survived(procs, pids, before)
     # The log is rationed: a flood is not a flood of warnings.
     log = procs.log("motion_coordinator")
     assert "more dropped since the last one logged" in log, log[-2000:]
     assert log.count("[WARN]") < 400, log.count("[WARN]")
-    # And the cell still works: a retrieval clears the table.
-    r = retrieve(ros)
-    assert r.success and r.objects_removed == 1, r.message
-    assert ros.spin_until(lambda: logs and logs[-1]["removed"] == [1], 10), logs[-1:]
+    check_a_retrieval_clears(ros, logs)
 
 
 def raw_targets():
@@ -243,20 +265,13 @@ def test_every_service_and_action_goal_survives_thousands_of_raw_samples_counts_
     import struct
     import subprocess
 
-    from diagnostic_msgs.msg import DiagnosticArray
     from rcl_interfaces.srv import GetParameters
     from rclpy.serialization import serialize_message
 
     from conftest import BIN_DIR, REPO
 
     rng = random.Random(20261220)
-    diag = []
-    ros.node.create_subscription(DiagnosticArray, "/diagnostics", diag.append, reliable(500))
-    logs = truth_log(ros)
-    start_all(procs, "single")
-    assert ros.spin_until(lambda: diagnostics_of(diag, "motion_coordinator: hand_arm/joint_states"), 60)
-    pids = {n: p.pid for n, (p, _) in procs.procs.items()}
-    before = {n: rss_kb(pid) for n, pid in pids.items()}
+    diag, logs, pids, before = cell_under_flood(procs, ros)
     env = dict(os.environ, ROS_DOMAIN_ID=str(procs.domain))
     for topic, dds_type, request, counted in raw_targets():
         good = serialize_message(request())
@@ -271,15 +286,14 @@ def test_every_service_and_action_goal_survives_thousands_of_raw_samples_counts_
             payloads += [serialize_message(request(names=["use_sim_time"]))] * RAW_GOOD
         path = tmp_path / f"{topic.replace('/', '_')}.bin"
         path.write_bytes(b"".join(struct.pack("<I", len(p)) + p for p in payloads))
-        start = int((diagnostics_of(diag, f"{counted[0]}: {counted[1]}") or {}).get("rejected", 0)) if counted else 0
+        name = f"{counted[0]}: {counted[1]}" if counted else None
+        start = rejected(diag, name) if counted else 0
         out = subprocess.run([str(BIN_DIR / "raw_writer"), "--topic", topic, "--type", dds_type, "--payloads", str(path)],
                              env=env, cwd=REPO, capture_output=True, text=True, timeout=120)
         assert out.returncode == 0 and out.stdout.startswith("written"), (topic, out.stdout, out.stderr)
         written = int(out.stdout.split()[1])
         assert written == len(payloads), (topic, written, len(payloads))
         if counted:
-            name = f"{counted[0]}: {counted[1]}"
-
             def enough():
                 d = diagnostics_of(diag, name)
                 return d and "undecodable" in d["last_rejection"] and int(d["rejected"]) - start >= written // 2
@@ -287,27 +301,18 @@ def test_every_service_and_action_goal_survives_thousands_of_raw_samples_counts_
             assert ros.spin_until(enough, 30), (topic, name, diagnostics_of(diag, name))
 
             def settled():  # no new rejection for a second
-                n = int(diagnostics_of(diag, name)["rejected"])
+                n = rejected(diag, name)
                 ros.spin_for(1.0)
-                return int(diagnostics_of(diag, name)["rejected"]) == n
+                return rejected(diag, name) == n
 
             ros.spin_until(settled, 20)
-            d = diagnostics_of(diag, name)
-            print(f"{topic}: {written} written; {name}: {int(d['rejected']) - start} rejected")
+            print(f"{topic}: {written} written; {name}: {rejected(diag, name) - start} rejected")
         else:
             print(f"{topic}: {written} written")
-    for n, (p, _) in procs.procs.items():
-        assert p.poll() is None, (n, procs.log(n)[-3000:])
-    after = {n: rss_kb(pid) for n, pid in pids.items()}
-    for n in pids:
-        print(f"{n}: resident {before[n] // 1024} MB before, {after[n] // 1024} MB after")
-        assert after[n] < before[n] + 128 * 1024, (n, before[n], after[n])
+    check_survived(procs, pids, before)
     # A parameter service answers at once.
     client = ros.node.create_client(GetParameters, "/gus/get_parameters")
     assert client.wait_for_service(timeout_sec=10)
     reply = ros.wait_future(client.call_async(GetParameters.Request(names=["use_sim_time"])), 10)
     assert len(reply.values) == 1, reply
-    # And the cell works: the planner and the coordinator serve a retrieval.
-    r = retrieve(ros)
-    assert r.success and r.objects_removed == 1, r.message
-    assert ros.spin_until(lambda: logs and logs[-1]["removed"] == [1], 10), logs[-1:]
+    check_a_retrieval_clears(ros, logs)

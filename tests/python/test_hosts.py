@@ -121,6 +121,27 @@ def test_the_demo_across_hosts_with_packet_loss_ends_as_on_one_host(one_host, pr
     assert (dropped > 0) == (loss > 0), dropped
 
 
+def start_seen_from_rclpy(procs, hosts, tag, timeout):
+    """The six nodes started on their hosts and an rclpy graph probe on the
+    client's host at once (process names suffixed `tag`); returns, with the
+    nodes stopped, what the probe saw: seconds to each node ("seen") and to
+    the motion coordinator's action server ready ("action"), None if never
+    within `timeout`."""
+    nodes = [node for _, node in PLACEMENT]
+    for host, node in PLACEMENT:
+        procs.start(node, *ARGS.get(node, []), name=f"{node}{tag}", wrap=lambda argv, host=host: hosts.wrap(host, argv))
+    name = f"probe{tag}"
+    p = procs.start_python("graph_probe.py", *[a for n in nodes for a in ("--expect", n)], "--action",
+                           "/retrieve_objects", "--timeout", str(timeout), name=name,
+                           wrap=lambda argv: hosts.wrap("client", argv))
+    p.wait(timeout=timeout + 60)
+    for node in nodes:
+        procs.stop(f"{node}{tag}")
+    lines = [l for l in procs.log(name).splitlines() if l.startswith("{")]
+    assert lines, procs.log(name)
+    return json.loads(lines[-1])
+
+
 def test_a_cell_started_over_a_lossy_network_is_seen_whole_by_an_rclpy_participant(procs, hosts):
     """Every host loses 5 % of the UDP packets it sends. Round after round,
     the six nodes start on their hosts and an rclpy participant on the
@@ -132,21 +153,8 @@ def test_a_cell_started_over_a_lossy_network_is_seen_whole_by_an_rclpy_participa
     good (0 of 20 after)."""
     for h in hosts.names:
         hosts.set_loss(h, 0.05)
-    nodes = [node for _, node in PLACEMENT]
-    expect = [a for n in nodes for a in ("--expect", n)]
     for r in range(6):
-        for host, node in PLACEMENT:
-            procs.start(node, *ARGS.get(node, []), name=f"{node}-{r}",
-                        wrap=lambda argv, host=host: hosts.wrap(host, argv))
-        name = f"probe-{r}"
-        p = procs.start_python("graph_probe.py", *expect, "--action", "/retrieve_objects", "--timeout", "30",
-                               name=name, wrap=lambda argv: hosts.wrap("client", argv))
-        p.wait(timeout=90)
-        for node in nodes:
-            procs.stop(f"{node}-{r}")
-        lines = [l for l in procs.log(name).splitlines() if l.startswith("{")]
-        assert lines, procs.log(name)
-        out = json.loads(lines[-1])
+        out = start_seen_from_rclpy(procs, hosts, f"-{r}", 30)
         print(f"round {r}: {json.dumps(out)}")
         missed = [n for n, t in out["seen"].items() if t is None]
         assert not missed and out["action"] is not None, (r, out)
