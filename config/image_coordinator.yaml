@@ -21,6 +21,11 @@ image_coordinator:
     max_subscans: 64
     # Retries of a subscan that failed or lost frames.
     max_retries: 2
+    # The scanner arm's joint states silent this long (wall seconds) mean
+    # the link to its driver is lost (a partition, a driver that stopped):
+    # the move in flight is cancelled and the subscan fails (and is retried
+    # once they are back); 0 = not watched.
+    link_timeout: 2.0
     # Seconds to wait for GUS's range image after STOP.
     subscan_timeout: 10.0
     # Simulated-to-wall time ratio of the arm (bounds the waits; 1 on hardware).

@@ -51,6 +51,11 @@ scene_sim:
     # File the truth log (the JSON of ~/truth_log) is written to on every
     # change, for benchmarks; empty = none.
     truth_file: ""
+    # File the simulator keeps its world in (objects and their poses, the
+    # arms, the hand, the laser, the truth log) as it changes; a simulator
+    # started with this file present resumes the world it holds (a driver
+    # started again finds the cell as it was left); empty = none.
+    world_file: ""
     # Geometry of the scanner head (the same as gus's).
     scanner:
       # Laser source to support plane, metres.

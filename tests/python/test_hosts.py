@@ -42,18 +42,31 @@ DEMO_OBJECTS = 5
 HOSTS = ["sensing", "perception", "motion", "client"]
 
 
-def run_cell(procs, hosts, timeout=420, env=None, meanwhile=None):
+# The scanner's driver apart from the image coordinator: the arms' driver
+# (the simulator, with gus beside it for the camera frames) on a host of its own.
+SCANNER_APART = [
+    ("sensing", "scene_sim"),
+    ("sensing", "gus"),
+    ("perception", "image_coordinator"),
+    ("perception", "segmentation"),
+    ("perception", "retrieval_planner"),
+    ("motion", "motion_coordinator"),
+]
+
+
+def run_cell(procs, hosts, timeout=420, env=None, meanwhile=None, placement=None):
     """The nodes on their hosts (all on this one when `hosts` is None), the
     client on its own; returns what the client saw. `env`: variables every
     process gets (e.g. ROS_STATIC_PEERS); `meanwhile(client)`: called once
-    the client runs (a fault to inject)."""
+    the client runs (a fault to inject); `placement`: (host, node) pairs
+    (default PLACEMENT)."""
     extra = [f"{k}={v}" for k, v in (env or {}).items()]
 
     def on(host):
         if hosts:
             return lambda argv: hosts.wrap(host, ["env", *extra, *argv])
         return (lambda argv: ["env", *extra, *argv]) if extra else None
-    for host, node in PLACEMENT:
+    for host, node in placement or PLACEMENT:
         procs.start(node, *ARGS.get(node, []), wrap=on(host))
     client = procs.start_python("remote_retrieve.py", "--timeout", str(timeout), wrap=on("client"))
     if meanwhile is not None:
@@ -234,6 +247,46 @@ def test_the_motion_host_cut_off_for_5_s_mid_task_the_task_completes_or_ends_wit
     log = procs.log("motion_coordinator")
     assert "the link to its driver is lost" in log, log[-3000:]
     assert "the link to the hand arm's driver is back" in log, log[-3000:]
+
+
+def test_the_arms_driver_cut_off_for_5_s_mid_scan_the_scan_is_retried_and_the_task_completes(one_host, procs, hosts):
+    """A partition of the other side: the arms' driver (the simulator, with
+    gus) cut off for 5 s in the middle of the first scan, the image
+    coordinator on another host. The image coordinator notices the silence
+    of the scanner arm's joint states (`link_timeout`), cancels the line
+    (the cancel reaches the driver when the link returns) and scans the
+    subscan again once the link is back; the client gets its
+    result, each object removed once, or those left with a reason, and no
+    true collision the one-host run lacks."""
+    import time
+    cut = {}
+
+    def partition(client):
+        assert wait_for_stage(procs, client, "scanning", 1), procs.log("remote_retrieve")
+        time.sleep(3.0)
+        hosts.partition("sensing", True)
+        time.sleep(5.0)
+        cut["dropped"] = hosts.dropped("sensing")
+        hosts.partition("sensing", False)
+
+    out = run_cell(procs, hosts, meanwhile=partition, placement=SCANNER_APART)
+    print(f"driver cut off mid-scan: {json.dumps(out)}; dropped {cut.get('dropped')}")
+    assert cut.get("dropped", 0) > 0, cut
+    assert out["accepted"], out
+    r = out["result"]
+    assert r is not None, out
+    truth = out["truth"]
+    assert truth is not None, out
+    removed = truth["removed"]
+    assert len(removed) == len(set(removed)) == r["objects_removed"], (r, truth)
+    if r["success"]:
+        assert sorted(removed) == list(range(1, DEMO_OBJECTS + 1)), truth
+    else:
+        assert r["message"] and truth["objects"], (r, truth)
+    assert set(collisions(out)) <= set(collisions(one_host)), (out["truth"], one_host["truth"])
+    # It noticed the cut, and the subscan was scanned again.
+    log = procs.log("image_coordinator")
+    assert "the link to the scanner arm's driver is lost" in log, log[-3000:]
 
 
 def probe(procs, hosts, node_host, probe_host, node_env, probe_env, expect_seen, name, timeout=8.0):

@@ -1,12 +1,14 @@
-"""Every node but the simulator killed (SIGKILL) in the middle of a retrieval,
-while objects are left, and started again by the launcher (`--respawn`, like
-`ros2 launch`'s respawn): the retrieval goes on from a rescan and removes the
-objects left after the restart; the simulator's truth shows each object
-removed once, none lost; no other node crashes.
+"""Every node killed (SIGKILL) in the middle of a retrieval, while objects are
+left, and started again by the launcher (`--respawn`, like `ros2 launch`'s
+respawn): the retrieval goes on from a rescan and removes the objects left
+after the restart; the simulator's truth shows each object removed once, none
+lost; no other node crashes.
 
-The simulator is not in the list: it is the world, and a restarted simulator
-loads its scene afresh (the removed objects come back), so "nothing lost or
-duplicated" cannot hold for it (README, known limitations)."""
+The simulator, the cell's world, is killed three times over: after the
+first object is gone (the hand on its way back), while the hand holds an
+object it is carrying, and in the middle of the first scan. Started again, it resumes the
+world it kept in its `world_file` (as a restarted driver finds the real cell
+as it was): removed objects stay removed, the held object stays in the hand."""
 import json
 import os
 import signal
@@ -40,9 +42,12 @@ def children_of(pid):
     return out
 
 
-@pytest.mark.parametrize("victim", ["gus", "image_coordinator", "segmentation", "retrieval_planner",
-                                    "motion_coordinator"])
-def test_a_node_killed_mid_retrieval_is_started_again_and_the_retrieval_goes_on(domain_id, ros, tmp_path, victim):
+@pytest.mark.parametrize("victim,moment", [
+    ("gus", "one removed"), ("image_coordinator", "one removed"), ("segmentation", "one removed"),
+    ("retrieval_planner", "one removed"), ("motion_coordinator", "one removed"),
+    ("scene_sim", "one removed"), ("scene_sim", "holding"), ("scene_sim", "scanning")])
+def test_a_node_killed_mid_retrieval_is_started_again_and_the_retrieval_goes_on(domain_id, ros, tmp_path, victim,
+                                                                                moment):
     from sensor_msgs.msg import JointState
     from std_msgs.msg import String
 
@@ -52,9 +57,16 @@ def test_a_node_killed_mid_retrieval_is_started_again_and_the_retrieval_goes_on(
     ros.node.create_subscription(JointState, "/hand_arm/joint_states", lambda m: hand.append(list(m.position)),
                                  reliable(10))
 
+    scanner = []
+    ros.node.create_subscription(JointState, "/scanner_arm/joint_states",
+                                 lambda m: scanner.append(list(m.position)), reliable(10))
+
+    def away(states):
+        # The arms start at their safe positions: away is away from the first state.
+        return len(states) > 1 and max(abs(a - b) for a, b in zip(states[-1], states[0])) > 0.01
+
     def hand_away():
-        # The arm starts at its safe position: away is away from the first state.
-        return len(hand) > 1 and max(abs(a - b) for a, b in zip(hand[-1], hand[0])) > 0.01
+        return away(hand)
 
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id))
     out = tmp_path / "run"
@@ -64,8 +76,20 @@ def test_a_node_killed_mid_retrieval_is_started_again_and_the_retrieval_goes_on(
                                 env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     killed = None
     try:
-        # Work left: the first object is gone, two are on the table.
-        assert ros.spin_until(lambda: logs and len(logs[-1]["removed"]) == 1, 240), logs[-1:] or "no truth log"
+        if moment == "scanning":
+            # The first scan runs (every object left; it takes about 15 s).
+            assert ros.spin_until(lambda: logs and away(scanner), 240), logs[-1:] or "no truth log"
+            ros.spin_for(3)
+            assert not logs[-1]["removed"], logs[-1]
+        elif moment == "holding":
+            # The hand carries an object (lifted, on its way to the drop-off).
+            assert ros.spin_until(lambda: logs and logs[-1]["held"] is not None and hand_away(), 240), \
+                logs[-1:] or "no truth log"
+        else:
+            # Work left: the first object is gone, two are on the table.
+            assert ros.spin_until(lambda: logs and len(logs[-1]["removed"]) == 1, 240), \
+                logs[-1:] or "no truth log"
+        at_kill = logs[-1]
         if victim == "motion_coordinator":
             # Killed with the hand away from its safe position (at the
             # drop-off or on its way back): the new coordinator must bring
@@ -105,3 +129,10 @@ def test_a_node_killed_mid_retrieval_is_started_again_and_the_retrieval_goes_on(
     # The new process served: its log goes on after the kill.
     log = (out / "logs" / f"{victim}.log").read_text()
     assert log.count("started on ROS domain") == 2, log[-2000:]
+    if victim == "scene_sim":
+        # It resumed the world it left, holding what it held.
+        held = at_kill["held"]
+        resumed = f"{len(at_kill['removed'])} removed" + (f", the hand holding object {held}" if held else "")
+        assert "resumed the world of" in log and resumed in log, log[-3000:]
+        # Nothing fell when it resumed (a held object slipping would).
+        assert not [f for f in truth["fell_off"] + truth["dropped"] if f["during"] == "resuming"], truth

@@ -31,7 +31,11 @@
 //! the set runs (crashed, killed) is started again after `--respawn-delay`
 //! seconds (default 1), with the same arguments, its log continued; a
 //! retrieval whose motion coordinator was started again sends its goal anew
-//! (the goal ended with the old process), at most four goals in all.
+//! (the goal ended with the old process), at most four goals in all. The
+//! simulator then keeps its world in `OUT/scene_sim_world.json`
+//! (`world_file`), so a simulator started again finds the cell as it was
+//! left (removed objects stay removed, a held object stays in the hand); the
+//! file of an earlier launch is removed first.
 //! The nodes inherit the environment, so `ROS_DOMAIN_ID` selects the domain
 //! (and `ROS_AUTOMATIC_DISCOVERY_RANGE`, `ROS_STATIC_PEERS` their discovery).
 
@@ -326,7 +330,7 @@ async fn main() -> ExitCode {
         // A scene given as a path is named by its file's stem.
         PathBuf::from("output").join(format!("{}-{stamp}", scene_name(&o.scene)))
     });
-    let out_dir = if o.retrieve {
+    let out_dir = if o.retrieve || o.respawn.is_some() {
         if let Err(e) = std::fs::create_dir_all(&out_dir) {
             eprintln!(
                 "[retrieval_launch] cannot create {}: {e}",
@@ -361,6 +365,17 @@ async fn main() -> ExitCode {
             }
         }
     }
+    // Respawned, the simulator finds the world it left (a restarted driver
+    // finds the cell as it was); a new launch starts from the scene file.
+    let world_file = out_dir.join("scene_sim_world.json");
+    if o.respawn.is_some()
+        && let Err(e) = std::fs::remove_file(&world_file)
+        && e.kind() != std::io::ErrorKind::NotFound
+    {
+        eprintln!("[retrieval_launch] {}: {e}", world_file.display());
+        node.stop();
+        return ExitCode::FAILURE;
+    }
     let mut extras = Vec::new();
     for name in NODES {
         let mut extra = if o.retrieve {
@@ -368,6 +383,12 @@ async fn main() -> ExitCode {
         } else {
             Vec::new()
         };
+        if *name == "scene_sim" && o.respawn.is_some() {
+            extra.extend([
+                "-p".to_string(),
+                format!("world_file:={}", world_file.display()),
+            ]);
+        }
         // Last, so that they win over the run's own.
         for (_, v) in o.params.iter().filter(|(n, _)| n == name) {
             extra.extend(["-p".to_string(), v.clone()]);

@@ -291,7 +291,13 @@ impl Arm {
                     }
                     Ok(Err(e)) => return Err(format!("no result from {}: {e:?}", self.what)),
                     Err(_) => {
-                        return Err(format!("{} did not stop within 10 s of the cancel", self.what));
+                        // A driver started again since knows nothing of
+                        // the trajectory; where the arm is, its joint
+                        // states tell.
+                        return Err(format!(
+                            "{} did not answer the cancel within 10 s (the trajectory's end is unknown)",
+                            self.what
+                        ));
                     }
                 }
                 // The states from here on are the stopped arm's.

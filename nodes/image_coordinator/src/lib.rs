@@ -37,6 +37,11 @@ pub struct Params {
     pub max_subscans: i64,
     /// Retries of a subscan that failed or lost frames.
     pub max_retries: i64,
+    /// The scanner arm's joint states silent this long (wall seconds) mean
+    /// the link to its driver is lost (a partition, a driver that stopped):
+    /// the move in flight is cancelled and the subscan fails (and is retried
+    /// once they are back); 0 = not watched.
+    pub link_timeout: f64,
     /// Seconds to wait for GUS's range image after STOP.
     pub subscan_timeout: f64,
     /// Simulated-to-wall time ratio of the arm (to bound waits; 1 on hardware).
@@ -77,6 +82,7 @@ impl Default for Params {
             max_length: 1.0,
             max_subscans: 64,
             max_retries: 2,
+            link_timeout: 2.0,
             subscan_timeout: 10.0,
             time_scale: 4.0,
             scanner_arm_base: vec![0.0, 0.55, 0.35, 0.0],
@@ -107,6 +113,7 @@ impl NodeParams for Params {
             ("coverage_height", AtLeast(0.0)),
             ("max_subscans", IntAtLeast(1)),
             ("max_retries", IntAtLeast(0)),
+            ("link_timeout", AtLeast(0.0)),
             ("wrist_margin", AtLeast(0.0)),
             ("joint_velocity", Positive),
             ("joint_acceleration", Positive),

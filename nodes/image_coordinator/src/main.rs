@@ -7,7 +7,9 @@
 //! both as joint trajectories on the arm driver's
 //! `scanner_arm/follow_joint_trajectory` (from its `scanner_arm/joint_states`);
 //! STOP, and GUS's range image from `subscans`. A subscan that failed or lost
-//! frames is retried up to `max_retries` times. The complete set goes out on
+//! frames is retried up to `max_retries` times; so is one whose move was
+//! cancelled because the scanner arm's joint states fell silent for
+//! `link_timeout` (the link to its driver lost). The complete set goes out on
 //! `subscan_sets`; the arm returns to its safe position. An impossible goal
 //! is accepted and aborted at once with the reason in the result.
 
@@ -279,6 +281,20 @@ async fn scan(
                 Err(e) => {
                     warn!(shared.logger, "scan {set_id} subscan {}: {e}", plan.index);
                     last_error = e;
+                    // A lost link: retried once the driver's joint states are back.
+                    let silent = shared
+                        .arm
+                        .silent_for()
+                        .is_some_and(|s| p.link_timeout > 0.0 && s.as_secs_f64() >= p.link_timeout);
+                    if silent {
+                        info!(
+                            shared.logger,
+                            "waiting up to 120 s for the scanner arm's joint states before the retry"
+                        );
+                        if shared.arm.link_back(Duration::from_secs(120)).await {
+                            info!(shared.logger, "the scanner arm's joint states are back");
+                        }
+                    }
                 }
             }
         }
@@ -432,9 +448,7 @@ async fn free_move(shared: &Shared, p: &Params, target: &Joints) -> Result<(), S
         velocity: p.joint_velocity,
         acceleration: p.joint_acceleration,
         period: p.trajectory_period,
-        // The scanner's moves are not cancelled on a silent link: the
-        // subscan's frames tell a failed line, and it is scanned again.
-        link_timeout: 0.0,
+        link_timeout: p.link_timeout,
     };
     shared
         .arm
@@ -462,11 +476,30 @@ async fn scan_line(
     }
     let duration = line.last().map_or(0.0, |pt| pt.t);
     let timeout = shared.clock.scaled(duration, p.time_scale) * 3.0 + 30.0;
-    let moved = shared
-        .arm
-        .follow(line, &shared.clock, timeout, std::future::pending())
-        .await;
+    // A silent link cancels the line (its frames may be lost with it).
+    let lost = AtomicBool::new(false);
+    let link = async {
+        let silent = shared
+            .arm
+            .link_lost(Duration::from_secs_f64(p.link_timeout))
+            .await;
+        lost.store(true, Ordering::SeqCst);
+        format!(
+            "no joint state from the scanner arm for {:.1} s",
+            silent.as_secs_f64()
+        )
+    };
+    let moved = shared.arm.follow(line, &shared.clock, timeout, link).await;
     let off = call_service(&shared.laser, laser(false), "the scanner's laser").await;
+    if lost.load(Ordering::SeqCst) {
+        let why = match moved {
+            Ok(f) => f.stopped.unwrap_or_default(),
+            Err(e) => e,
+        };
+        return Err(format!(
+            "{why}: the link to the scanner arm's driver is lost, the line was cancelled"
+        ));
+    }
     moved?;
     match off {
         Ok(r) if r.success => Ok(()),

@@ -742,6 +742,8 @@ async fn execute(
     }
     let n = queue.len();
     let mut holding = false;
+    // The hand opened at the drop-off.
+    let mut released = false;
     for (k, step) in queue.iter().enumerate() {
         #[allow(clippy::cast_precision_loss)]
         feedback(step.phase(), k as f32 / n as f32);
@@ -880,9 +882,26 @@ async fn execute(
                     return outcome_result(ExecuteGraspResult::OUTCOME_ABORTED, e);
                 }
                 holding = false;
+                released = true;
             }
             Step::Retreat => {
                 if let Err(e) = to_safe(shared).await {
+                    if released {
+                        // The object is at the drop-off: retrieved; the
+                        // hand is brought back before the next move.
+                        warn!(
+                            shared.logger,
+                            "object {} released at the drop-off, but the retreat failed: {e}",
+                            plan.object_id
+                        );
+                        return outcome_result(
+                            ExecuteGraspResult::OUTCOME_SUCCEEDED,
+                            format!(
+                                "object {} retrieved; the retreat to the safe position failed: {e}",
+                                plan.object_id
+                            ),
+                        );
+                    }
                     return outcome_result(
                         ExecuteGraspResult::OUTCOME_ABORTED,
                         format!("retreat: {e}"),
@@ -1060,6 +1079,37 @@ async fn scan_and_segment(
 }
 
 #[allow(clippy::too_many_lines)]
+/// The hand arm at its safe position before the scanner moves: at the start
+/// of a retrieval, and before every scan (an attempt that ended with the
+/// hand elsewhere, e.g. its driver started again mid-motion, leaves it
+/// there); `recovering` is published while it is brought back.
+async fn safe_first(
+    server: &ActionServerOf<RetrieveObjects>,
+    executing: &ros2_client::action::ExecutingGoalHandle<RetrieveObjectsGoal>,
+    shared: &Shared,
+    p: &Params,
+    when: &str,
+    recovering: RetrieveObjectsFeedback,
+) -> Result<(), String> {
+    if !same_joints(
+        &shared.arm.joints(10.0).await.unwrap_or_default(),
+        &safe_joints(p).unwrap_or_default(),
+        1e-3,
+    ) {
+        let _ = server.publish_feedback(executing.clone(), recovering).await;
+    }
+    match recover(shared, p).await {
+        Ok(Some(done)) => {
+            info!(shared.logger, "before {when}: {done}");
+            Ok(())
+        }
+        Ok(None) => Ok(()),
+        Err(e) => Err(format!(
+            "stopped: the hand arm could not be brought to its safe position: {e}"
+        )),
+    }
+}
+
 async fn retrieve(
     server: &ActionServerOf<RetrieveObjects>,
     executing: &ros2_client::action::ExecutingGoalHandle<RetrieveObjectsGoal>,
@@ -1143,31 +1193,29 @@ async fn retrieve(
     };
     // The scene of the last scan less the objects taken since (after successes).
     let mut carried: Option<SceneObjects> = None;
-    if !same_joints(
-        &shared.arm.joints(10.0).await.unwrap_or_default(),
-        &safe_joints(&p).unwrap_or_default(),
-        1e-3,
-    ) {
-        let _ = server
-            .publish_feedback(
-                executing.clone(),
-                fb(
-                    "recovering",
-                    &result,
-                    0,
-                    "bringing the hand arm to its safe position".into(),
-                ),
-            )
-            .await;
-    }
-    match recover(shared, &p).await {
-        Ok(Some(done)) => info!(shared.logger, "before the retrieval: {done}"),
-        Ok(None) => {}
-        Err(e) => {
-            result.message =
-                format!("stopped: the hand arm could not be brought to its safe position: {e}");
-            return result;
-        }
+    // The hand arm at its safe position before the scanner moves: at the
+    // start, and before every scan (an attempt that ended with the hand
+    // elsewhere, e.g. its driver started again mid-motion, leaves it there).
+    let recovering = |result: &RetrieveObjectsResult| {
+        fb(
+            "recovering",
+            result,
+            0,
+            "bringing the hand arm to its safe position".into(),
+        )
+    };
+    if let Err(e) = safe_first(
+        server,
+        executing,
+        shared,
+        &p,
+        "the retrieval",
+        recovering(&result),
+    )
+    .await
+    {
+        result.message = e;
+        return result;
     }
     let final_message;
     loop {
@@ -1175,6 +1223,19 @@ async fn retrieve(
         let scene = if let Some(s) = carried.take() {
             s
         } else {
+            if let Err(e) = safe_first(
+                server,
+                executing,
+                shared,
+                &p,
+                "the scan",
+                recovering(&result),
+            )
+            .await
+            {
+                final_message = e;
+                break;
+            }
             let _ = server
                 .publish_feedback(
                     executing.clone(),

@@ -39,6 +39,15 @@ impl Layout {
             _ => Self::Cylindrical,
         }
     }
+
+    /// As `GraspPlan.GRASP_*` (the inverse of [`Self::from_code`]).
+    pub fn code(self) -> u8 {
+        match self {
+            Self::Spherical => 1,
+            Self::Cylindrical => 2,
+            Self::Pinch => 3,
+        }
+    }
 }
 
 /// One finger: its inward unit direction in the tool x-y plane (from the

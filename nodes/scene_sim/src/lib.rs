@@ -72,6 +72,11 @@ pub struct Params {
     /// File the truth log (the JSON of `~/truth_log`) is written to on every
     /// change, for benchmarks; empty = none.
     pub truth_file: String,
+    /// File the simulator keeps its world in (objects and their poses, the
+    /// arms, the hand, the laser, the truth log) as it changes; a simulator
+    /// started with this file present resumes the world it holds (a driver
+    /// started again finds the cell as it was left); empty = none.
+    pub world_file: String,
     /// Geometry of the scanner head.
     pub scanner: ScannerHead,
     /// Geometry of the hand (the same as the planner's).
@@ -105,6 +110,7 @@ impl Default for Params {
             grip_force: 5.0,
             table_extent: vec![-0.3, 0.3, -0.3, 0.3],
             truth_file: String::new(),
+            world_file: String::new(),
             scanner: ScannerHead::default(),
             hand: retrieval_geometry::hand::HandModel::default(),
             noise: SensorNoise::default(),

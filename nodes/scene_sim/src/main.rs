@@ -67,6 +67,8 @@ use scene_sim::scanner_arm::ScannerArm;
 use scene_sim::scene::{SceneFile, WorldObject};
 use scene_sim::stripe_render::StripeRenderer;
 
+mod world_file;
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Which {
     Scanner,
@@ -103,7 +105,7 @@ struct TruthFile {
     fell_off: Vec<TruthEntry>,
 }
 
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 struct TruthMove {
     object: u32,
     during: String,
@@ -119,16 +121,16 @@ struct TruthObject {
     name: String,
 }
 
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 struct TruthEntry {
     object: u32,
     during: String,
     /// Physics only, for contacts: the peak contact force, newtons.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     force: Option<f64>,
 }
 
-#[derive(Debug, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 struct TruthLog {
     removed: Vec<u32>,
     collisions: Vec<TruthEntry>,
@@ -199,6 +201,28 @@ struct Shared {
     truth: Publisher<SceneObjects>,
     truth_log: Publisher<StringMsg>,
     logger: Logger,
+    /// The world on disk (`world_file`).
+    world_file: world_file::WorldFile,
+    /// A failed write of it was logged.
+    world_file_warned: AtomicBool,
+}
+
+/// Writes the world to `world_file` (during a motion: when due); a failure
+/// is logged once.
+fn keep_world(shared: &Shared, w: &World, in_motion: bool) {
+    let saved = if in_motion {
+        shared.world_file.save_in_motion(w, &shared.params)
+    } else {
+        shared.world_file.save(w, &shared.params)
+    };
+    if let Err(e) = saved
+        && !shared.world_file_warned.swap(true, Ordering::SeqCst)
+    {
+        warn!(
+            shared.logger,
+            "cannot keep the world in world_file: {e} (a restarted simulator would not find it)"
+        );
+    }
 }
 
 #[tokio::main(flavor = "multi_thread", worker_threads = 2)]
@@ -370,20 +394,42 @@ fn note_motion(
 
 /// The simulated time: it starts at the wall-clock time of the simulator's
 /// start and runs `time_scale` times faster, the pace of the simulated arms.
-/// Every stamp of the simulator and `/clock` read it.
+/// Every stamp of the simulator and `/clock` read it. A simulator that
+/// resumes a saved world goes on with the clock of the one before (the time
+/// it was down included), so the cell's time never runs backwards.
 #[derive(Debug)]
 struct SimClock {
     start_wall: std::time::Instant,
     start_nanos: i64,
     scale: f64,
+    /// The wall-clock time (ns since the epoch) at which the simulated time
+    /// was `epoch.1`, at `epoch.2` times the wall clock's pace since.
+    epoch: (i64, i64, f64),
 }
 
 impl SimClock {
     fn new(scale: f64) -> Self {
+        let now = ros2_client::builtin_interfaces::Time::now().to_nanos();
         Self {
             start_wall: std::time::Instant::now(),
-            start_nanos: ros2_client::builtin_interfaces::Time::now().to_nanos(),
+            start_nanos: now,
             scale,
+            epoch: (now, now, scale),
+        }
+    }
+
+    /// The clock of a simulator before this one (`epoch`, as saved), now
+    /// running at `scale`.
+    fn continuing(epoch: (i64, i64, f64), scale: f64) -> Self {
+        let now = ros2_client::builtin_interfaces::Time::now().to_nanos();
+        #[allow(clippy::cast_possible_truncation, clippy::cast_precision_loss)]
+        let since = ((now - epoch.0).max(0) as f64 * epoch.2) as i64;
+        let start_nanos = epoch.1.saturating_add(since);
+        Self {
+            start_wall: std::time::Instant::now(),
+            start_nanos,
+            scale,
+            epoch: (now, start_nanos, scale),
         }
     }
 
@@ -397,7 +443,10 @@ impl SimClock {
 async fn run(node: &mut RosNode<Params>) -> Result<(), String> {
     let params = node.params.get();
     // The simulator keeps the cell's clock: its stamps and /clock.
-    let sim_clock = Arc::new(SimClock::new(params.time_scale));
+    let sim_clock = Arc::new(match world_file::saved_clock(&params)? {
+        Some(epoch) => SimClock::continuing(epoch, params.time_scale),
+        None => SimClock::new(params.time_scale),
+    });
     {
         let c = Arc::clone(&sim_clock);
         retrieval_msgs::set_clock(move || c.now_nanos());
@@ -427,6 +476,12 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), String> {
             " (geometric world: physics.enabled is false)".to_string()
         }
     );
+    // A simulator started again (killed, respawned) finds the world it left.
+    if let Some(path) = world_file::WorldFile::new(&params, sim_clock.epoch).existing() {
+        let summary = world_file::resume(path, &mut world, &params)?;
+        sync_physics(&mut world, None, "resuming");
+        info!(node.logger, "{summary}");
+    }
     let e = |e: retrieval_kit::NodeError| e.to_string();
     let frames = node
         .publisher::<StripeFrame>("stripe_frames", qos::sensor_stream())
@@ -527,6 +582,8 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), String> {
         truth,
         truth_log,
         logger: node.logger.clone(),
+        world_file: world_file::WorldFile::new(&params, sim_clock.epoch),
+        world_file_warned: AtomicBool::new(false),
     });
     publish_truth(&shared);
     // Counters of the undecodable requests and goals, on /diagnostics.
@@ -764,6 +821,7 @@ async fn follow_trajectory(
                     }
                     let noise = w.tactile_noise;
                     let msg = tactile_message(&touch, noise, &mut w.rng);
+                    keep_world(shared, &w, true);
                     let _ = shared.tactile.publish(msg);
                 }
             }
@@ -890,6 +948,7 @@ async fn follow_external_hand(sub: ros2_client::Subscription<JointState>, shared
             let touch = hand_step(&shared, &mut w, &tool, "trajectory", dt);
             let noise = w.tactile_noise;
             let reading = tactile_message(&touch, noise, &mut w.rng);
+            keep_world(&shared, &w, true);
             drop(w);
             let _ = shared.tactile.publish(reading);
         } else {
@@ -916,6 +975,14 @@ async fn follow_external_hand(sub: ros2_client::Subscription<JointState>, shared
 /// Switches the laser: on for a subscan (the frames' stamps), off with the
 /// count of frames it sent.
 fn set_laser(shared: &Shared, req: &SetLaserRequest) -> SetLaserResponse {
+    let resp = switch_laser(shared, req);
+    if let Ok(w) = shared.world.lock() {
+        keep_world(shared, &w, false);
+    }
+    resp
+}
+
+fn switch_laser(shared: &Shared, req: &SetLaserRequest) -> SetLaserResponse {
     let Ok(mut w) = shared.world.lock() else {
         return SetLaserResponse {
             success: false,
@@ -963,6 +1030,7 @@ fn take_frame(shared: &Shared, q: &retrieval_geometry::puma560::Joints) {
             return;
         };
         w.scanner.joints = *q;
+        keep_world(shared, &w, true);
         let Some(laser) = w.laser else { return };
         let world_from_head = w.scanner.tool_pose() * ScannerHead::tool_from_head();
         let World {
@@ -1052,6 +1120,7 @@ fn publish_truth(shared: &Shared) {
     };
     let json = serde_json::to_string(&truth)
         .unwrap_or_else(|e| serde_json::json!({ "error": e.to_string() }).to_string());
+    keep_world(shared, &w, false);
     drop(w);
     if !shared.params.truth_file.is_empty() {
         // Written whole to a temporary name, then renamed: a reader never sees half.

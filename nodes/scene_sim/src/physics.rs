@@ -631,6 +631,50 @@ impl Physics {
         }
     }
 
+    /// The fingers' layout.
+    pub fn layout(&self) -> Layout {
+        self.layout
+    }
+
+    /// The grip force of the last close, newtons per finger (0 once opened).
+    pub fn grip(&self) -> f64 {
+        self.grip
+    }
+
+    /// Puts the hand back as it was (a simulator restarted from its saved
+    /// world): the fingers in `layout` with their inner faces at `radii`
+    /// from the axis, held there; with `grip`, squeezing again with that
+    /// force (the object between them is held again when it is gripped).
+    /// The palm is where [`Self::teleport_hand`] put it.
+    pub fn restore_hand(&mut self, layout: Layout, radii: &[f64], grip: Option<f64>) {
+        let r0 = radii
+            .first()
+            .copied()
+            .unwrap_or(self.hand.max_aperture / 2.0);
+        self.set_layout(layout, 2.0 * r0);
+        let t = self.hand.finger_thickness;
+        let tool = self.tool;
+        let local: Vec<(Iso3, f64)> = self
+            .fingers
+            .iter()
+            .zip(radii)
+            .map(|(f, r)| (self.finger_local(&f.finger, *r), *r))
+            .collect();
+        for (f, (l, r)) in self.fingers.iter().zip(local) {
+            if let Some(b) = self.world.bodies.get_mut(f.body) {
+                b.set_position(to_pose(&(tool * l)), true);
+            }
+            if let Some(j) = self.world.impulse_joints.get_mut(f.joint, true) {
+                j.data
+                    .set_motor(JointAxis::LinX, r + t / 2.0, 0.0, 4000.0, 100.0)
+                    .set_motor_max_force(JointAxis::LinX, self.params.finger_hold_force);
+            }
+        }
+        if let Some(g) = grip {
+            self.close(g);
+        }
+    }
+
     /// Each finger's inner face distance from the axis, metres.
     pub fn finger_radii(&self) -> Vec<f64> {
         self.fingers
