@@ -78,3 +78,39 @@ motion_coordinator:
     # less the objects taken) has nothing graspable left (false: the
     # paper's least commitment).
     rescan_after_success: false
+    # Screen every free move of the hand arm against the scene (the arm's
+    # links, the hand and what it carries against the fitted objects and
+    # the table), with a detour over the scene when the straight move
+    # strikes something (false: unscreened, as before).
+    screen_motions: true
+    # Radii of the hand arm's upper arm, forearm and wrist links, metres
+    # (capsules between its link frames, as the robot description draws them).
+    arm_link_radii: [0.07, 0.06, 0.045]
+    # Distance a screened move keeps from every object and the table, metres.
+    motion_clearance: 0.01
+    # Geometry of the hand (the same as the planner's).
+    hand:
+      # Finger length from the palm to the fingertip, metres.
+      finger_length: 0.09
+      # Finger width (across the closing direction), metres.
+      finger_width: 0.02
+      # Finger thickness (along the closing direction), metres.
+      finger_thickness: 0.015
+      # Largest opening between opposing fingertips, metres.
+      max_aperture: 0.13
+      # Smallest width an enclosure (cylindrical, spherical) holds; below it a pinch, metres.
+      min_enclosure_width: 0.02
+      # Smallest width a pinch holds, metres.
+      min_pinch_width: 0.004
+      # Distance between the two coupled fingers at zero spread, metres.
+      finger_spacing: 0.04
+      # Largest spread of the coupled fingers, radians.
+      max_spread: 1.5707963267948966
+      # Radius of the palm, metres.
+      palm_radius: 0.045
+      # Palm to wrist centre, metres.
+      palm_to_wrist: 0.10
+      # Clearance kept around the object while the fingers open, metres.
+      clearance: 0.01
+      # Largest horizontal aspect ratio that still takes a spherical grasp.
+      spherical_aspect: 1.3

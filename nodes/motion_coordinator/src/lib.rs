@@ -9,6 +9,7 @@
 
 pub mod queue;
 pub mod report;
+pub mod sweep;
 
 use retrieval_kit::NodeParams;
 use serde::{Deserialize, Serialize};
@@ -92,6 +93,18 @@ pub struct Params {
     /// less the objects taken) has nothing graspable left (false: the
     /// paper's least commitment).
     pub rescan_after_success: bool,
+    /// Screen every free move of the hand arm against the scene (the arm's
+    /// links, the hand and what it carries against the fitted objects and
+    /// the table), with a detour over the scene when the straight move
+    /// strikes something (false: unscreened, as before).
+    pub screen_motions: bool,
+    /// Radii of the hand arm's upper arm, forearm and wrist links, metres
+    /// (capsules between its link frames, as the robot description draws them).
+    pub arm_link_radii: Vec<f64>,
+    /// Distance a screened move keeps from every object and the table, metres.
+    pub motion_clearance: f64,
+    /// Geometry of the hand (the same as the planner's).
+    pub hand: retrieval_geometry::hand::HandModel,
 }
 
 impl Default for Params {
@@ -126,6 +139,10 @@ impl Default for Params {
             truth_log_topic: "/scene_sim/truth_log".into(),
             stop_after_failures: 0,
             rescan_after_success: false,
+            screen_motions: true,
+            arm_link_radii: vec![0.07, 0.06, 0.045],
+            motion_clearance: 0.01,
+            hand: retrieval_geometry::hand::HandModel::default(),
         }
     }
 }
@@ -151,6 +168,7 @@ impl NodeParams for Params {
             ("trajectory_period", Positive),
             ("settle_time", AtLeast(0.0)),
             ("link_timeout", AtLeast(0.0)),
+            ("motion_clearance", Positive),
             ("look_around_margin", AtLeast(0.0)),
             ("max_look_arounds", IntAtLeast(0)),
         ]
@@ -186,7 +204,17 @@ impl NodeParams for Params {
                 "drop_off, hand_arm_base, default_region and max_region must be finite".into(),
             );
         }
-        Ok(())
+        if self.arm_link_radii.len() != 3
+            || !self
+                .arm_link_radii
+                .iter()
+                .all(|r| r.is_finite() && *r > 0.0)
+        {
+            return Err(
+                "arm_link_radii must be three positive radii (upper arm, forearm, wrist)".into(),
+            );
+        }
+        self.hand.validate()
     }
 }
 

@@ -32,6 +32,7 @@ use arm_client::{Arm, FreeMove};
 use futures::StreamExt;
 use motion_coordinator::queue::{QueueError, Step, hand_arm, motion_queue, recovery_queue};
 use motion_coordinator::report::{Attempt, RunReport, ScanRow, object_row};
+use motion_coordinator::sweep::Screen;
 use motion_coordinator::{Area, Params};
 use retrieval_geometry::joint_trajectory::{self, LineTiming};
 use retrieval_geometry::puma560::Joints;
@@ -69,6 +70,12 @@ struct Shared {
     truth_log: std::sync::Mutex<Option<StringMsg>>,
     /// The goal being executed, answered with an abort if the node stops first.
     in_flight: std::sync::Mutex<Option<InFlight>>,
+    /// The newest scene from segmentation (an `execute_grasp` goal's plan is
+    /// screened against the scene of its set).
+    latest_scene: std::sync::Mutex<Option<SceneObjects>>,
+    /// The scene and the hand the free moves of the grasp in execution are
+    /// screened against (`screen_motions`); none between grasps.
+    screen: std::sync::Mutex<Option<Screen>>,
     busy: AtomicBool,
     logger: Logger,
     clock: retrieval_kit::clock::Clock,
@@ -125,6 +132,8 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
         ground_truth: std::sync::Mutex::new(None),
         truth_log: std::sync::Mutex::new(None),
         in_flight: std::sync::Mutex::new(None),
+        latest_scene: std::sync::Mutex::new(None),
+        screen: std::sync::Mutex::new(None),
         busy: AtomicBool::new(false),
         logger: node.logger.clone(),
         clock: node.clock.clone(),
@@ -132,7 +141,7 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
     // Scenes from segmentation and the tactile readings: the well-formed
     // ones are used, the others dropped with the reason (on /diagnostics).
     {
-        let health = Arc::clone(&health);
+        let (shared, health) = (Arc::clone(&shared), Arc::clone(&health));
         tokio::spawn(async move {
             let mut s = Box::pin(scenes_sub.async_stream());
             while let Some(item) = s.next().await {
@@ -141,6 +150,9 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
                         .map(|why| format!("scene {}: {why}", m.set_id))
                 });
                 if let Some(m) = scene {
+                    if let Ok(mut l) = shared.latest_scene.lock() {
+                        *l = Some(m.clone());
+                    }
                     let _ = tx.send(m);
                 }
             }
@@ -228,7 +240,13 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), retrieval_kit::NodeError>
                     set_in_flight(&shared, Some(InFlight::Execute(executing.clone())));
                     let fb = |phase: &str, progress: f32| ExecuteGraspFeedback { phase: phase.into(), progress, tactile: TactileState::default() };
                     let (server2, exec2) = (Arc::clone(&server), executing.clone());
-                    let result = execute(&shared, &goal.plan, move |phase, progress| {
+                    let scene = shared
+                        .latest_scene
+                        .lock()
+                        .ok()
+                        .and_then(|s| s.clone())
+                        .filter(|s| s.set_id == goal.plan.set_id);
+                    let result = execute(&shared, &goal.plan, scene.as_ref(), move |phase, progress| {
                         let (s, e, f) = (Arc::clone(&server2), exec2.clone(), fb(phase, progress));
                         tokio::spawn(async move { let _ = s.publish_feedback(e, f).await; });
                     }).await;
@@ -464,7 +482,10 @@ async fn outer_contact(
     }
 }
 
-/// A free move of the hand arm from where it is to `target`.
+/// A free move of the hand arm from where it is to `target`; screened
+/// against the scene of the grasp in execution (`screen_motions`): straight
+/// when that strikes nothing, else over the scene, refused when no way is
+/// clear.
 async fn free_move(shared: &Shared, p: &Params, target: &Joints) -> Result<(), String> {
     let profile = FreeMove {
         velocity: p.joint_velocity,
@@ -472,10 +493,63 @@ async fn free_move(shared: &Shared, p: &Params, target: &Joints) -> Result<(), S
         period: p.trajectory_period,
         link_timeout: p.link_timeout,
     };
-    shared
-        .arm
-        .free_move(target, &profile, &shared.clock, p.time_scale, 60.0)
-        .await
+    let screen = shared.screen.lock().ok().and_then(|s| s.clone());
+    let path = match screen {
+        Some(screen) => {
+            let current = shared.arm.joints(10.0).await?;
+            let arm = hand_arm(&p.hand_arm_base);
+            let path = screen
+                .free_path(&arm, &current, target, p.wrist_margin)
+                .map_err(|e| format!("the free move is not clear of the scene: {e}"))?;
+            if path.len() > 1
+                && let Some(hit) = screen.first_hit(&arm, &current, target)
+            {
+                let over = arm.forward(&path[0]).translation.z;
+                info!(
+                    shared.logger,
+                    "free move: {hit}; going over the scene at {over:.2} m instead"
+                );
+            }
+            path
+        }
+        None => vec![*target],
+    };
+    for q in &path {
+        shared
+            .arm
+            .free_move(q, &profile, &shared.clock, p.time_scale, 60.0)
+            .await?;
+    }
+    Ok(())
+}
+
+/// The screen of a grasp's free moves: the scene planned on and the hand
+/// open to the preshape.
+fn screen_of(scene: &SceneObjects, p: &Params, opening: f64) -> Screen {
+    let r = &p.max_region;
+    let table = [
+        r[0] - r[3] / 2.0,
+        r[0] + r[3] / 2.0,
+        r[1] - r[4] / 2.0,
+        r[1] + r[4] / 2.0,
+    ];
+    Screen::new(
+        scene,
+        table,
+        &p.arm_link_radii,
+        &p.hand,
+        opening,
+        p.motion_clearance,
+    )
+}
+
+/// Changes the screen of the grasp in execution, if any.
+fn with_screen(shared: &Shared, f: impl FnOnce(&mut Screen)) {
+    if let Ok(mut s) = shared.screen.lock()
+        && let Some(s) = s.as_mut()
+    {
+        f(s);
+    }
 }
 
 async fn to_safe(shared: &Shared) -> Result<(), String> {
@@ -712,9 +786,39 @@ fn inner_held(shared: &Shared, threshold: f64) -> bool {
         .is_some_and(|t| all_inner(t, threshold))
 }
 
-/// Executes one grasp plan; `feedback(phase, progress)` is called per step.
-#[allow(clippy::too_many_lines)]
+/// Executes one grasp plan, its free moves screened against `scene` (the
+/// scene it was planned on; `screen_motions`); `feedback(phase, progress)`
+/// is called per step.
 async fn execute(
+    shared: &Shared,
+    plan: &GraspPlan,
+    scene: Option<&SceneObjects>,
+    feedback: impl Fn(&str, f32),
+) -> ExecuteGraspResult {
+    let p = shared.params.get();
+    if p.screen_motions {
+        match scene {
+            Some(scene) => {
+                let s = screen_of(scene, &p, p.hand.max_aperture);
+                if let Ok(mut screen) = shared.screen.lock() {
+                    *screen = Some(s);
+                }
+            }
+            None => warn!(
+                shared.logger,
+                "no scene of set {} known: the grasp's free moves are not screened", plan.set_id
+            ),
+        }
+    }
+    let r = execute_plan(shared, plan, feedback).await;
+    if let Ok(mut screen) = shared.screen.lock() {
+        *screen = None;
+    }
+    r
+}
+
+#[allow(clippy::too_many_lines)]
+async fn execute_plan(
     shared: &Shared,
     plan: &GraspPlan,
     feedback: impl Fn(&str, f32),
@@ -762,6 +866,8 @@ async fn execute(
                 if let Err(e) = hand_cmd(shared, req).await {
                     return outcome_result(ExecuteGraspResult::OUTCOME_ABORTED, e);
                 }
+                let opening = *aperture;
+                with_screen(shared, |s| s.open_to(&p.arm_link_radii, &p.hand, opening));
             }
             Step::Line {
                 phase,
@@ -868,6 +974,12 @@ async fn execute(
                 }
                 shared.tactile.send_replace(Some(r.tactile.clone()));
                 holding = true;
+                // The target moves with the hand from here on.
+                let closed = r.closed_width;
+                with_screen(shared, |s| {
+                    s.open_to(&p.arm_link_radii, &p.hand, closed);
+                    s.carry(plan.object_id, &grasp);
+                });
             }
             Step::Open => {
                 if let Err(e) = hand_cmd(
@@ -883,6 +995,10 @@ async fn execute(
                 }
                 holding = false;
                 released = true;
+                with_screen(shared, |s| {
+                    s.release();
+                    s.open_to(&p.arm_link_radii, &p.hand, p.hand.max_aperture);
+                });
             }
             Step::Retreat => {
                 if let Err(e) = to_safe(shared).await {
@@ -1460,7 +1576,7 @@ async fn retrieve(
         // The motion's phases go out as feedback while it runs ("cylindrical,
         // top: lift"), so a client sees where the hand is in the queue.
         let (phases, mut phase_rx) = mpsc::unbounded_channel::<String>();
-        let motion = execute(shared, &plan, move |phase, _| {
+        let motion = execute(shared, &plan, Some(&scene), move |phase, _| {
             let _ = phases.send(phase.to_string());
         });
         tokio::pin!(motion);

@@ -47,6 +47,8 @@ ABLATIONS = {
     "no_collision_screening": ["retrieval_planner:collision_screening:=false"],
     "no_lateral": ["retrieval_planner:lateral_approaches:=false"],
     "no_split": ["segmentation:split_touching:=false"],
+    # The hand arm's free moves unscreened against the scene (as before issue 17).
+    "unscreened_motions": ["motion_coordinator:screen_motions:=false"],
     # The full system in the physical world whatever the run's `--world`:
     # with `--world geometric`, the two worlds side by side in one run.
     "physical_world": ["scene_sim:physics.enabled:=true"],
