@@ -307,3 +307,53 @@ def test_a_goal_in_flight_is_aborted_with_its_reason_when_the_coordinator_is_sto
     assert not r.result.success
     assert "the motion coordinator was stopped while the goal ran" in r.result.message, r.result.message
     assert procs.procs["motion_coordinator"][0].wait(10) == 0
+
+
+def test_a_free_move_through_the_scene_goes_over_it_or_is_refused_before_the_arm_moves(procs, ros):
+    """The coordinator screens a grasp's free moves against the scene it is
+    given (`screen_motions`): the planner's grasp of a small box at the
+    table's centre, with a wall of the scene between the hand arm's safe
+    position and the box (published as segmentation would): a wall the arm
+    can reach over is gone over; one too tall to pass refuses the grasp
+    with what would strike it, before the arm moves."""
+    from rclpy.action import ActionClient
+    from retrieval_msgs.action import ExecuteGrasp
+    from retrieval_msgs.msg import SceneObjects
+    from retrieval_msgs.srv import PlanGrasp
+    from test_arm_driver import Arms
+    from test_planner import obj
+
+    procs.start("scene_sim", "--ros-args", "-p", "scene_file:=single", "-p", f"time_scale:={FAST}")
+    procs.start("retrieval_planner")
+    procs.start("motion_coordinator", "--ros-args", "-p", f"time_scale:={FAST}")
+    arms = Arms(ros)
+    scenes = ros.node.create_publisher(SceneObjects, "/scene_objects", reliable(5))
+    exe = ActionClient(ros.node, ExecuteGrasp, "/execute_grasp")
+    planner = ros.node.create_client(PlanGrasp, "/retrieval_planner/plan")
+    assert ros.spin_until(exe.server_is_ready, 60)
+
+    def run(set_id, height):
+        box = obj(1, 0.0, 0.0, (0.02, 0.02, 0.03))
+        resp = ros.call(planner, PlanGrasp.Request(scene=SceneObjects(set_id=set_id, objects=[box])), timeout=30)
+        assert resp.success and resp.plan.graspable, resp.message
+        # Across the table between the safe position (y -0.25) and the box, 2 cm thick.
+        wall = obj(2, 0.0, -0.12, (0.3, 0.01, height / 2))
+        scene = SceneObjects(set_id=set_id, objects=[box, wall])
+        for _ in range(20):  # until the coordinator has it (reliable, volatile)
+            scenes.publish(scene)
+            ros.spin_for(0.05)
+        h = ros.wait_future(exe.send_goal_async(ExecuteGrasp.Goal(plan=resp.plan)), 30)
+        return ros.wait_future(h.get_result_async(), 120).result
+
+    assert ros.spin_until(lambda: arms.states["hand"], 30)
+    home = list(arms.joints("hand").values())
+    r = run(71, 0.8)
+    assert r.outcome != ExecuteGrasp.Result.OUTCOME_SUCCEEDED, r.message
+    assert "not clear of the scene" in r.message and "object 2" in r.message, r.message
+    now = list(arms.joints("hand").values())
+    assert max(abs(a - b) for a, b in zip(now, home)) < 1e-3, (home, now)
+    # A wall the hand can pass over: the move goes over it (the box is not
+    # in the simulated world: the grasp then closes on nothing).
+    run(72, 0.3)
+    log = procs.log("motion_coordinator")
+    assert "would strike object 2" in log and "going over the scene at" in log, log[-3000:]

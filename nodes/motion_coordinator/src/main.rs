@@ -880,7 +880,14 @@ async fn execute_plan(
                 let r = match line(shared, from, to, *speed, *guarded, &p).await {
                     Ok(r) => r,
                     Err(e) => {
-                        back_off(shared, from, holding, &p).await;
+                        // From where the arm is: a move refused before it
+                        // started (out of reach, not clear of the scene)
+                        // never took the hand to the line's start.
+                        let at = match shared.arm.joints(10.0).await {
+                            Ok(q) => hand_arm(&p.hand_arm_base).forward(&q),
+                            Err(_) => *from,
+                        };
+                        back_off(shared, &at, holding, &p).await;
                         let outcome = if e.contains("out of reach") || e.contains("interlock") {
                             ExecuteGraspResult::OUTCOME_UNREACHABLE
                         } else {
