@@ -865,6 +865,8 @@ async fn follow_trajectory(
                             }
                         }
                         publish_truth(shared);
+                    } else if let Ok(w) = shared.world.lock() {
+                        keep_world(shared, &w, false);
                     }
                     return (
                         GoalEndStatus::Canceled,
@@ -883,6 +885,10 @@ async fn follow_trajectory(
             note_motion(&mut w, &before, "trajectory", None, p);
         }
         publish_truth(shared);
+    } else if let Ok(w) = shared.world.lock() {
+        // Where the scanner stopped, before the result says so (a simulator
+        // started again finds it there, at its safe position say).
+        keep_world(shared, &w, false);
     }
     (
         GoalEndStatus::Succeeded,
