@@ -203,6 +203,26 @@ def wait_for_stage(procs, client, stage, nth=1, timeout=300):
     return False
 
 
+def check_survived_cut(out, one_host):
+    """After a partition: the client learnt of its goal and its result;
+    each object removed once, and all of them, or those left with a reason;
+    no true collision the one-host run lacks."""
+    assert out["accepted"], out
+    r = out["result"]
+    assert r is not None, out
+    truth = out["truth"]
+    assert truth is not None, out
+    removed = truth["removed"]
+    assert len(removed) == len(set(removed)) == r["objects_removed"], (r, truth)
+    left = {o["id"] for o in truth["objects"]}
+    if r["success"]:
+        assert sorted(removed) == list(range(1, DEMO_OBJECTS + 1)), truth
+    else:
+        assert r["message"], r  # a reason
+        assert left, (r, truth)
+    assert set(collisions(out)) <= set(collisions(one_host)), (out["truth"], one_host["truth"])
+
+
 @pytest.mark.parametrize("during,nth", [("executing", 1), ("scanning", 2)])
 def test_the_motion_host_cut_off_for_5_s_mid_task_the_task_completes_or_ends_with_a_reason(one_host, procs, hosts,
                                                                                            during, nth):
@@ -228,20 +248,7 @@ def test_the_motion_host_cut_off_for_5_s_mid_task_the_task_completes_or_ends_wit
     out = run_cell(procs, hosts, meanwhile=partition)
     print(f"partition during {during}: {json.dumps(out)}; dropped {cut.get('dropped')}")
     assert cut.get("dropped", 0) > 0, cut  # the cut was real
-    assert out["accepted"], out
-    r = out["result"]
-    assert r is not None, out
-    truth = out["truth"]
-    assert truth is not None, out
-    removed = truth["removed"]
-    assert len(removed) == len(set(removed)) == r["objects_removed"], (r, truth)
-    left = {o["id"] for o in truth["objects"]}
-    if r["success"]:
-        assert sorted(removed) == list(range(1, DEMO_OBJECTS + 1)), truth
-    else:
-        assert r["message"], r  # a reason
-        assert left, (r, truth)
-    assert set(collisions(out)) <= set(collisions(one_host)), (out["truth"], one_host["truth"])
+    check_survived_cut(out, one_host)
     # The coordinator noticed the cut (the hand arm's joint states went
     # silent) and the link's return.
     log = procs.log("motion_coordinator")
@@ -272,18 +279,7 @@ def test_the_arms_driver_cut_off_for_5_s_mid_scan_the_scan_is_retried_and_the_ta
     out = run_cell(procs, hosts, meanwhile=partition, placement=SCANNER_APART)
     print(f"driver cut off mid-scan: {json.dumps(out)}; dropped {cut.get('dropped')}")
     assert cut.get("dropped", 0) > 0, cut
-    assert out["accepted"], out
-    r = out["result"]
-    assert r is not None, out
-    truth = out["truth"]
-    assert truth is not None, out
-    removed = truth["removed"]
-    assert len(removed) == len(set(removed)) == r["objects_removed"], (r, truth)
-    if r["success"]:
-        assert sorted(removed) == list(range(1, DEMO_OBJECTS + 1)), truth
-    else:
-        assert r["message"] and truth["objects"], (r, truth)
-    assert set(collisions(out)) <= set(collisions(one_host)), (out["truth"], one_host["truth"])
+    check_survived_cut(out, one_host)
     # It noticed the cut, and the subscan was scanned again.
     log = procs.log("image_coordinator")
     assert "the link to the scanner arm's driver is lost" in log, log[-3000:]

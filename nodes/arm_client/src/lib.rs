@@ -151,6 +151,12 @@ impl Arm {
         }
     }
 
+    /// Whether the joint states have been silent for `limit` seconds now
+    /// (as [`Self::link_lost`] resolves); never when `limit` is zero.
+    pub fn link_is_lost(&self, limit: f64) -> bool {
+        limit > 0.0 && self.silent_for().is_some_and(|s| s.as_secs_f64() >= limit)
+    }
+
     /// Waits up to `wait` (real time) for a joint state newer than now;
     /// whether one came.
     pub async fn link_back(&self, wait: Duration) -> bool {

@@ -282,11 +282,7 @@ async fn scan(
                     warn!(shared.logger, "scan {set_id} subscan {}: {e}", plan.index);
                     last_error = e;
                     // A lost link: retried once the driver's joint states are back.
-                    let silent = shared
-                        .arm
-                        .silent_for()
-                        .is_some_and(|s| p.link_timeout > 0.0 && s.as_secs_f64() >= p.link_timeout);
-                    if silent {
+                    if shared.arm.link_is_lost(p.link_timeout) {
                         info!(
                             shared.logger,
                             "waiting up to 120 s for the scanner arm's joint states before the retry"

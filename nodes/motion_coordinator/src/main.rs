@@ -501,16 +501,13 @@ async fn free_move(shared: &Shared, p: &Params, target: &Joints) -> Result<(), S
             let path = screen
                 .free_path(&arm, &current, target, p.wrist_margin)
                 .map_err(|e| format!("the free move is not clear of the scene: {e}"))?;
-            if path.len() > 1
-                && let Some(hit) = screen.first_hit(&arm, &current, target)
-            {
-                let over = arm.forward(&path[0]).translation.z;
+            if let Some((hit, over)) = &path.avoided {
                 info!(
                     shared.logger,
                     "free move: {hit}; going over the scene at {over:.2} m instead"
                 );
             }
-            path
+            path.joints
         }
         None => vec![*target],
     };
@@ -573,13 +570,7 @@ async fn back_off(shared: &Shared, at: &Iso3, open: bool, p: &Params) {
     // Only with a live link: the arm's own state says where it really is
     // (a trajectory may have run on after the link was lost).
     let mut at = *at;
-    let limit = p.link_timeout;
-    if limit > 0.0
-        && shared
-            .arm
-            .silent_for()
-            .is_some_and(|s| s.as_secs_f64() >= limit)
-    {
+    if shared.arm.link_is_lost(p.link_timeout) {
         warn!(
             shared.logger,
             "backing off waits for the hand arm's joint states (the link to its driver is lost)"
@@ -867,7 +858,7 @@ async fn execute_plan(
                     return outcome_result(ExecuteGraspResult::OUTCOME_ABORTED, e);
                 }
                 let opening = *aperture;
-                with_screen(shared, |s| s.open_to(&p.arm_link_radii, &p.hand, opening));
+                with_screen(shared, |s| s.open_to(opening));
             }
             Step::Line {
                 phase,
@@ -984,7 +975,7 @@ async fn execute_plan(
                 // The target moves with the hand from here on.
                 let closed = r.closed_width;
                 with_screen(shared, |s| {
-                    s.open_to(&p.arm_link_radii, &p.hand, closed);
+                    s.open_to(closed);
                     s.carry(plan.object_id, &grasp);
                 });
             }
@@ -1004,7 +995,7 @@ async fn execute_plan(
                 released = true;
                 with_screen(shared, |s| {
                     s.release();
-                    s.open_to(&p.arm_link_radii, &p.hand, p.hand.max_aperture);
+                    s.open_to(p.hand.max_aperture);
                 });
             }
             Step::Retreat => {
@@ -1201,7 +1192,6 @@ async fn scan_and_segment(
     }
 }
 
-#[allow(clippy::too_many_lines)]
 /// The hand arm at its safe position before the scanner moves: at the start
 /// of a retrieval, and before every scan (an attempt that ended with the
 /// hand elsewhere, e.g. its driver started again mid-motion, leaves it
@@ -1233,6 +1223,7 @@ async fn safe_first(
     }
 }
 
+#[allow(clippy::too_many_lines)]
 async fn retrieve(
     server: &ActionServerOf<RetrieveObjects>,
     executing: &ros2_client::action::ExecutingGoalHandle<RetrieveObjectsGoal>,

@@ -197,6 +197,19 @@ pub struct Screen {
     parts: Vec<Part>,
     /// Distance kept from every obstacle, metres.
     pub clearance: f64,
+    /// The arm's link radii (upper arm, forearm, wrist) and the hand.
+    link_radii: Vec<f64>,
+    hand: HandModel,
+}
+
+/// A free move that strikes nothing ([`Screen::free_path`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FreePath {
+    /// The joints to go through, the move's end last.
+    pub joints: Vec<Joints>,
+    /// What the straight move would have struck, when it goes over the
+    /// scene instead, and the height it goes over at (the tool, metres).
+    pub avoided: Option<(Hit, f64)>,
 }
 
 impl std::fmt::Debug for Screen {
@@ -247,12 +260,16 @@ impl Screen {
             top,
             parts: Vec::new(),
             clearance,
+            link_radii: link_radii.to_vec(),
+            hand: hand.clone(),
         };
-        s.set_robot(link_radii, hand, opening);
+        s.open_to(opening);
         s
     }
 
-    fn set_robot(&mut self, link_radii: &[f64], hand: &HandModel, opening: f64) {
+    /// The hand now open to `opening` (a preshape, a close, an open).
+    pub fn open_to(&mut self, opening: f64) {
+        let hand = &self.hand;
         let carried: Vec<Part> = self
             .parts
             .iter()
@@ -260,7 +277,8 @@ impl Screen {
             .cloned()
             .collect();
         let names = ["the upper arm", "the forearm", "the wrist"];
-        let mut parts: Vec<Part> = link_radii
+        let mut parts: Vec<Part> = self
+            .link_radii
             .iter()
             .enumerate()
             .take(3)
@@ -298,11 +316,6 @@ impl Screen {
         });
         parts.extend(carried);
         self.parts = parts;
-    }
-
-    /// The hand now open to `opening` (a preshape, a close, an open).
-    pub fn open_to(&mut self, link_radii: &[f64], hand: &HandModel, opening: f64) {
-        self.set_robot(link_radii, hand, opening);
     }
 
     /// The hand takes scene object `id`, the tool at `tool` (the grasp): from
@@ -445,17 +458,20 @@ impl Screen {
     /// A free move from `from` to `to` that strikes nothing: the straight
     /// joint interpolation when it is clear, else a detour over the scene
     /// (straight up to a clear height, across, straight down), the height
-    /// raised in 10 cm steps up to three times. The joints to go through,
-    /// `to` last; the straight move's hit when no detour is clear either.
+    /// raised in 10 cm steps up to three times; the straight move's hit
+    /// when no detour is clear either.
     pub fn free_path(
         &self,
         arm: &Puma560,
         from: &Joints,
         to: &Joints,
         wrist_margin: f64,
-    ) -> Result<Vec<Joints>, String> {
+    ) -> Result<FreePath, String> {
         let Some(hit) = self.first_hit(arm, from, to) else {
-            return Ok(vec![*to]);
+            return Ok(FreePath {
+                joints: vec![*to],
+                avoided: None,
+            });
         };
         let (a, b) = (arm.forward(from), arm.forward(to));
         let base = self.clear_height();
@@ -485,9 +501,14 @@ impl Screen {
             let legs = [(*from, qa), (qa, qb), (qb, *to)];
             match legs.iter().find_map(|(x, y)| self.first_hit(arm, x, y)) {
                 None => {
-                    let mut path = vec![qa, qb, *to];
-                    path.dedup_by(|x, y| x.iter().zip(y.iter()).all(|(u, v)| (u - v).abs() < 1e-9));
-                    return Ok(path);
+                    let mut joints = vec![qa, qb, *to];
+                    joints
+                        .dedup_by(|x, y| x.iter().zip(y.iter()).all(|(u, v)| (u - v).abs() < 1e-9));
+                    let over = arm.forward(&joints[0]).translation.z;
+                    return Ok(FreePath {
+                        joints,
+                        avoided: Some((hit, over)),
+                    });
                 }
                 Some(h2) => why.push(format!("over at {h:.2} m: {h2}")),
             }
@@ -568,7 +589,13 @@ mod tests {
         let (from, to) = ends(0.1, 0.1, 0.35);
         let s = screen(Vec::new());
         assert_eq!(s.first_hit(&arm(), &from, &to), None);
-        assert_eq!(s.free_path(&arm(), &from, &to, 0.05), Ok(vec![to]));
+        assert_eq!(
+            s.free_path(&arm(), &from, &to, 0.05),
+            Ok(FreePath {
+                joints: vec![to],
+                avoided: None
+            })
+        );
     }
 
     #[test]
@@ -580,7 +607,9 @@ mod tests {
         let s = screen(vec![block(7, m.x, m.y, [0.04, 0.04, top / 2.0])]);
         let hit = s.first_hit(&arm(), &from, &to).expect("struck");
         assert_eq!(hit.object, 7, "{hit}");
-        let path = s.free_path(&arm(), &from, &to, 0.05).expect("a detour");
+        let detour = s.free_path(&arm(), &from, &to, 0.05).expect("a detour");
+        assert_eq!(detour.avoided.as_ref().map(|a| &a.0), Some(&hit));
+        let path = detour.joints;
         assert!(path.len() >= 2, "{path:?}");
         assert_eq!(path.last(), Some(&to));
         let mut at = from;

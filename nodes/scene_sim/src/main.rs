@@ -61,7 +61,7 @@ use ros2_client::action::GoalEndStatus;
 use ros2_client::dds::Publisher;
 use scene_sim::Params;
 use scene_sim::hand_sim::{HandState, Layout, Touch};
-use scene_sim::physics::{Material, Physics};
+use scene_sim::physics::Physics;
 use scene_sim::robot_description::{self, RobotDescription};
 use scene_sim::scanner_arm::ScannerArm;
 use scene_sim::scene::{SceneFile, WorldObject};
@@ -159,7 +159,7 @@ struct World {
 }
 
 /// The laser switched on for a subscan: what its frames are stamped with.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 struct Laser {
     set_id: u32,
     subscan_index: u32,
@@ -443,10 +443,15 @@ impl SimClock {
 async fn run(node: &mut RosNode<Params>) -> Result<(), String> {
     let params = node.params.get();
     // The simulator keeps the cell's clock: its stamps and /clock.
-    let sim_clock = Arc::new(match world_file::saved_clock(&params)? {
-        Some(epoch) => SimClock::continuing(epoch, params.time_scale),
-        None => SimClock::new(params.time_scale),
-    });
+    // A simulator started again (killed, respawned) finds the world it
+    // left, and goes on with its clock.
+    let saved = world_file::load(&params)?;
+    let sim_clock = Arc::new(
+        match saved.as_ref().and_then(world_file::SavedWorld::clock) {
+            Some(epoch) => SimClock::continuing(epoch, params.time_scale),
+            None => SimClock::new(params.time_scale),
+        },
+    );
     {
         let c = Arc::clone(&sim_clock);
         retrieval_msgs::set_clock(move || c.now_nanos());
@@ -476,9 +481,8 @@ async fn run(node: &mut RosNode<Params>) -> Result<(), String> {
             " (geometric world: physics.enabled is false)".to_string()
         }
     );
-    // A simulator started again (killed, respawned) finds the world it left.
-    if let Some(path) = world_file::WorldFile::new(&params, sim_clock.epoch).existing() {
-        let summary = world_file::resume(path, &mut world, &params)?;
+    if let Some(saved) = &saved {
+        let summary = world_file::resume(saved, &mut world, &params)?;
         sync_physics(&mut world, None, "resuming");
         info!(node.logger, "{summary}");
     }
@@ -1597,17 +1601,12 @@ fn physical_fault(w: &mut World, req: &InjectFaultRequest, p: &Params) -> Option
             }
         }
         InjectFaultRequest::ADD_OBJECT => {
-            if let Some(o) = objects.last() {
-                let m = Material {
-                    density: p.physics.density,
-                    friction: p.physics.friction,
-                    restitution: p.physics.restitution,
-                };
-                if let Err(e) = ph.add_object(o, m) {
-                    let id = o.id;
-                    objects.retain(|o| o.id != id);
-                    return Some(e);
-                }
+            if let Some(o) = objects.last()
+                && let Err(e) = ph.add_object(o, p.physics.default_material())
+            {
+                let id = o.id;
+                objects.retain(|o| o.id != id);
+                return Some(e);
             }
         }
         InjectFaultRequest::REMOVE_OBJECT => ph.remove_object(req.object_id),

@@ -99,6 +99,15 @@ impl Default for PhysicsParams {
 }
 
 impl PhysicsParams {
+    /// The material of an object that gives none (an object a fault adds).
+    pub fn default_material(&self) -> Material {
+        Material {
+            density: self.density,
+            friction: self.friction,
+            restitution: self.restitution,
+        }
+    }
+
     /// Checks the values.
     pub fn validate(&self) -> Result<(), String> {
         let positive = [
@@ -629,11 +638,6 @@ impl Physics {
                 joint,
             });
         }
-    }
-
-    /// The fingers' layout.
-    pub fn layout(&self) -> Layout {
-        self.layout
     }
 
     /// The grip force of the last close, newtons per finger (0 once opened).

@@ -23,7 +23,6 @@ use retrieval_geometry::rng::SplitMix64;
 use retrieval_geometry::superquadric::Superquadric;
 use scene_sim::Params;
 use scene_sim::hand_sim::Layout;
-use scene_sim::physics::Material;
 use scene_sim::scene::WorldObject;
 use serde::{Deserialize, Serialize};
 
@@ -84,16 +83,9 @@ struct SavedHand {
     squeezing: Option<f64>,
 }
 
-#[derive(Debug, Serialize, Deserialize)]
-struct SavedLaser {
-    set_id: u32,
-    subscan_index: u32,
-    frames: u32,
-}
-
 /// What the file holds.
 #[derive(Debug, Serialize, Deserialize)]
-struct SavedWorld {
+pub struct SavedWorld {
     version: u32,
     /// The scene and the noise's seed it was started with: a file of another
     /// run is refused.
@@ -105,7 +97,7 @@ struct SavedWorld {
     scanner_joints: [f64; 6],
     hand_joints: [f64; 6],
     hand: SavedHand,
-    laser: Option<SavedLaser>,
+    laser: Option<Laser>,
     tactile_noise: f64,
     rng: u64,
     log: TruthLog,
@@ -123,18 +115,13 @@ pub struct WorldFile {
     clock: (i64, i64, f64),
 }
 
-/// The clock kept in the world file, when there is one: a simulator that
-/// resumes the world goes on with it.
-pub fn saved_clock(p: &Params) -> Result<Option<(i64, i64, f64)>, String> {
-    if p.world_file.is_empty() || !Path::new(&p.world_file).exists() {
+/// The world kept in `world_file`, when the file exists: a simulator
+/// started with it resumes it ([`resume`]), and goes on with its clock.
+pub fn load(p: &Params) -> Result<Option<SavedWorld>, String> {
+    let path = Path::new(&p.world_file);
+    if p.world_file.is_empty() || !path.exists() {
         return Ok(None);
     }
-    let s = read(Path::new(&p.world_file))?;
-    let ok = s.clock.2.is_finite() && s.clock.2 > 0.0;
-    Ok(ok.then_some(s.clock))
-}
-
-fn read(path: &Path) -> Result<SavedWorld, String> {
     let what = path.display();
     let text = std::fs::read(path).map_err(|e| format!("world_file {what}: {e}"))?;
     let s: SavedWorld = serde_json::from_slice(&text)
@@ -145,7 +132,15 @@ fn read(path: &Path) -> Result<SavedWorld, String> {
             s.version
         ));
     }
-    Ok(s)
+    Ok(Some(s))
+}
+
+impl SavedWorld {
+    /// The simulated clock's epoch it was saved with (wall ns, simulated
+    /// ns, pace), when its pace is valid.
+    pub fn clock(&self) -> Option<(i64, i64, f64)> {
+        (self.clock.2.is_finite() && self.clock.2 > 0.0).then_some(self.clock)
+    }
 }
 
 impl WorldFile {
@@ -184,11 +179,6 @@ impl WorldFile {
                 .map_or(true, |l| l.is_none_or(|t| t.elapsed() >= MOTION_PERIOD));
         if due { self.save(w, p) } else { Ok(()) }
     }
-
-    /// The file, when it exists: the simulator then resumes its world.
-    pub fn existing(&self) -> Option<&Path> {
-        self.path.as_deref().filter(|p| p.exists())
-    }
 }
 
 fn saved(w: &World, p: &Params, clock: (i64, i64, f64)) -> SavedWorld {
@@ -224,11 +214,7 @@ fn saved(w: &World, p: &Params, clock: (i64, i64, f64)) -> SavedWorld {
             squeezing: ph
                 .and_then(|ph| (ph.held().is_some() && ph.grip() > 0.0).then(|| ph.grip())),
         },
-        laser: w.laser.map(|l| SavedLaser {
-            set_id: l.set_id,
-            subscan_index: l.subscan_index,
-            frames: l.frames,
-        }),
+        laser: w.laser,
         tactile_noise: w.tactile_noise,
         rng: w.rng.state(),
         log: w.log.clone(),
@@ -236,11 +222,10 @@ fn saved(w: &World, p: &Params, clock: (i64, i64, f64)) -> SavedWorld {
     }
 }
 
-/// Puts the world of the file at `path` into `w` (loaded from the same
-/// scene and settled); a summary for the log.
-pub fn resume(path: &Path, w: &mut World, p: &Params) -> Result<String, String> {
-    let what = path.display();
-    let s = read(path)?;
+/// Puts the saved world `s` (of `world_file`) into `w` (loaded from the
+/// same scene and settled); a summary for the log.
+pub fn resume(s: &SavedWorld, w: &mut World, p: &Params) -> Result<String, String> {
+    let what = &p.world_file;
     if s.scene_file != p.scene_file || s.seed != p.seed || s.physics != w.physics.is_some() {
         return Err(format!(
             "world_file {what} holds scene {:?} (seed {}, physics {}), not this run's {:?} (seed {}, physics {}): remove it to start afresh",
@@ -295,12 +280,7 @@ pub fn resume(path: &Path, w: &mut World, p: &Params) -> Result<String, String> 
         }
         let present: Vec<u32> = ph.poses().iter().map(|(id, _)| *id).collect();
         for o in objects.iter().filter(|o| !present.contains(&o.id)) {
-            let m = Material {
-                density: p.physics.density,
-                friction: p.physics.friction,
-                restitution: p.physics.restitution,
-            };
-            ph.add_object(o, m)
+            ph.add_object(o, p.physics.default_material())
                 .map_err(|e| format!("world_file {what}: {e}"))?;
         }
         for o in &objects {
@@ -318,14 +298,10 @@ pub fn resume(path: &Path, w: &mut World, p: &Params) -> Result<String, String> 
     w.hand.aperture = s.hand.aperture;
     w.hand.grip = s.hand.grip;
     w.hand.held = held;
-    w.laser = s.laser.map(|l| Laser {
-        set_id: l.set_id,
-        subscan_index: l.subscan_index,
-        frames: l.frames,
-    });
+    w.laser = s.laser;
     w.tactile_noise = s.tactile_noise;
     w.rng = SplitMix64::new(s.rng);
-    w.log = s.log;
+    w.log = s.log.clone();
     let regripped = match (w.physics.as_ref(), held) {
         (Some(ph), Some((id, _))) if ph.held() != Some(id) => {
             w.hand.held = None;
@@ -429,10 +405,10 @@ mod tests {
             let before = changed(&p);
             let wf = WorldFile::new(&p, (5, 7, 8.0));
             wf.save(&before, &p).expect("works");
-            assert_eq!(saved_clock(&p), Ok(Some((5, 7, 8.0))));
-            assert_eq!(wf.existing(), Some(file.as_path()));
+            let saved = load(&p).expect("read").expect("the file exists");
+            assert_eq!(saved.clock(), Some((5, 7, 8.0)));
             let mut after = crate::load_world(&p).expect("works");
-            let summary = resume(&file, &mut after, &p).expect("works");
+            let summary = resume(&saved, &mut after, &p).expect("works");
             assert!(
                 summary.contains("2 object(s) on the table, 1 removed"),
                 "{summary}"
@@ -468,7 +444,8 @@ mod tests {
         w.hand.held = Some((w.objects[1].id, Iso3::translation(0.0, 0.0, 0.05)));
         WorldFile::new(&p, (0, 0, 1.0)).save(&w, &p).expect("works");
         let mut r = crate::load_world(&p).expect("works");
-        let summary = resume(&file, &mut r, &p).expect("works");
+        let saved = load(&p).expect("read").expect("the file exists");
+        let summary = resume(&saved, &mut r, &p).expect("works");
         assert!(
             summary.contains(&format!("the hand holding object {}", w.objects[1].id)),
             "{summary}"
@@ -491,13 +468,14 @@ mod tests {
             .expect("works");
         let other = params("demo", false, &file);
         let mut w = crate::load_world(&other).expect("works");
-        let e = resume(&file, &mut w, &other).expect_err("refused");
+        let saved = load(&other).expect("read").expect("the file exists");
+        let e = resume(&saved, &mut w, &other).expect_err("refused");
         assert!(
             e.contains("three_separated") && e.contains("remove it to start afresh"),
             "{e}"
         );
         std::fs::write(&file, b"{\"version\": 1, \"objects\": ").expect("works");
-        let e = resume(&file, &mut w, &other).expect_err("refused");
+        let e = load(&other).expect_err("refused");
         assert!(e.contains("is not a saved world"), "{e}");
         // Nothing of it reached the world.
         assert_eq!(
@@ -509,7 +487,6 @@ mod tests {
     #[test]
     fn no_file_is_kept_when_none_is_named() {
         let p = Params::default();
-        let wf = WorldFile::new(&p, (0, 0, 1.0));
-        assert_eq!(wf.existing(), None);
+        assert!(matches!(load(&p), Ok(None)));
     }
 }
