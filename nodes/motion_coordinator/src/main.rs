@@ -874,11 +874,20 @@ async fn execute_plan(
                         // From where the arm is: a move refused before it
                         // started (out of reach, not clear of the scene)
                         // never took the hand to the line's start.
-                        let at = match shared.arm.joints(10.0).await {
-                            Ok(q) => hand_arm(&p.hand_arm_base).forward(&q),
-                            Err(_) => *from,
+                        // A hand still at its safe position has nothing to
+                        // back off from.
+                        let current = shared.arm.joints(10.0).await;
+                        let at_safe = match (&current, safe_joints(&p)) {
+                            (Ok(q), Ok(safe)) => same_joints(q, &safe, 1e-3),
+                            _ => false,
                         };
-                        back_off(shared, &at, holding, &p).await;
+                        if !at_safe {
+                            let at = match current {
+                                Ok(q) => hand_arm(&p.hand_arm_base).forward(&q),
+                                Err(_) => *from,
+                            };
+                            back_off(shared, &at, holding, &p).await;
+                        }
                         let outcome = if e.contains("out of reach") || e.contains("interlock") {
                             ExecuteGraspResult::OUTCOME_UNREACHABLE
                         } else {
