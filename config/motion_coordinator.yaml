@@ -114,3 +114,8 @@ motion_coordinator:
       clearance: 0.01
       # Largest horizontal aspect ratio that still takes a spherical grasp.
       spherical_aspect: 1.3
+    # Speed of a push's sweep (a plan with `push`), m/s.
+    push_speed: 0.03
+    # Pushes to singulate one retrieval makes at most (0 = none: a plan with
+    # a push ends the retrieval as one with nothing graspable).
+    max_pushes: 6

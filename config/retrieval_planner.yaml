@@ -62,3 +62,28 @@ retrieval_planner:
       clearance: 0.01
       # Largest horizontal aspect ratio that still takes a spherical grasp.
       spherical_aspect: 1.3
+    # Pushes to singulate a boxed-in object (beyond the paper): when nothing
+    # is graspable, the shortest straight, low sweep of the closed hand that
+    # moves one object so that a grasp exists (see nodes/retrieval_planner).
+    push:
+      # Push to singulate when nothing is graspable (false: never).
+      enabled: true
+      # Push distances tried, shortest first, metres.
+      distances: [0.03, 0.05, 0.08]
+      # Push directions tried, evenly spaced around the object.
+      directions: 16
+      # Clearance kept between the hand, the pushed object and everything else,
+      # and between the fingertips and the object's back at the start, metres.
+      clearance: 0.008
+      # Clearance kept between the pushed object, along its whole way, and its neighbours, metres.
+      path_clearance: 0.003
+      # Height of the fingertips above the plane of support during the sweep, metres.
+      tip_height: 0.01
+      # Friction coefficient between an object and the table assumed by the tipping test.
+      friction: 0.5
+      # Safety factor of the tipping test (< 1: the object slides well before it would tip).
+      tip_margin: 0.8
+      # Rectangle the pushed object must stay inside, [x_min, y_min, x_max, y_max], metres.
+      extent: [-0.22, -0.22, 0.22, 0.22]
+      # Speed of the sweep, m/s.
+      speed: 0.03

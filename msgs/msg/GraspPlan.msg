@@ -2,6 +2,14 @@
 # grasp, and the poses of the hand (the wrist frame, world coordinates), with
 # the planner's rationale. graspable = false means nothing can be grasped now;
 # rejected then says why for every candidate.
+#
+# push = true (beyond the paper; graspable is then false): every candidate is
+# boxed in, and the plan is a push to singulate object_id: the closed hand,
+# pointing down, goes down at pre_grasp_pose (its fingertips behind the
+# object), sweeps straight to grasp_pose, pushing the object push_distance
+# along the sweep, backs off and rises to lift_pose; then the scene is scanned
+# again. expected_gap: the free space the push is expected to open around the
+# object (the least distance to a neighbour after it), metres.
 
 uint8 GRASP_NONE = 0
 uint8 GRASP_SPHERICAL = 1
@@ -28,3 +36,6 @@ uint32 group                     # distance group within the stratum
 uint32 hull_layer                # onion layer within the group, 0 = outer hull
 float64 hull_angle               # interior hull angle at the object, radians (pi for a lone object)
 RejectedCandidate[] rejected
+bool push                        # a push to singulate object_id, not a grasp (see above)
+float64 push_distance            # how far the push moves the object, metres
+float64 expected_gap             # least distance from the pushed object to a neighbour after the push, metres

@@ -254,7 +254,7 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     ),
     (
         "retrieval_msgs/action/ExecuteGrasp",
-        "RIHS01_e8ea460886ee01f0cdfa95c6900c9529314d55530a67da3a75d45eef87fd8f2e",
+        "RIHS01_917cea77da594aead7f9d408764a5f856f1d25ddfb331701e1ecc2e3b18ae6c5",
     ),
     (
         "retrieval_msgs/action/ExecuteGrasp_Feedback",
@@ -278,7 +278,7 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     ),
     (
         "retrieval_msgs/action/ExecuteGrasp_Goal",
-        "RIHS01_1114a9455f4d5c1c6cefaa6daa768b76fe0d2104a7487ac35d98a5e683b606b0",
+        "RIHS01_7cc4b62f777eaca0cbf43a767a240da1f130e3444db1fe7bb07fdc6790959c8b",
     ),
     (
         "retrieval_msgs/action/ExecuteGrasp_Result",
@@ -286,11 +286,11 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     ),
     (
         "retrieval_msgs/action/ExecuteGrasp_SendGoal",
-        "RIHS01_241bb0aae07fb145c85bc6147f1a7427f144cb0e57edfd09c1599c4e554ec29a",
+        "RIHS01_498a62f97468933c2390cf3391f7f30130f2c416bd1d8f910ced30b1648e757c",
     ),
     (
         "retrieval_msgs/action/ExecuteGrasp_SendGoal_Request",
-        "RIHS01_a82c202371ac73fd229b45d2a50446633bd22b73dd48d95318bcf87e78b5b806",
+        "RIHS01_268b85f13cd3da510f55dd24fce5c4df8c95a15b98fb551370a7d388b1f638be",
     ),
     (
         "retrieval_msgs/action/ExecuteGrasp_SendGoal_Response",
@@ -298,7 +298,7 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     ),
     (
         "retrieval_msgs/action/RetrieveObjects",
-        "RIHS01_21c779e967fe97b86eb095e139b43a25f8acae60128eb909c62395ef4834c737",
+        "RIHS01_8e1bd08eab34cd2f890495414bdc95534f41c0f84d2e2b60d975b3d5c72240d7",
     ),
     (
         "retrieval_msgs/action/RetrieveObjects_Feedback",
@@ -310,7 +310,7 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     ),
     (
         "retrieval_msgs/action/RetrieveObjects_GetResult",
-        "RIHS01_21007833f1f6ec187ccdffe40466a63b832b677470b3a4302b1407833743e27a",
+        "RIHS01_396d38b34360cc6599cefa74e7c5fc3f873ef4cec7cfe8e2fc513df15417ab4c",
     ),
     (
         "retrieval_msgs/action/RetrieveObjects_GetResult_Request",
@@ -318,7 +318,7 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     ),
     (
         "retrieval_msgs/action/RetrieveObjects_GetResult_Response",
-        "RIHS01_9dc06d5ffce0fec7aab2ad76ba8a0d0aa10ca9fb6cc7c44dc8698595cf9ae45e",
+        "RIHS01_8f9eef1b3bda31e850769d7b20f3f5e930c35ae2efaa83cf17fc24a6dafe0fcb",
     ),
     (
         "retrieval_msgs/action/RetrieveObjects_Goal",
@@ -326,7 +326,7 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     ),
     (
         "retrieval_msgs/action/RetrieveObjects_Result",
-        "RIHS01_28c28a214ae490b20ce0dd4f77e1b3f458a52631fa53ba07f85a34578f29d69e",
+        "RIHS01_89138f4549b47f07df52330cd13c3f1aa478fdd6672a05095ff8fc2c7e10a309",
     ),
     (
         "retrieval_msgs/action/RetrieveObjects_SendGoal",
@@ -390,7 +390,7 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     ),
     (
         "retrieval_msgs/msg/GraspPlan",
-        "RIHS01_e979be1c7cccb748e53d702fbab8ae7d62339f6944949392cf58e174b9c9e682",
+        "RIHS01_13636790b2f89f45ebf89f4005afc5983c1570359d590e292caf0934b20303a2",
     ),
     (
         "retrieval_msgs/msg/HandPreshape",
@@ -466,7 +466,7 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     ),
     (
         "retrieval_msgs/srv/PlanGrasp",
-        "RIHS01_fb516c0de77545adf49aec28468218aafd774bfe27d523b2efbb9b95f17ef757",
+        "RIHS01_404ec8992591d265e47e09b525d75f277464a37f11d1eb21fc1f9cdcba57eeee",
     ),
     (
         "retrieval_msgs/srv/PlanGrasp_Request",
@@ -474,7 +474,7 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     ),
     (
         "retrieval_msgs/srv/PlanGrasp_Response",
-        "RIHS01_b7c5bfaf87b999ce373247dd1790f4d788c6ef9580e4e98fff45ea974c105e0d",
+        "RIHS01_d12723f85d1772e4d92222fe08b1debb254ff7b95bc77782c9f7cc7552acd64f",
     ),
     (
         "retrieval_msgs/srv/SetLaser",

@@ -59,11 +59,16 @@ def test_objects_not_removed_are_put_down_to_the_first_physical_event_that_expla
 def test_a_rounds_world_is_its_own_unless_the_ablation_names_one():
     from retrieval_tools.clutter import round_params
 
-    assert round_params("geometric", "full") == ["scene_sim:physics.enabled:=false"]
+    # The geometric world moves nothing a push sweeps against: no pushes there.
+    assert round_params("geometric", "full") == ["scene_sim:physics.enabled:=false",
+                                                 "retrieval_planner:push.enabled:=false"]
     assert round_params("physical", "no_lateral") == ["scene_sim:physics.enabled:=true",
                                                       "retrieval_planner:lateral_approaches:=false"]
-    # The physical_world ablation is the physical world whatever the run's world.
-    assert round_params("geometric", "physical_world") == ["scene_sim:physics.enabled:=true"]
+    assert round_params("physical", "no_pushes") == ["scene_sim:physics.enabled:=true",
+                                                     "retrieval_planner:push.enabled:=false"]
+    # The physical_world ablation is the physical world, with its pushes, whatever the run's world.
+    assert round_params("geometric", "physical_world") == ["scene_sim:physics.enabled:=true",
+                                                           "retrieval_planner:push.enabled:=true"]
 
 
 def test_generated_scenes_are_seeded_and_follow_their_family():

@@ -270,8 +270,14 @@ def test_the_arms_driver_cut_off_for_5_s_mid_scan_the_scan_is_retried_and_the_ta
 
     def partition(client):
         assert wait_for_stage(procs, client, "scanning", 1), procs.log("remote_retrieve")
-        time.sleep(3.0)
+        # Cut while a line is being scanned: the third line's laser on (a
+        # line lasts about 0.5 s). A cut between lines, while the image
+        # coordinator waits for GUS's range image, only delays the scan.
+        end = time.monotonic() + 60
+        while procs.log("scene_sim").count("laser on for set") < 3 and time.monotonic() < end:
+            time.sleep(0.01)
         hosts.partition("sensing", True)
+        cut["laser_off_before_cut"] = procs.log("scene_sim").count("laser off after")
         time.sleep(5.0)
         cut["dropped"] = hosts.dropped("sensing")
         hosts.partition("sensing", False)
@@ -281,6 +287,7 @@ def test_the_arms_driver_cut_off_for_5_s_mid_scan_the_scan_is_retried_and_the_ta
     assert cut.get("dropped", 0) > 0, cut
     check_survived_cut(out, one_host)
     # It noticed the cut, and the subscan was scanned again.
+    assert cut.get("laser_off_before_cut") == 2, cut
     log = procs.log("image_coordinator")
     assert "the link to the scanner arm's driver is lost" in log, log[-3000:]
 

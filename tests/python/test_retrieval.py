@@ -357,3 +357,56 @@ def test_a_free_move_through_the_scene_goes_over_it_or_is_refused_before_the_arm
     run(72, 0.3)
     log = procs.log("motion_coordinator")
     assert "would strike object 2" in log and "going over the scene at" in log, log[-3000:]
+
+
+@pytest.mark.parametrize("pushes", [True, False])
+def test_a_boxed_in_can_is_freed_by_a_push_and_retrieved_touching_nothing_by_accident(procs, ros, tmp_path, pushes):
+    """Scene "boxed_in" (physical world): a can touching two crates too large
+    for the hand, no grasp of the can clear of them. The planner proposes a
+    push (a crate pushed away, square on its face); the coordinator executes
+    it, scans again and takes the can. The truth's only contacts are the
+    push's own (intended) ones, and the crate moved as far as planned. With
+    pushes disabled the can is left, boxed in, with the reason."""
+    logs = truth_log(ros)
+    procs.start("scene_sim", "--ros-args", "-p", "scene_file:=boxed_in", "-p", f"time_scale:={FAST}")
+    procs.start("gus")
+    procs.start("image_coordinator", "--ros-args", "-p", f"time_scale:={FAST}")
+    procs.start("segmentation")
+    procs.start("retrieval_planner", "--ros-args", "-p", f"push.enabled:={str(pushes).lower()}")
+    # On the simulator's clock (as the launcher runs the cell): the pushes'
+    # windows and the truth's contacts in one time.
+    procs.start("motion_coordinator", "--ros-args", "-p", "use_sim_time:=true", "-p", f"report_dir:={tmp_path}")
+    stages = []
+    r = retrieve(ros, feedback=lambda f: stages.append((f.feedback.stage, f.feedback.message)))
+    assert r.success, r.message
+    report = json.loads((tmp_path / "report.json").read_text())
+    ros.spin_until(lambda: logs and len(logs[-1]["objects"]) == 3 - r.objects_removed, 10)
+    truth = logs[-1]
+    reasons = dict(zip(r.left_object_ids, r.left_reasons))
+    if not pushes:
+        assert r.pushes == 0 and r.objects_removed == 0, r
+        assert any("finger boxes collide" in why for why in reasons.values()), reasons
+        assert truth["collisions"] == [] and truth["moved"] == [], truth
+        return
+    assert 1 <= r.pushes <= 2, r
+    assert r.objects_removed == 1 and truth["removed"] == [1], (r, truth)
+    assert len(r.left_object_ids) == 2 and all("too large" in why for why in reasons.values()), reasons
+    assert any(stage == "pushing" and "push of object" in message for stage, message in stages), stages
+    pushed = report["pushes"]
+    assert len(pushed) == r.pushes and all(p["outcome"] == "succeeded" for p in pushed), pushed
+    # Every contact of the robot is a push's, on the pushed crate, within its window.
+    assert report["true_collisions"] == [], report["true_collisions"]
+    assert report["push_contacts"], report
+    crates = {p["object_id"] for p in pushed}
+    for e in truth["collisions"]:
+        assert e["during"] == "trajectory" and e["episodes"], e
+        for a, b in e["episodes"]:
+            assert any(p["window"][0] <= a and b <= p["window"][1] for p in pushed), (e, pushed)
+    # The crate moved as planned (the scan's ids are segmentation's; the
+    # truth's are the scene file's: the moves are the pushes', one each).
+    assert len(truth["moved"]) == len(pushed), truth["moved"]
+    for m, p in zip(truth["moved"], pushed):
+        assert m["object"] in (2, 3) and abs(m["distance"] - p["distance"]) < 0.01, (m, p)
+        assert m["tilt"] < 0.05, m
+    assert truth["toppled"] == [] and truth["fell_off"] == [], truth
+    assert len(crates) >= 1

@@ -105,6 +105,11 @@ pub struct Params {
     pub motion_clearance: f64,
     /// Geometry of the hand (the same as the planner's).
     pub hand: retrieval_geometry::hand::HandModel,
+    /// Speed of a push's sweep (a plan with `push`), m/s.
+    pub push_speed: f64,
+    /// Pushes to singulate one retrieval makes at most (0 = none: a plan
+    /// with a push ends the retrieval as one with nothing graspable).
+    pub max_pushes: i64,
 }
 
 impl Default for Params {
@@ -142,6 +147,8 @@ impl Default for Params {
             screen_motions: true,
             arm_link_radii: vec![0.07, 0.06, 0.045],
             motion_clearance: 0.01,
+            push_speed: 0.03,
+            max_pushes: 6,
             hand: retrieval_geometry::hand::HandModel::default(),
         }
     }
@@ -169,6 +176,8 @@ impl NodeParams for Params {
             ("settle_time", AtLeast(0.0)),
             ("link_timeout", AtLeast(0.0)),
             ("motion_clearance", Positive),
+            ("push_speed", Positive),
+            ("max_pushes", IntAtLeast(0)),
             ("look_around_margin", AtLeast(0.0)),
             ("max_look_arounds", IntAtLeast(0)),
         ]

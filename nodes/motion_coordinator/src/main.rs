@@ -31,7 +31,9 @@ use std::time::{Duration, Instant};
 use arm_client::{Arm, FreeMove};
 use futures::StreamExt;
 use motion_coordinator::queue::{QueueError, Step, hand_arm, motion_queue, recovery_queue};
-use motion_coordinator::report::{Attempt, RunReport, ScanRow, object_row};
+use motion_coordinator::report::{
+    Attempt, PushRow, RunReport, ScanRow, object_row, split_contacts,
+};
 use motion_coordinator::sweep::Screen;
 use motion_coordinator::{Area, Params};
 use retrieval_geometry::joint_trajectory::{self, LineTiming};
@@ -1036,7 +1038,15 @@ async fn execute_plan(
     feedback("done", 1.0);
     outcome_result(
         ExecuteGraspResult::OUTCOME_SUCCEEDED,
-        format!("object {} retrieved", plan.object_id),
+        if plan.push {
+            format!(
+                "object {} pushed by {:.0} mm",
+                plan.object_id,
+                plan.push_distance * 1e3
+            )
+        } else {
+            format!("object {} retrieved", plan.object_id)
+        },
     )
 }
 
@@ -1095,27 +1105,6 @@ fn newest_plan_figure(dir: &str, set_id: u32) -> String {
 
 /// The true collisions of the simulator's truth log (JSON), as
 /// "object N during PHASE"; none if the log is not understood.
-fn true_collisions(log: &str) -> Option<Vec<String>> {
-    let v: serde_json::Value = serde_json::from_str(log).ok()?;
-    Some(
-        v.get("collisions")?
-            .as_array()?
-            .iter()
-            .map(|c| {
-                format!(
-                    "object {} during {}",
-                    c.get("object")
-                        .and_then(serde_json::Value::as_u64)
-                        .unwrap_or(0),
-                    c.get("during")
-                        .and_then(serde_json::Value::as_str)
-                        .unwrap_or("?")
-                )
-            })
-            .collect(),
-    )
-}
-
 fn grasp_name(plan: &GraspPlan) -> String {
     grasp_label(plan.grasp_type, plan.approach)
 }
@@ -1233,6 +1222,98 @@ async fn safe_first(
 }
 
 #[allow(clippy::too_many_lines)]
+/// Executes the push to singulate of `plan` (made from `scene`), with the
+/// client told of its phases; its row for the report.
+async fn push(
+    server: &ActionServerOf<RetrieveObjects>,
+    executing: &ros2_client::action::ExecutingGoalHandle<RetrieveObjectsGoal>,
+    shared: &Shared,
+    plan: &GraspPlan,
+    scene: &SceneObjects,
+    result: &RetrieveObjectsResult,
+    p: &Params,
+) -> PushRow {
+    let (start, end) = (
+        iso_from_pose(&plan.pre_grasp_pose),
+        iso_from_pose(&plan.grasp_pose),
+    );
+    let d = (end.translation.vector - start.translation.vector).xy();
+    let direction = d.try_normalize(1e-9).unwrap_or_default();
+    let name = format!(
+        "push of object {} by {:.0} mm towards ({:.2}, {:.2})",
+        plan.object_id,
+        plan.push_distance * 1e3,
+        direction.x,
+        direction.y
+    );
+    info!(
+        shared.logger,
+        "push {}: {name} (scene {}): nothing is graspable; the planner expects a {:.0} mm gap after it",
+        result.pushes,
+        plan.set_id,
+        plan.expected_gap * 1e3
+    );
+    let fb = |message: String| RetrieveObjectsFeedback {
+        stage: "pushing".into(),
+        objects_removed: result.objects_removed,
+        attempts: result.attempts,
+        current_object_id: plan.object_id,
+        message,
+    };
+    let _ = server
+        .publish_feedback(executing.clone(), fb(name.clone()))
+        .await;
+    let figure = newest_plan_figure(&p.report_dir, plan.set_id);
+    #[allow(clippy::cast_precision_loss)]
+    let now = || shared.clock.now_nanos() as f64 * 1e-9;
+    let t0 = now();
+    let (phases, mut phase_rx) = mpsc::unbounded_channel::<String>();
+    let motion = execute(shared, plan, Some(scene), move |phase, _| {
+        let _ = phases.send(phase.to_string());
+    });
+    tokio::pin!(motion);
+    let r = loop {
+        tokio::select! {
+            r = &mut motion => break r,
+            Some(phase) = phase_rx.recv() => {
+                let _ = server.publish_feedback(executing.clone(), fb(format!("{name}: {phase}"))).await;
+            }
+        }
+    };
+    let t1 = now();
+    if r.outcome == ExecuteGraspResult::OUTCOME_SUCCEEDED {
+        info!(
+            shared.logger,
+            "push {}: done; scanning again", result.pushes
+        );
+    } else {
+        warn!(
+            shared.logger,
+            "push {}: {}: {}",
+            result.pushes,
+            outcome_name(r.outcome),
+            r.message
+        );
+    }
+    PushRow {
+        set_id: plan.set_id,
+        object_id: plan.object_id,
+        direction: [direction.x, direction.y],
+        distance: plan.push_distance,
+        expected_gap: plan.expected_gap,
+        outcome: outcome_name(r.outcome).into(),
+        message: r.message,
+        window: [t0, t1],
+        why: format!(
+            "every candidate is boxed in; a push of object {} by {:.0} mm opens a {:.0} mm gap",
+            plan.object_id,
+            plan.push_distance * 1e3,
+            plan.expected_gap * 1e3
+        ),
+        figure,
+    }
+}
+
 async fn retrieve(
     server: &ActionServerOf<RetrieveObjects>,
     executing: &ros2_client::action::ExecutingGoalHandle<RetrieveObjectsGoal>,
@@ -1511,6 +1592,28 @@ async fn retrieve(
             );
             continue;
         }
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let push_now = plan.push && i64::from(result.pushes) < p.max_pushes;
+        if plan.push && !push_now {
+            info!(
+                shared.logger,
+                "the planner proposes a push of object {}, but this retrieval made its {} push(es) (max_pushes)",
+                plan.object_id,
+                result.pushes
+            );
+        }
+        if push_now {
+            result.pushes += 1;
+            let row = push(server, executing, shared, &plan, &scene, &result, &p).await;
+            if row.outcome == outcome_name(ExecuteGraspResult::OUTCOME_UNEXPECTED_CONTACT)
+                || row.outcome == outcome_name(ExecuteGraspResult::OUTCOME_LOST_CONTACT)
+            {
+                result.anomalies += 1;
+            }
+            report.pushes.push(row);
+            // The scene is scanned again: the push moved what it touched.
+            continue;
+        }
         if !plan.graspable {
             // The final scan's word: each object left once, with the
             // planner's first reason; regions culled as too small listed too.
@@ -1674,11 +1777,14 @@ async fn retrieve(
             }
         }
     }
-    report.true_collisions = shared
-        .truth_log
-        .lock()
-        .ok()
-        .and_then(|t| t.as_ref().and_then(|m| true_collisions(&m.data)));
+    let split = shared.truth_log.lock().ok().and_then(|t| {
+        t.as_ref()
+            .and_then(|m| split_contacts(&m.data, &report.pushes))
+    });
+    if let Some((unintended, intended)) = split {
+        report.true_collisions = Some(unintended);
+        report.push_contacts = Some(intended);
+    }
     report.removed = result.objects_removed;
     report.anomalies = result.anomalies;
     report.rescans = result.rescans;

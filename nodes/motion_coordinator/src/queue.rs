@@ -85,6 +85,9 @@ pub fn motion_queue(
     arm: &Puma560,
     p: &crate::Params,
 ) -> Result<Vec<Step>, QueueError> {
+    if plan.push {
+        return push_queue(plan, arm, p);
+    }
     if !plan.graspable {
         return Err(QueueError::Rejected("the plan has nothing to grasp".into()));
     }
@@ -189,6 +192,88 @@ pub fn motion_queue(
             holding: true,
         },
         Step::Open,
+        Step::Retreat,
+    ])
+}
+
+/// The queue of a push to singulate (`plan.push`): the closed hand (the
+/// preshape's small aperture), a guarded line down from above the sweep's
+/// start, the sweep itself (its contact with the object is the push, so it
+/// is not guarded), back off along the sweep by the distance between the
+/// start and the object, up to the lift pose, and the safe position.
+pub fn push_queue(
+    plan: &GraspPlan,
+    arm: &Puma560,
+    p: &crate::Params,
+) -> Result<Vec<Step>, QueueError> {
+    for (name, pose) in [
+        ("pre_grasp_pose (the sweep's start)", &plan.pre_grasp_pose),
+        ("grasp_pose (the sweep's end)", &plan.grasp_pose),
+        ("lift_pose", &plan.lift_pose),
+    ] {
+        if !pose_is_finite(pose) {
+            return Err(QueueError::Rejected(format!("{name} is not a finite pose")));
+        }
+    }
+    let aperture = plan.preshape.aperture;
+    if !(aperture.is_finite() && aperture > 0.0) {
+        return Err(QueueError::Rejected(format!(
+            "preshape aperture {aperture} must be a positive number"
+        )));
+    }
+    let (start, end, lift) = (
+        iso_from_pose(&plan.pre_grasp_pose),
+        iso_from_pose(&plan.grasp_pose),
+        iso_from_pose(&plan.lift_pose),
+    );
+    let rise = lift.translation.z - end.translation.z;
+    if rise <= 0.0 || (start.translation.z - end.translation.z).abs() > 1e-6 {
+        return Err(QueueError::Rejected(
+            "a push sweeps level (its start and end at one height) and lifts above it".into(),
+        ));
+    }
+    let above_start = Iso3::from_parts(
+        (start.translation.vector + Vec3::z() * rise).into(),
+        start.rotation,
+    );
+    let backed = Iso3::from_parts(
+        nalgebra::Translation3::new(lift.translation.x, lift.translation.y, end.translation.z),
+        end.rotation,
+    );
+    check_lines(
+        &[
+            ("push descent", &above_start, &start),
+            ("push", &start, &end),
+            ("push back-off", &end, &backed),
+            ("push lift", &backed, &lift),
+        ],
+        arm,
+        p,
+    )?;
+    let line = |phase, from: &Iso3, to: &Iso3, speed, guarded| Step::Line {
+        phase,
+        from: *from,
+        to: *to,
+        speed,
+        guarded,
+        holding: false,
+    };
+    Ok(vec![
+        Step::Preshape {
+            aperture,
+            spread: plan.preshape.spread,
+            grasp_type: plan.grasp_type,
+        },
+        line(
+            "push: descent",
+            &above_start,
+            &start,
+            p.approach_speed,
+            true,
+        ),
+        line("push", &start, &end, p.push_speed, false),
+        line("push: back-off", &end, &backed, p.approach_speed, false),
+        line("push: lift", &backed, &lift, p.approach_speed, false),
         Step::Retreat,
     ])
 }
@@ -380,6 +465,63 @@ mod tests {
         assert!(
             matches!(recovery_queue(&far, drop, &arm, &p), Err(QueueError::Unreachable(m)) if m.contains("back-off"))
         );
+    }
+
+    #[test]
+    fn a_push_becomes_descent_sweep_back_off_lift_and_retreat() {
+        let p = crate::Params::default();
+        let arm = hand_arm(&p.hand_arm_base);
+        let mut push = GraspPlan {
+            push: true,
+            grasp_type: GraspPlan::GRASP_PINCH,
+            ..Default::default()
+        };
+        push.pre_grasp_pose = pose_from_iso(&tool_down(Vec3::new(0.0, 0.0, 0.2), 0.3));
+        push.grasp_pose = pose_from_iso(&tool_down(Vec3::new(0.05, 0.0, 0.2), 0.3));
+        push.lift_pose = pose_from_iso(&tool_down(Vec3::new(0.042, 0.0, 0.3), 0.3));
+        push.preshape.aperture = 0.008;
+        let drop = Vec3::new(p.drop_off[0], p.drop_off[1], p.drop_off[2]);
+        let q = motion_queue(&push, drop, &arm, &p).expect("reachable");
+        let phases: Vec<&str> = q.iter().map(Step::phase).collect();
+        assert_eq!(
+            phases,
+            [
+                "preshape",
+                "push: descent",
+                "push",
+                "push: back-off",
+                "push: lift",
+                "retreat"
+            ]
+        );
+        let Step::Line {
+            from,
+            to,
+            guarded,
+            speed,
+            ..
+        } = &q[2]
+        else {
+            panic!("{q:?}")
+        };
+        assert!(!guarded, "the sweep touches the object on purpose");
+        assert!((speed - p.push_speed).abs() < 1e-12);
+        assert!((to.translation.x - from.translation.x - 0.05).abs() < 1e-12);
+        let Step::Line { from, guarded, .. } = &q[1] else {
+            panic!("{q:?}")
+        };
+        assert!(guarded);
+        assert!(
+            (from.translation.z - 0.3).abs() < 1e-12,
+            "down from above the start"
+        );
+        // A sweep that is not level is refused.
+        let mut slanted = push.clone();
+        slanted.grasp_pose.position.z = 0.1;
+        assert!(matches!(
+            motion_queue(&slanted, drop, &arm, &p),
+            Err(QueueError::Rejected(m)) if m.contains("level")
+        ));
     }
 
     #[test]

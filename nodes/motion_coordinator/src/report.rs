@@ -162,6 +162,36 @@ pub fn newest_plan_figure(names: &[String], set_id: u32) -> String {
         .unwrap_or_default()
 }
 
+/// One push to singulate.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+pub struct PushRow {
+    /// Scene planned from.
+    pub set_id: u32,
+    /// The object pushed.
+    pub object_id: u32,
+    /// Unit direction in the world plane.
+    pub direction: [f64; 2],
+    /// Planned distance, metres.
+    pub distance: f64,
+    /// The gap the planner expected around the object after it, metres.
+    pub expected_gap: f64,
+    /// `ExecuteGrasp` outcome name.
+    pub outcome: String,
+    /// Outcome message.
+    pub message: String,
+    /// From the start of the push's motion to its end, seconds on the
+    /// coordinator's clock: a contact with the pushed object in it is
+    /// intended. Under `use_sim_time` (as the launcher runs the cell) that is
+    /// the simulator's `/clock`, the truth's; on wall time against a
+    /// simulator's scaled clock no contact falls in it, and all count as
+    /// unintended.
+    pub window: [f64; 2],
+    /// The planner's rationale.
+    pub why: String,
+    /// Plan figure, relative to the report.
+    pub figure: String,
+}
+
 /// The whole run.
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
 pub struct RunReport {
@@ -183,13 +213,72 @@ pub struct RunReport {
     pub looks: Vec<String>,
     /// Every scan with its fitted objects.
     pub scans: Vec<ScanRow>,
+    /// Pushes to singulate, in order.
+    pub pushes: Vec<PushRow>,
     /// True collisions (simulation only: the simulator's truth log), as
-    /// "object N during PHASE".
+    /// "object N during PHASE": the unintended contacts (a push's contact
+    /// with its object, within the push's window, is not one).
     pub true_collisions: Option<Vec<String>>,
+    /// The intended contacts of the pushes (the truth's), as "object N
+    /// pushed (push K)".
+    pub push_contacts: Option<Vec<String>>,
     /// Figures written by the nodes, relative to the report.
     pub figures: Vec<String>,
     /// How it ended.
     pub verdict: String,
+}
+
+/// The truth log's contacts with objects other than the target, split into
+/// the unintended ones ("object N during PHASE") and the pushes' intended
+/// ones ("object N pushed (push K, ...)"): a contact of the hand (not the
+/// arm, not a carried object) with a pushed object, every span of which lies
+/// in the window of a push of that object; `None` when the log is not JSON
+/// with `collisions`.
+pub fn split_contacts(log: &str, pushes: &[PushRow]) -> Option<(Vec<String>, Vec<String>)> {
+    let v: serde_json::Value = serde_json::from_str(log).ok()?;
+    let mut unintended = Vec::new();
+    let mut intended = Vec::new();
+    for c in v.get("collisions")?.as_array()? {
+        let object = c
+            .get("object")
+            .and_then(serde_json::Value::as_u64)
+            .unwrap_or(0);
+        let during = c
+            .get("during")
+            .and_then(serde_json::Value::as_str)
+            .unwrap_or("?");
+        let spans: Vec<[f64; 2]> = c
+            .get("episodes")
+            .and_then(serde_json::Value::as_array)
+            .map(|a| {
+                a.iter()
+                    .filter_map(|s| Some([s.get(0)?.as_f64()?, s.get(1)?.as_f64()?]))
+                    .collect()
+            })
+            .unwrap_or_default();
+        let by_hand = !during.contains("by the arm") && !during.contains("carried object");
+        // The push each span lies in, if any.
+        let during_push: Vec<Option<usize>> = spans
+            .iter()
+            .map(|s| {
+                pushes.iter().position(|p| {
+                    u64::from(p.object_id) == object && s[0] >= p.window[0] && s[1] <= p.window[1]
+                })
+            })
+            .collect();
+        if by_hand && !spans.is_empty() && during_push.iter().all(Option::is_some) {
+            let mut k: Vec<String> = during_push
+                .iter()
+                .flatten()
+                .map(|k| (k + 1).to_string())
+                .collect();
+            k.dedup();
+            intended.push(format!("object {object} pushed (push {})", k.join(", ")));
+        } else {
+            unintended.push(format!("object {object} during {during}"));
+        }
+    }
+    Some((unintended, intended))
 }
 
 impl RunReport {
@@ -325,6 +414,46 @@ impl RunReport {
                 }
             }
         }
+        if !self.pushes.is_empty() {
+            let _ = writeln!(
+                s,
+                "\n## Pushes to singulate\n\n| # | scene | object | direction | distance | expected gap | outcome | detail |\n|---|---|---|---|---|---|---|---|"
+            );
+            for (i, t) in self.pushes.iter().enumerate() {
+                let _ = writeln!(
+                    s,
+                    "| {} | {} | {} | ({:.2}, {:.2}) | {:.0} mm | {:.0} mm | {} | {} |",
+                    i + 1,
+                    t.set_id,
+                    t.object_id,
+                    t.direction[0],
+                    t.direction[1],
+                    t.distance * 1e3,
+                    t.expected_gap * 1e3,
+                    t.outcome,
+                    t.message.replace('|', "/")
+                );
+            }
+            for (i, t) in self.pushes.iter().enumerate() {
+                if !t.figure.is_empty() {
+                    let _ = writeln!(s, "\n![plan of push {}]({})", i + 1, t.figure);
+                }
+            }
+        }
+        if let Some(c) = &self.push_contacts {
+            let _ = writeln!(
+                s,
+                "\n## The pushes' contacts (intended)\n\n{}",
+                if c.is_empty() {
+                    "none".to_string()
+                } else {
+                    c.iter()
+                        .map(|x| format!("- {x}"))
+                        .collect::<Vec<_>>()
+                        .join("\n")
+                }
+            );
+        }
         if let Some(c) = &self.true_collisions {
             let _ = writeln!(
                 s,
@@ -397,6 +526,41 @@ mod tests {
             fit_quality: 0.95,
             ..Default::default()
         }
+    }
+
+    #[test]
+    fn a_pushs_contacts_with_its_object_in_its_window_are_intended_and_no_others() {
+        let push = |object_id, window| PushRow {
+            object_id,
+            window,
+            ..Default::default()
+        };
+        let pushes = [push(3, [10.0, 12.0]), push(3, [20.0, 22.0])];
+        let log = serde_json::json!({ "collisions": [
+            // Two episodes, each in one of the pushes of object 3.
+            { "object": 3, "during": "trajectory", "episodes": [[10.5, 10.7], [20.1, 20.3]] },
+            // Object 3 again, later: not in a push.
+            { "object": 3, "during": "close", "episodes": [[30.0, 30.1]] },
+            // Another object during a push.
+            { "object": 4, "during": "trajectory", "episodes": [[11.0, 11.2]] },
+            // The arm on the pushed object: never intended.
+            { "object": 3, "during": "trajectory, by the arm", "episodes": [[11.0, 11.2]] },
+            // No times: unintended.
+            { "object": 3, "during": "open" }
+        ]})
+        .to_string();
+        let (unintended, intended) = split_contacts(&log, &pushes).expect("json");
+        assert_eq!(intended, ["object 3 pushed (push 1, 2)"]);
+        assert_eq!(
+            unintended,
+            [
+                "object 3 during close",
+                "object 4 during trajectory",
+                "object 3 during trajectory, by the arm",
+                "object 3 during open"
+            ]
+        );
+        assert!(split_contacts("not json", &pushes).is_none());
     }
 
     #[test]

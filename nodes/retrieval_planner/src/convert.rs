@@ -89,6 +89,22 @@ pub fn plan_message(out: &PlanOutcome, scene: &SceneObjects, frame: &str) -> Gra
         msg.group = c.group;
         msg.hull_layer = c.hull_layer;
         msg.hull_angle = c.hull_angle;
+    } else if let Some(Ok(push)) = &out.push {
+        msg.push = true;
+        msg.object_id = push.object_id;
+        msg.grasp_type = GraspPlan::GRASP_PINCH;
+        msg.approach = GraspPlan::APPROACH_TOP;
+        msg.pre_grasp_pose = pose_from_iso(&push.start);
+        msg.grasp_pose = pose_from_iso(&push.end);
+        msg.lift_pose = pose_from_iso(&push.lift);
+        msg.preshape = HandPreshape {
+            spread: 0.0,
+            aperture: push.aperture,
+            closing_width: 0.0,
+        };
+        msg.transport_height = push.lift.translation.z;
+        msg.push_distance = push.distance;
+        msg.expected_gap = push.expected_gap;
     }
     msg
 }
@@ -184,6 +200,29 @@ pub fn markers(out: &PlanOutcome, scene: &SceneObjects, frame: &str) -> MarkerAr
         );
         arrow.points = vec![point(a.x, a.y, a.z), point(g.x, g.y, g.z)];
         markers.push(arrow);
+    } else if let Some(Ok(push)) = &out.push {
+        for b in &push.sweep {
+            let mut m = base("push_sweep", id, Marker::LINE_STRIP, (0.1, 0.1, 0.1));
+            id += 1;
+            let corners = b.corners();
+            m.points = corners
+                .iter()
+                .chain(corners.first())
+                .map(|p| point(p.x, p.y, b.z.0))
+                .collect();
+            markers.push(m);
+        }
+        if let Some((x, y, z)) = centre(push.object_id) {
+            let mut arrow = base("push", id, Marker::ARROW, (0.9, 0.1, 0.9));
+            arrow.scale = Vector3 {
+                x: 0.005,
+                y: 0.01,
+                z: 0.01,
+            };
+            let d = push.direction * push.distance;
+            arrow.points = vec![point(x, y, z), point(x + d.x, y + d.y, z)];
+            markers.push(arrow);
+        }
     }
     MarkerArray { markers }
 }

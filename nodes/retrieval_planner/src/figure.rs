@@ -165,6 +165,37 @@ pub fn write_plan_figure(
             "stratum {}, group {}, layer {}",
             c.stratum, c.group, c.hull_layer
         )));
+    } else if let Some(Ok(push)) = &out.push {
+        for b in &push.sweep {
+            drawn.push(Shape::Line {
+                points: b.corners().iter().map(|p| (p.x, p.y)).collect(),
+                colour: (0, 0, 0),
+                width: 2,
+                closed: true,
+            });
+        }
+        if let Some(from) = centre(push.object_id) {
+            let to = (
+                from.0 + push.direction.x * push.distance,
+                from.1 + push.direction.y * push.distance,
+            );
+            drawn.push(Shape::Arrow {
+                from,
+                to,
+                colour: APPROACH,
+            });
+        }
+        keys.push(Key::Line((0, 0, 0), "the hand's sweep".into()));
+        keys.push(Key::Line(APPROACH, "the push".into()));
+        keys.push(Key::Note(String::new()));
+        keys.push(Key::Note("nothing graspable: a push".into()));
+        keys.push(Key::Note(format!(
+            "#{} by {:.0} mm, gap {:.0} mm",
+            push.object_id,
+            push.distance * 1e3,
+            push.expected_gap * 1e3
+        )));
+        keys.push(Key::Note(format!("then #{} graspable", push.enables)));
     } else {
         keys.push(Key::Note(String::new()));
         keys.push(Key::Note("nothing graspable".into()));

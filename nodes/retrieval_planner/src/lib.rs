@@ -17,6 +17,7 @@ pub mod hand;
 pub mod lateral;
 pub mod object_frame;
 pub mod plan;
+pub mod push;
 pub mod strata;
 
 pub use hand::HandModel;
@@ -67,6 +68,8 @@ pub struct Params {
     pub tight_clearance: f64,
     /// The PENN hand's geometry.
     pub hand: HandModel,
+    /// Pushes to singulate a boxed-in object (beyond the paper).
+    pub push: push::PushParams,
 }
 
 impl Default for Params {
@@ -89,6 +92,7 @@ impl Default for Params {
             collision_screening: true,
             tight_clearance: 0.004,
             hand: HandModel::default(),
+            push: push::PushParams::default(),
         }
     }
 }
@@ -109,7 +113,8 @@ impl NodeParams for Params {
                 self.vertical_epsilon
             ));
         }
-        self.hand.validate()
+        self.hand.validate()?;
+        self.push.validate()
     }
 
     fn bounds() -> Vec<(&'static str, retrieval_kit::describe::Bound)> {

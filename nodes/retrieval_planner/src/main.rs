@@ -63,7 +63,10 @@ fn plan(
                 format!("{}, ", p.figure_label)
             },
             scene.set_id,
-            match (req.attempt, out.chosen.is_some()) {
+            match (
+                req.attempt,
+                out.chosen.is_some() || matches!(out.push, Some(Ok(_)))
+            ) {
                 (0, _) => format!("plan {n}"),
                 (k, true) => format!("attempt {k}"),
                 (k, false) => format!("nothing graspable after {} attempt(s)", k - 1),
@@ -106,7 +109,20 @@ fn plan(
             "nothing graspable: the scene has no objects".to_string()
         }
         None => format!(
-            "nothing graspable: {}",
+            "nothing graspable{}: {}",
+            match &out.push {
+                Some(Ok(push)) => format!(
+                    "; a push of object {} by {:.0} mm towards ({:.2}, {:.2}), expected gap {:.0} mm, then object {} graspable",
+                    push.object_id,
+                    push.distance * 1e3,
+                    push.direction.x,
+                    push.direction.y,
+                    push.expected_gap * 1e3,
+                    push.enables
+                ),
+                Some(Err(why)) => format!(" and no push: {why}"),
+                None => String::new(),
+            },
             out.rejected
                 .iter()
                 .map(|r| format!("{}: {}", r.object_id, r.reason))

@@ -97,6 +97,9 @@ pub struct PlanOutcome {
     pub strata: Vec<Vec<u32>>,
     /// Per stratum, per group, the onion layers (object ids).
     pub hulls: Vec<Vec<Vec<Vec<u32>>>>,
+    /// When nothing is graspable: the push to singulate an object
+    /// ([`crate::push`]), or why there is none (`None` with pushes disabled).
+    pub push: Option<Result<crate::push::Push, String>>,
 }
 
 /// Why a request was refused as a whole.
@@ -111,12 +114,13 @@ pub enum PlanError {
 /// angle, and the hull neighbours before and after it.
 type Candidate = (usize, u32, u32, f64, Option<Vec2>, Option<Vec2>);
 
-struct Item {
-    obj: PlannerObject,
-    frame: Option<ObjectFrame>,
-    footprint: Box2,
+/// An object as a planning pass sees it.
+pub(crate) struct Item {
+    pub(crate) obj: PlannerObject,
+    pub(crate) frame: Option<ObjectFrame>,
+    pub(crate) footprint: Box2,
     /// Margin around the fitted cross-section in the screening, metres.
-    margin: f64,
+    pub(crate) margin: f64,
 }
 
 /// Checks one object's numbers: its frame, or the reason it cannot be a
@@ -151,8 +155,9 @@ fn object_checked(o: &PlannerObject, plane_z: f64, eps: f64) -> Result<ObjectFra
 /// Plans the next action for `objects` resting on the plane at `plane_z`,
 /// with the hand currently at `wrist`.
 ///
-/// Beyond the paper: when nothing is graspable and some tall object was only
-/// left for a later pass for want of a lateral approach cone, the pass is
+/// Beyond the paper: when nothing is graspable, a push to singulate an
+/// object ([`crate::push`], with `push.enabled`). And when nothing is
+/// graspable and some tall object was only left for a later pass for want of a lateral approach cone, the pass is
 /// made again with top grasps for those (a tall thin object can be taken by
 /// its top); the first pass's rejections are kept in front.
 pub fn plan_next(
@@ -168,18 +173,23 @@ pub fn plan_next(
         .rejected
         .iter()
         .any(|r| r.approach == Approach::Lateral && r.reason.contains("later pass"));
-    if first.chosen.is_some() || !p.lateral_approaches || !waiting_lateral {
-        return Ok(first);
-    }
-    let top_only = Params {
-        lateral_approaches: false,
-        ..p.clone()
+    let mut out = if first.chosen.is_some() || !p.lateral_approaches || !waiting_lateral {
+        first
+    } else {
+        let top_only = Params {
+            lateral_approaches: false,
+            ..p.clone()
+        };
+        let mut second = plan_pass(&items, prepared, plane_z, wrist, &top_only);
+        let mut rejected = first.rejected;
+        rejected.append(&mut second.rejected);
+        second.rejected = rejected;
+        second
     };
-    let mut second = plan_pass(&items, prepared, plane_z, wrist, &top_only);
-    let mut rejected = first.rejected;
-    rejected.append(&mut second.rejected);
-    second.rejected = rejected;
-    Ok(second)
+    if out.chosen.is_none() && p.push.enabled && !items.is_empty() {
+        out.push = Some(crate::push::choose_push(objects, &items, plane_z, wrist, p));
+    }
+    Ok(out)
 }
 
 /// The objects as the passes see them (frames, footprints, margins), and
@@ -300,6 +310,7 @@ fn plan_pass(
             .map(|s| s.iter().map(|&i| items[i].obj.id).collect())
             .collect(),
         hulls: Vec::new(),
+        push: None,
     };
     let current_rot: Rot3 = wrist.rotation.to_rotation_matrix();
     // The top of everything still on the table (fitted or not, any stratum):
@@ -482,6 +493,47 @@ fn plan_pass(
                         let reach = f.horizontal.1 + p.hand.clearance + p.hand.palm_to_wrist;
                         let g = Vec3::new(c.x, c.y, grasp_z) + out * reach;
                         let pre = g + out * (2.0 * f.horizontal.1 + p.hand.palm_to_wrist);
+                        // Beyond the paper: the open hand swept along the
+                        // approach at every step (the cone's discs are
+                        // drawn from the target's centre): from the wrist
+                        // at the pre-grasp pose to the fingertips beyond
+                        // the target at the grasp, as wide as the open
+                        // fingers, as high as the coupled fingers or the
+                        // palm; clear of every other object.
+                        let aperture = width_across + 2.0 * p.hand.clearance;
+                        let tips = f.horizontal.1 + p.hand.clearance - p.hand.finger_length;
+                        let back = f.horizontal.1
+                            + p.hand.clearance
+                            + p.hand.palm_to_wrist
+                            + 2.0 * f.horizontal.1
+                            + p.hand.palm_to_wrist;
+                        let across =
+                            (aperture / 2.0 + p.hand.finger_thickness).max(p.hand.palm_radius);
+                        let up = (p.hand.finger_spacing / 2.0 + p.hand.finger_width / 2.0)
+                            .max(p.hand.palm_radius);
+                        let sweep = Box2 {
+                            centre: c + cone.outward * ((tips + back) / 2.0),
+                            axis: cone.outward,
+                            half: Vec2::new((back - tips) / 2.0, across),
+                            z: (grasp_z - up, grasp_z + up),
+                        };
+                        if p.collision_screening
+                            && let Some((_, it)) = items
+                                .iter()
+                                .enumerate()
+                                .find(|(j, it)| *j != i && reaches(&sweep, it))
+                        {
+                            rejected.push(Rejection {
+                                object_id: id,
+                                grasp: Some(GraspType::Cylindrical),
+                                approach: Approach::Lateral,
+                                reason: format!(
+                                    "the open hand's sweep along the lateral approach reaches object {}: left for a later pass",
+                                    it.obj.id
+                                ),
+                            });
+                            continue;
+                        }
                         let q = nalgebra::UnitQuaternion::from_rotation_matrix(&rot);
                         let lift = Vec3::new(g.x, g.y, transport_height);
                         let stab = GraspType::Cylindrical.base_stability() + 1.0;
@@ -619,7 +671,7 @@ fn plan_pass(
 /// Whether a finger box reaches a neighbour: its bounding rectangle (the
 /// paper's test), and, for a fitted upright neighbour, its true
 /// cross-section; both grown by the neighbour's margin.
-fn reaches(b: &Box2, it: &Item) -> bool {
+pub(crate) fn reaches(b: &Box2, it: &Item) -> bool {
     let grown = Box2 {
         half: it.footprint.half.add_scalar(it.margin),
         ..it.footprint

@@ -49,13 +49,17 @@ ABLATIONS = {
     "no_split": ["segmentation:split_touching:=false"],
     # The hand arm's free moves unscreened against the scene (as before issue 17).
     "unscreened_motions": ["motion_coordinator:screen_motions:=false"],
+    # No pushes to singulate (as before issue 17): a boxed-in scene ends the round.
+    "no_pushes": ["retrieval_planner:push.enabled:=false"],
     # The full system in the physical world whatever the run's `--world`:
     # with `--world geometric`, the two worlds side by side in one run.
-    "physical_world": ["scene_sim:physics.enabled:=true"],
+    "physical_world": ["scene_sim:physics.enabled:=true", "retrieval_planner:push.enabled:=true"],
 }
 # The simulator's world of every round (`--world`); an ablation that names
 # the world itself (`physical_world`) overrides it.
-WORLDS = {"geometric": ["scene_sim:physics.enabled:=false"], "physical": ["scene_sim:physics.enabled:=true"]}
+# The geometric world moves nothing the hand sweeps against: no pushes there.
+WORLDS = {"geometric": ["scene_sim:physics.enabled:=false", "retrieval_planner:push.enabled:=false"],
+          "physical": ["scene_sim:physics.enabled:=true"]}
 
 
 def round_params(world: str, ablation: str) -> list:
@@ -106,12 +110,40 @@ class Round:
     # The true collisions as (what struck: hand, arm or carried object; peak force, newtons, or None
     # where the world gives none).
     collision_detail: list = field(default_factory=list)
+    # Pushes to singulate: made, of them finished (succeeded), and pushed
+    # objects removed later in the round (what the pushes gained).
+    pushes: int = 0
+    pushes_done: int = 0
+    pushed_removed: int = 0
+    # The pushes' intended contacts (a push's hand contact with its object,
+    # within the push's window), not counted in ``collisions``; and the
+    # pushed objects' intended moves, not counted in ``moved``.
+    intended_contacts: int = 0
+    pushed_moves: int = 0
 
 
-def collision_detail(truth: dict) -> list:
-    """(what struck: hand, arm or carried object; peak force or None) of each true collision of a truth log."""
+def collision_detail(truth: dict, pushes=()) -> list:
+    """(what struck: hand, arm or carried object; peak force or None) of each unintended true collision of a
+    truth log (``pushes``: the report's, whose intended contacts are left out)."""
     return [("carried object" if "carried object" in e["during"] else "arm" if "by the arm" in e["during"] else "hand",
-             e.get("force")) for e in truth.get("collisions", [])]
+             e.get("force")) for e in truth.get("collisions", []) if not intended(e, pushes)]
+
+
+def intended(e: dict, pushes) -> bool:
+    """Whether the truth's contact ``e`` is a push's intended one: the hand (not the arm, not a carried object)
+    on a pushed object, every span of the contact within the window of a push of that object (the motion
+    coordinator's rule, `report::split_contacts`)."""
+    if "by the arm" in e["during"] or "carried object" in e["during"]:
+        return False
+    spans = e.get("episodes") or []
+    return bool(spans) and all(any(p["object_id"] == e["object"] and p["window"][0] <= a and b <= p["window"][1]
+                                   for p in pushes) for a, b in spans)
+
+
+def intended_move(m: dict, pushes) -> bool:
+    """Whether the truth's move ``m`` is a pushed object's, at the end of a motion within its push's window."""
+    return any(p["object_id"] == m["object"] and p["window"][0] <= m.get("at", -1.0) <= p["window"][1] + 0.5
+               for p in pushes)
 
 
 def _ms(log: str, pattern: str) -> float:
@@ -175,11 +207,18 @@ def run_round(ablation, family, seed, out: Path, time_scale: float, domain: int,
     except (OSError, ValueError) as e:
         r.error = r.error or f"no report: {e}"
         return r
+    pushes = rep.get("pushes", [])
     r.removed = len(tl.get("removed", []))
-    r.dropped, r.moved = len(tl.get("dropped", [])), len(tl.get("moved", []))
+    moves = tl.get("moved", [])
+    r.pushed_moves = sum(intended_move(m, pushes) for m in moves)
+    r.dropped, r.moved = len(tl.get("dropped", [])), len(moves) - r.pushed_moves
     r.toppled, r.fell_off = len(tl.get("toppled", [])), len(tl.get("fell_off", []))
-    r.collisions = len(tl.get("collisions", []))
-    r.collision_detail = collision_detail(tl)
+    r.intended_contacts = sum(intended(e, pushes) for e in tl.get("collisions", []))
+    r.collisions = len(tl.get("collisions", [])) - r.intended_contacts
+    r.collision_detail = collision_detail(tl, pushes)
+    r.pushes = len(pushes)
+    r.pushes_done = sum(p["outcome"] == "succeeded" for p in pushes)
+    r.pushed_removed = len({p["object_id"] for p in pushes} & set(tl.get("removed", [])))
     # The simulator numbers the scene file's objects from 1.
     objects = {i + 1: o for i, o in enumerate(scene["objects"])}
     removed = set(tl.get("removed", []))
@@ -330,6 +369,10 @@ def summarise(rounds):
             "collisions_per_round": statistics.mean([r.collisions for r in ok]) if ok else float("nan"),
             "anomalies_per_round": statistics.mean([r.anomalies for r in ok]) if ok else float("nan"),
             "rescans_per_round": statistics.mean([r.rescans for r in ok]) if ok else float("nan"),
+            "pushes_per_round": statistics.mean([r.pushes for r in ok]) if ok else float("nan"),
+            "pushes": sum(r.pushes for r in ok), "pushes_done": sum(r.pushes_done for r in ok),
+            "pushed_removed": sum(r.pushed_removed for r in ok),
+            "intended_per_round": statistics.mean([r.intended_contacts for r in ok]) if ok else float("nan"),
         })
     return rows
 
@@ -339,13 +382,24 @@ def report(rounds, out: Path, settings: str) -> Path:
     lines = ["# Clutter-removal benchmark", "", settings, "",
              "Every round runs the whole node graph over DDS (`retrieval_launch --retrieve`). "
              "GSR = successful attempts / attempts; DR = objects removed / objects placed; "
-             "collisions are true collisions of the hand with objects other than its target (the simulator's truth).", "",
-             "| ablation | family | rounds | objects | removed | DR | attempts | GSR | collisions / round | anomalies / round | rescans / round |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "collisions are the unintended contacts: true collisions of the robot with objects other than its grasp's "
+             "target (the simulator's truth), less the intended contacts of the pushes to singulate (the hand on the "
+             "push's object within the push's window), counted apart.", "",
+             "| ablation | family | rounds | objects | removed | DR | attempts | GSR | collisions / round | anomalies / round | rescans / round "
+             "| pushes / round | intended contacts / round |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for x in rows:
         lines.append(f"| {x['ablation']} | {x['family']} | {x['rounds']}{' (' + str(x['failed_rounds']) + ' failed)' if x['failed_rounds'] else ''} "
                      f"| {x['placed']} | {x['removed']} | {100 * x['dr']:.1f} % | {x['attempts']} | {100 * x['gsr']:.1f} % "
-                     f"| {x['collisions_per_round']:.2f} | {x['anomalies_per_round']:.2f} | {x['rescans_per_round']:.2f} |")
+                     f"| {x['collisions_per_round']:.2f} | {x['anomalies_per_round']:.2f} | {x['rescans_per_round']:.2f} "
+                     f"| {x['pushes_per_round']:.2f} | {x['intended_per_round']:.2f} |")
+    if any(x["pushes"] for x in rows):
+        lines += ["", "Pushes to singulate: made, finished, and what they gained (objects pushed that the round "
+                  "then removed):", "", "| ablation | family | pushes | finished | pushed objects removed later |",
+                  "|---|---|---|---|---|"]
+        for x in rows:
+            if x["pushes"]:
+                lines.append(f"| {x['ablation']} | {x['family']} | {x['pushes']} | {x['pushes_done']} | {x['pushed_removed']} |")
     ok = [r for r in rounds if not r.error]
     lines += ["", "## Time per stage per round (seconds, full system)", "",
               "| family | " + " | ".join(f"{s} median | {s} p90" for s in STAGES) + " |",

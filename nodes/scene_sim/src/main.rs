@@ -113,6 +113,9 @@ struct TruthMove {
     distance: f64,
     /// Change of tilt, radians.
     tilt: f64,
+    /// When the motion ended, the cell's time (`/clock`), seconds.
+    #[serde(default)]
+    at: f64,
 }
 
 #[derive(Debug, serde::Serialize)]
@@ -128,7 +131,15 @@ struct TruthEntry {
     /// Physics only, for contacts: the peak contact force, newtons.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     force: Option<f64>,
+    /// For contacts: the spans of the cell's time (`/clock`, seconds) it
+    /// lasted, a new one when it starts again after `EPISODE_GAP` without
+    /// (so a contact is paired with the motion that made it, e.g. a push).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    episodes: Vec<[f64; 2]>,
 }
+
+/// Seconds without a contact that end its episode.
+const EPISODE_GAP: f64 = 0.25;
 
 #[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 struct TruthLog {
@@ -383,6 +394,8 @@ fn note_motion(
             },
             distance,
             tilt,
+            #[allow(clippy::cast_precision_loss)]
+            at: retrieval_msgs::clock_nanos() as f64 * 1e-9,
         };
         if tilt > p.physics.topple_angle {
             w.log.toppled.push(entry);
@@ -1108,6 +1121,7 @@ fn publish_truth(shared: &Shared) {
         object: *id,
         during: during.clone(),
         force: None,
+        episodes: Vec::new(),
     };
     let truth = TruthFile {
         objects: w
@@ -1261,6 +1275,8 @@ fn log_contacts(
     hits: Vec<(u32, String, Option<f64>)>,
     is_target: impl Fn(u32) -> bool,
 ) {
+    #[allow(clippy::cast_precision_loss)]
+    let now = retrieval_msgs::clock_nanos() as f64 * 1e-9;
     for (object, during, force) in hits {
         let target = is_target(object) || on_axis(w, tool, object);
         let log = if target {
@@ -1276,12 +1292,17 @@ fn log_contacts(
                 e.force = match (e.force, force) {
                     (Some(a), Some(b)) => Some(a.max(b)),
                     (a, b) => a.or(b),
+                };
+                match e.episodes.last_mut() {
+                    Some(span) if now - span[1] <= EPISODE_GAP => span[1] = span[1].max(now),
+                    _ => e.episodes.push([now, now]),
                 }
             }
             None => log.push(TruthEntry {
                 object,
                 during,
                 force,
+                episodes: vec![[now, now]],
             }),
         }
     }

@@ -353,6 +353,7 @@ mod tests {
             during: "trajectory".into(),
             distance: 0.01,
             tilt: 0.0,
+            at: 12.5,
         });
         w.objects[0].sq.world_from_object.translation.vector.x += 0.02;
         let pose = w.objects[0].sq.world_from_object;
