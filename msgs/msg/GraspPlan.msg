@@ -37,5 +37,6 @@ uint32 hull_layer                # onion layer within the group, 0 = outer hull
 float64 hull_angle               # interior hull angle at the object, radians (pi for a lone object)
 RejectedCandidate[] rejected
 bool push                        # a push to singulate object_id, not a grasp (see above)
+uint32[] push_along_ids          # objects the pushed one pushes along in turn (a row), all moved push_distance
 float64 push_distance            # how far the push moves the object, metres
 float64 expected_gap             # least distance from the pushed object to a neighbour after the push, metres

@@ -254,7 +254,7 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     ),
     (
         "retrieval_msgs/action/ExecuteGrasp",
-        "RIHS01_917cea77da594aead7f9d408764a5f856f1d25ddfb331701e1ecc2e3b18ae6c5",
+        "RIHS01_2464c1d81ee1624369035f1997c90be005cde040654c49849f4fb406286a6dab",
     ),
     (
         "retrieval_msgs/action/ExecuteGrasp_Feedback",
@@ -278,7 +278,7 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     ),
     (
         "retrieval_msgs/action/ExecuteGrasp_Goal",
-        "RIHS01_7cc4b62f777eaca0cbf43a767a240da1f130e3444db1fe7bb07fdc6790959c8b",
+        "RIHS01_f8af6e97dcdf5369deb17ace9023aa23d798750464eff33f7de35980148cec4d",
     ),
     (
         "retrieval_msgs/action/ExecuteGrasp_Result",
@@ -286,11 +286,11 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     ),
     (
         "retrieval_msgs/action/ExecuteGrasp_SendGoal",
-        "RIHS01_498a62f97468933c2390cf3391f7f30130f2c416bd1d8f910ced30b1648e757c",
+        "RIHS01_d84502f2bd12595e03b5ad438c32e9f8720ce606a505aee47ea1d76c7d837086",
     ),
     (
         "retrieval_msgs/action/ExecuteGrasp_SendGoal_Request",
-        "RIHS01_268b85f13cd3da510f55dd24fce5c4df8c95a15b98fb551370a7d388b1f638be",
+        "RIHS01_50c4a9ae140cddd763094bbe9ebdeeae95357f654b0b0223a2ac95d84b3c2dd6",
     ),
     (
         "retrieval_msgs/action/ExecuteGrasp_SendGoal_Response",
@@ -390,7 +390,7 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     ),
     (
         "retrieval_msgs/msg/GraspPlan",
-        "RIHS01_13636790b2f89f45ebf89f4005afc5983c1570359d590e292caf0934b20303a2",
+        "RIHS01_23e43f437ef75b703e22c0246a5c1a8aba493022f00169ad356889e446f68a91",
     ),
     (
         "retrieval_msgs/msg/HandPreshape",
@@ -466,7 +466,7 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     ),
     (
         "retrieval_msgs/srv/PlanGrasp",
-        "RIHS01_404ec8992591d265e47e09b525d75f277464a37f11d1eb21fc1f9cdcba57eeee",
+        "RIHS01_1dd65c58ca15befc9003a6ea6f7e0f70d03e7155a927bdce112ea4356407f7d0",
     ),
     (
         "retrieval_msgs/srv/PlanGrasp_Request",
@@ -474,7 +474,7 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     ),
     (
         "retrieval_msgs/srv/PlanGrasp_Response",
-        "RIHS01_d12723f85d1772e4d92222fe08b1debb254ff7b95bc77782c9f7cc7552acd64f",
+        "RIHS01_0793cc001ba7d25a665f128071df30089980c894661d29aea1c1d28d4d796cf5",
     ),
     (
         "retrieval_msgs/srv/SetLaser",

@@ -1240,8 +1240,20 @@ async fn push(
     let d = (end.translation.vector - start.translation.vector).xy();
     let direction = d.try_normalize(1e-9).unwrap_or_default();
     let name = format!(
-        "push of object {} by {:.0} mm towards ({:.2}, {:.2})",
+        "push of object {}{} by {:.0} mm towards ({:.2}, {:.2})",
         plan.object_id,
+        if plan.push_along_ids.is_empty() {
+            String::new()
+        } else {
+            format!(
+                " (and along with it {})",
+                plan.push_along_ids
+                    .iter()
+                    .map(u32::to_string)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        },
         plan.push_distance * 1e3,
         direction.x,
         direction.y
@@ -1298,6 +1310,10 @@ async fn push(
     PushRow {
         set_id: plan.set_id,
         object_id: plan.object_id,
+        along: plan.push_along_ids.clone(),
+        // Filled in by the caller, which has the scans' truth.
+        true_object_id: None,
+        true_along_ids: Vec::new(),
         direction: [direction.x, direction.y],
         distance: plan.push_distance,
         expected_gap: plan.expected_gap,
@@ -1604,7 +1620,13 @@ async fn retrieve(
         }
         if push_now {
             result.pushes += 1;
-            let row = push(server, executing, shared, &plan, &scene, &result, &p).await;
+            let mut row = push(server, executing, shared, &plan, &scene, &result, &p).await;
+            row.true_object_id = report.true_id(plan.set_id, plan.object_id);
+            row.true_along_ids = plan
+                .push_along_ids
+                .iter()
+                .map(|&id| report.true_id(plan.set_id, id))
+                .collect();
             if row.outcome == outcome_name(ExecuteGraspResult::OUTCOME_UNEXPECTED_CONTACT)
                 || row.outcome == outcome_name(ExecuteGraspResult::OUTCOME_LOST_CONTACT)
             {

@@ -167,8 +167,16 @@ pub fn newest_plan_figure(names: &[String], set_id: u32) -> String {
 pub struct PushRow {
     /// Scene planned from.
     pub set_id: u32,
-    /// The object pushed.
+    /// The object pushed (the scan's id).
     pub object_id: u32,
+    /// The objects it pushes along in turn (the scan's ids).
+    pub along: Vec<u32>,
+    /// The simulator's ids of the pushed object and of those it pushes
+    /// along (the scan's objects matched to the ground truth; `None` on
+    /// hardware, or where no true object lies within 50 mm).
+    pub true_object_id: Option<u32>,
+    /// As `true_object_id`, for `along`.
+    pub true_along_ids: Vec<Option<u32>>,
     /// Unit direction in the world plane.
     pub direction: [f64; 2],
     /// Planned distance, metres.
@@ -231,9 +239,9 @@ pub struct RunReport {
 /// The truth log's contacts with objects other than the target, split into
 /// the unintended ones ("object N during PHASE") and the pushes' intended
 /// ones ("object N pushed (push K, ...)"): a contact of the hand (not the
-/// arm, not a carried object) with a pushed object, every span of which lies
-/// in the window of a push of that object; `None` when the log is not JSON
-/// with `collisions`.
+/// arm, not a carried object) with a pushed object (its true id), every span
+/// of which lies in the window of a push of that object; `None` when the log
+/// is not JSON with `collisions`.
 pub fn split_contacts(log: &str, pushes: &[PushRow]) -> Option<(Vec<String>, Vec<String>)> {
     let v: serde_json::Value = serde_json::from_str(log).ok()?;
     let mut unintended = Vec::new();
@@ -262,7 +270,9 @@ pub fn split_contacts(log: &str, pushes: &[PushRow]) -> Option<(Vec<String>, Vec
             .iter()
             .map(|s| {
                 pushes.iter().position(|p| {
-                    u64::from(p.object_id) == object && s[0] >= p.window[0] && s[1] <= p.window[1]
+                    p.true_object_id.map(u64::from) == Some(object)
+                        && s[0] >= p.window[0]
+                        && s[1] <= p.window[1]
                 })
             })
             .collect();
@@ -282,6 +292,16 @@ pub fn split_contacts(log: &str, pushes: &[PushRow]) -> Option<(Vec<String>, Vec
 }
 
 impl RunReport {
+    /// The true id of object `id` of scan `set_id`, as the scan's row matched it.
+    pub fn true_id(&self, set_id: u32, id: u32) -> Option<u32> {
+        self.scans
+            .iter()
+            .filter(|s| s.set_id == set_id)
+            .flat_map(|s| s.objects.iter())
+            .find(|o| o.id == id)
+            .and_then(|o| o.truth.as_ref().map(|t| t.true_id))
+    }
+
     /// The report as JSON (for programs: the clutter benchmark reads it).
     pub fn json(&self) -> String {
         serde_json::to_string_pretty(self)
@@ -531,7 +551,7 @@ mod tests {
     #[test]
     fn a_pushs_contacts_with_its_object_in_its_window_are_intended_and_no_others() {
         let push = |object_id, window| PushRow {
-            object_id,
+            true_object_id: Some(object_id),
             window,
             ..Default::default()
         };

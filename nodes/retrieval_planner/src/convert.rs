@@ -103,6 +103,7 @@ pub fn plan_message(out: &PlanOutcome, scene: &SceneObjects, frame: &str) -> Gra
             closing_width: 0.0,
         };
         msg.transport_height = push.lift.translation.z;
+        msg.push_along_ids.clone_from(&push.along);
         msg.push_distance = push.distance;
         msg.expected_gap = push.expected_gap;
     }

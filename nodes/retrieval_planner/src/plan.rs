@@ -194,7 +194,7 @@ pub fn plan_next(
 
 /// The objects as the passes see them (frames, footprints, margins), and
 /// the rejections of those that cannot be targets.
-fn prepare(
+pub(crate) fn prepare(
     objects: &[PlannerObject],
     plane_z: f64,
     p: &Params,

@@ -19,17 +19,23 @@
 //!   grasps, grown by `clearance`), and the palm stays above the pushed
 //!   object;
 //! - the pushed object's footprint, moved along the push, reaches no
-//!   neighbour (`path_clearance` kept), and ends inside `extent` (the table less
-//!   a margin: nothing is pushed off, nor out of the scanned area);
-//! - the object slides rather than tips: the push's force acts at the middle
-//!   of the fingers' contact, at height `h`, and quasi-statically the object
-//!   tips about its leading bottom edge when `friction * h` exceeds its half
-//!   depth `b` along the push; kept when `friction * h <= tip_margin * b`;
+//!   neighbour (`path_clearance` kept; one it would slide along is not
+//!   allowed, one behind it is left), or only fitted ones ahead it then pushes
+//!   along in turn (a row of up to [`MAX_CHAIN`] objects, all moved by the
+//!   push's distance, each clear of the rest); every moved object ends
+//!   inside `extent` (the table less a margin: nothing is pushed off, nor
+//!   out of the scanned area);
+//! - no moved object tips: the push's force acts at the middle of the
+//!   fingers' contact (for an object pushed along, at half the lower of its
+//!   and its pusher's heights), at height `h`, and quasi-statically an
+//!   object tips about its leading bottom edge when `friction * h` exceeds
+//!   the half depth `b` of its flat base along the push (none for a round
+//!   bottom: it rolls); kept when `friction * h <= tip_margin * b`;
 //! - with the object moved, the planner finds a grasp (the push's expected
 //!   gain), of the pushed object itself or of another.
 //!
-//! The shortest such push wins; among equals, one after which the pushed
-//! object itself is graspable, then one square on a box's face (it slides
+//! The shortest such push wins; among equals, one after which a moved
+//! object is graspable, then the fewest objects moved, then one square on a box's face (it slides
 //! straight rather than turning), then the largest expected gap (the least
 //! distance from the pushed object to a neighbour after the push). The
 //! fingertips start `clearance` behind where the hand's leading face first
@@ -126,8 +132,10 @@ impl PushParams {
 /// A chosen push.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Push {
-    /// The object pushed.
+    /// The object pushed (the hand's).
     pub object_id: u32,
+    /// The objects it pushes along in turn (a row), in order.
+    pub along: Vec<u32>,
     /// Unit direction of the sweep, world plane.
     pub direction: Vec2,
     /// How far the object is moved, metres.
@@ -200,13 +208,27 @@ fn contact_distance(f: &ObjectFrame, e2: f64, d: Vec2, w: f64) -> f64 {
     farthest
 }
 
-/// The objects with `id` moved by `by` in the plane.
-fn moved(objects: &[PlannerObject], id: u32, by: Vec2) -> Vec<PlannerObject> {
+/// Half the depth along `d` of the base `f` stands on (the tipping test's
+/// lever): the footprint's for a flat bottom (vertical squareness e1 up to
+/// 0.5: boxes, cylinders, rounded blocks fit at 0.1 to 0.4); none for a
+/// round bottom (e1 above 0.5: an ellipsoid, fit at 0.6 to 0.7, rolls when
+/// pushed) or an object lying on its side (its vertical axis not the
+/// superquadric's own).
+fn base_along(f: &ObjectFrame, params: &[f64; 11], d: Vec2) -> f64 {
+    let e1 = params[9];
+    if f.vertical_axis != 2 || e1 > 0.5 {
+        return 0.0;
+    }
+    extent_along(f, d)
+}
+
+/// The objects with `ids` moved by `by` in the plane.
+fn moved(objects: &[PlannerObject], ids: &[u32], by: Vec2) -> Vec<PlannerObject> {
     objects
         .iter()
         .map(|o| {
             let mut o = o.clone();
-            if o.id == id {
+            if ids.contains(&o.id) {
                 o.params[0] += by.x;
                 o.params[1] += by.y;
                 o.bbox.0 += Vec3::new(by.x, by.y, 0.0);
@@ -215,6 +237,92 @@ fn moved(objects: &[PlannerObject], id: u32, by: Vec2) -> Vec<PlannerObject> {
             o
         })
         .collect()
+}
+
+/// A candidate's rank, best highest: a moved object graspable next, fewer
+/// objects moved, square on a box's face, the expected gap.
+type Rank = (bool, std::cmp::Reverse<usize>, bool, f64);
+
+/// Most objects one push moves (the pushed one and those it pushes along).
+pub const MAX_CHAIN: usize = 3;
+
+/// The item `i` pushed along `d` by `distance` and the items it pushes along
+/// in turn (indices, the pushed one first), or `None` when the way meets an
+/// unidentified object (its shape unknown), leaves the extent, more than
+/// [`MAX_CHAIN`] objects, or a moved object would tip (pushed at half the
+/// lower of its and its pusher's heights).
+fn chain_of(
+    items: &[Item],
+    i: usize,
+    d: Vec2,
+    distance: f64,
+    plane_z: f64,
+    q: &PushParams,
+) -> Option<Vec<usize>> {
+    let (x0, y0, x1, y1) = (q.extent[0], q.extent[1], q.extent[2], q.extent[3]);
+    let mut chain = vec![i];
+    let mut k = 0;
+    while k < chain.len() {
+        let m = &items[chain[k]];
+        let end = Box2 {
+            centre: m.footprint.centre + d * distance,
+            ..m.footprint
+        };
+        if !end
+            .corners()
+            .iter()
+            .all(|v| v.x >= x0 && v.x <= x1 && v.y >= y0 && v.y <= y1)
+        {
+            return None;
+        }
+        let steps = (distance / 0.005).ceil().max(1.0);
+        for (j, o) in items.iter().enumerate() {
+            if chain.contains(&j) {
+                continue;
+            }
+            #[allow(clippy::cast_precision_loss)]
+            let reached = |s: f64| {
+                let at = Box2 {
+                    centre: m.footprint.centre + d * (distance * s / steps),
+                    half: m.footprint.half.add_scalar(q.path_clearance),
+                    ..m.footprint
+                };
+                reaches(&at, o)
+            };
+            if reached(0.0) && !reached(-1.0) {
+                // Ahead, touching already: pushed along.
+            } else if reached(0.0) {
+                // Behind it, it is left behind; beside it, the moved object
+                // would slide along it (and drag it).
+                if reached(steps) {
+                    return None;
+                }
+                continue;
+            }
+            #[allow(
+                clippy::cast_precision_loss,
+                clippy::cast_possible_truncation,
+                clippy::cast_sign_loss
+            )]
+            let met = (1..=steps as usize).any(|s| reached(s as f64));
+            if !met {
+                continue;
+            }
+            let (Some(fm), Some(fo)) = (&m.frame, &o.frame) else {
+                return None;
+            };
+            if o.obj.obstacle.is_some() || !o.obj.fitted || chain.len() >= MAX_CHAIN {
+                return None;
+            }
+            let h = (fm.top_z.min(fo.top_z) - plane_z) / 2.0;
+            if q.friction * h > q.tip_margin * base_along(fo, &o.obj.params, d) {
+                return None;
+            }
+            chain.push(j);
+        }
+        k += 1;
+    }
+    Some(chain)
 }
 
 /// A box of the sweep: centre, axis, half extents, heights.
@@ -266,7 +374,6 @@ pub(crate) fn choose_push(
         },
         ..p.clone()
     };
-    let (x0, y0, x1, y1) = (q.extent[0], q.extent[1], q.extent[2], q.extent[3]);
     // The closed hand in the pinch layout: the thumb and one finger a
     // pinch's width apart, side by side across the push (tool x along it):
     // half its depth along the push (a finger's width) and half its width.
@@ -277,19 +384,13 @@ pub(crate) fn choose_push(
     let mut why = "no object can be pushed (none fitted)".to_string();
     let mut candidates = 0usize;
     for &distance in &distances {
-        let mut best: Option<((bool, bool, f64), Push)> = None;
+        let mut best: Option<(Rank, Push)> = None;
         for (i, it) in items.iter().enumerate() {
             let Some(f) = &it.frame else { continue };
             if it.obj.obstacle.is_some() || !it.obj.fitted {
                 continue;
             }
             let c = Vec2::new(f.centre.x, f.centre.y);
-            let others: Vec<&Item> = items
-                .iter()
-                .enumerate()
-                .filter(|(j, _)| *j != i)
-                .map(|(_, o)| o)
-                .collect();
             // The fingertips low, the palm above the object.
             let tip = (plane_z + q.tip_height).max(f.top_z + q.clearance - h.finger_length);
             let palm = tip + h.finger_length;
@@ -301,7 +402,7 @@ pub(crate) fn choose_push(
                 let a = 2.0 * std::f64::consts::PI * k as f64 / q.directions as f64;
                 let d = Vec2::new(a.cos(), a.sin());
                 let n = Vec2::new(-d.y, d.x);
-                let b = extent_along(f, d);
+                let b = base_along(f, &it.obj.params, d);
                 if q.friction * contact_h > q.tip_margin * b {
                     why = format!(
                         "object {}: a push would tip it ({:.0} mm high at the contact, {:.0} mm deep along the push)",
@@ -311,32 +412,24 @@ pub(crate) fn choose_push(
                     );
                     continue;
                 }
-                // The moved footprint inside the extent, clear of the others
-                // along the whole way.
+                // The objects the push moves: the pushed one, and those its
+                // way meets, each moving on the ones its way meets (a row
+                // pushed along, up to `MAX_CHAIN` objects), all by the
+                // push's distance; clear of the rest along the whole way,
+                // inside the extent, none tipping.
+                let Some(chain) = chain_of(items, i, d, distance, plane_z, q) else {
+                    continue;
+                };
+                let others: Vec<&Item> = items
+                    .iter()
+                    .enumerate()
+                    .filter(|(j, _)| !chain.contains(j))
+                    .map(|(_, o)| o)
+                    .collect();
                 let end_fp = Box2 {
                     centre: it.footprint.centre + d * distance,
                     ..it.footprint
                 };
-                let inside = end_fp
-                    .corners()
-                    .iter()
-                    .all(|v| v.x >= x0 && v.x <= x1 && v.y >= y0 && v.y <= y1);
-                if !inside {
-                    continue;
-                }
-                let steps = (distance / 0.005).ceil().max(1.0);
-                let path_clear = (1..=steps as usize).all(|s| {
-                    #[allow(clippy::cast_precision_loss)]
-                    let at = Box2 {
-                        centre: it.footprint.centre + d * (distance * s as f64 / steps),
-                        half: it.footprint.half.add_scalar(q.path_clearance),
-                        ..it.footprint
-                    };
-                    !others.iter().any(|o| reaches(&at, o))
-                });
-                if !path_clear {
-                    continue;
-                }
                 {
                     candidates += 1;
                     // The leading face meets the object where the farthest
@@ -381,20 +474,22 @@ pub(crate) fn choose_push(
                     if blocked {
                         continue;
                     }
-                    // The expected gain: a grasp with the object moved.
-                    let after = moved(objects, it.obj.id, d * distance);
+                    // The expected gain: a grasp with the objects moved.
+                    let ids: Vec<u32> = chain.iter().map(|&j| items[j].obj.id).collect();
+                    let after = moved(objects, &ids, d * distance);
                     let Ok(plan) = crate::plan::plan_next(&after, plane_z, wrist, &no_push) else {
                         continue;
                     };
                     let Some(next) = plan.chosen else { continue };
                     let gap = gap_to(&end_fp, &others);
-                    let own = next.object_id == it.obj.id;
+                    let own = ids.contains(&next.object_id);
                     // A box pushed square on a face slides straight; pushed
                     // at an angle it turns.
                     let (_, _, major) = f.horizontal;
                     let square = it.obj.params[10] >= 0.5
                         || d.dot(&major).abs().max(d.perp(&major).abs()) >= SQUARE_ON;
-                    let key = (own, square, gap);
+                    // Fewer objects moved first (least commitment).
+                    let key = (own, std::cmp::Reverse(chain.len()), square, gap);
                     let better = best.as_ref().is_none_or(|(k, _)| key > *k);
                     if !better {
                         continue;
@@ -410,6 +505,7 @@ pub(crate) fn choose_push(
                         key,
                         Push {
                             object_id: it.obj.id,
+                            along: ids[1..].to_vec(),
                             direction: d,
                             distance,
                             expected_gap: gap,
@@ -489,6 +585,61 @@ mod tests {
         let t = contact_distance(&cyl, 1.0, diag, 0.0);
         assert!((t - 0.02).abs() < 1e-3, "{t}");
         assert!(extent_along(&cyl, diag) > 0.028);
+    }
+
+    #[test]
+    fn a_push_moves_the_row_it_meets_up_to_three_objects_and_no_unknown_shape() {
+        let can = |id: u32, x: f64| PlannerObject {
+            obstacle: None,
+            top_only: false,
+            id,
+            fitted: true,
+            params: [x, 0.0, 0.02, 0.0, 0.0, 0.0, 0.02, 0.02, 0.02, 0.1, 1.0],
+            bbox: (
+                Vec3::new(x - 0.02, -0.02, 0.0),
+                Vec3::new(x + 0.02, 0.02, 0.04),
+            ),
+        };
+        let q = PushParams::default();
+        let p = crate::Params::default();
+        let row: Vec<PlannerObject> = (0..3).map(|k| can(k + 1, 0.041 * f64::from(k))).collect();
+        let (items, _) = crate::plan::prepare(&row, 0.0, &p).expect("valid");
+        assert_eq!(
+            chain_of(&items, 0, Vec2::x(), 0.03, 0.0, &q),
+            Some(vec![0, 1, 2])
+        );
+        // Across the row it would slide along its neighbour: not made.
+        assert_eq!(chain_of(&items, 0, Vec2::y(), 0.03, 0.0, &q), None);
+        // With a 10 mm gap, only the pushed one moves across.
+        let apart: Vec<PlannerObject> = (0..3).map(|k| can(k + 1, 0.05 * f64::from(k))).collect();
+        let (spaced, _) = crate::plan::prepare(&apart, 0.0, &p).expect("valid");
+        assert_eq!(
+            chain_of(&spaced, 0, Vec2::y(), 0.03, 0.0, &q),
+            Some(vec![0])
+        );
+        // Away from the row, too.
+        assert_eq!(
+            chain_of(&items, 0, -Vec2::x(), 0.03, 0.0, &q),
+            Some(vec![0])
+        );
+        // A fourth in the row: too many.
+        let mut four = row.clone();
+        four.push(can(4, 0.123));
+        let (items, _) = crate::plan::prepare(&four, 0.0, &p).expect("valid");
+        assert_eq!(chain_of(&items, 0, Vec2::x(), 0.03, 0.0, &q), None);
+        // An unidentified object on the way: its shape is unknown.
+        let mut unknown = row.clone();
+        unknown[2].fitted = false;
+        let (items, _) = crate::plan::prepare(&unknown, 0.0, &p).expect("valid");
+        assert_eq!(chain_of(&items, 0, Vec2::x(), 0.03, 0.0, &q), None);
+        // A round-bottomed one on the way (an ellipsoid: it would roll).
+        let mut round = row.clone();
+        round[1].params[9] = 1.0;
+        let (items, _) = crate::plan::prepare(&round, 0.0, &p).expect("valid");
+        assert_eq!(chain_of(&items, 0, Vec2::x(), 0.03, 0.0, &q), None);
+        // Off the extent.
+        let (items, _) = crate::plan::prepare(&row, 0.0, &p).expect("valid");
+        assert_eq!(chain_of(&items, 0, Vec2::x(), 0.12, 0.0, &q), None);
     }
 
     #[test]

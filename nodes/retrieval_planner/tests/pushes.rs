@@ -37,7 +37,7 @@ fn cylinder(id: u32, x: f64, y: f64, r: f64, h: f64) -> PlannerObject {
         top_only: false,
         id,
         fitted: true,
-        params: [x, y, h / 2.0, 0.0, 0.0, 0.0, r, r, h / 2.0, 1.0, 1.0],
+        params: [x, y, h / 2.0, 0.0, 0.0, 0.0, r, r, h / 2.0, 0.1, 1.0],
         bbox: (Vec3::new(x - r, y - r, 0.0), Vec3::new(x + r, y + r, h)),
     }
 }

@@ -136,14 +136,15 @@ def intended(e: dict, pushes) -> bool:
     if "by the arm" in e["during"] or "carried object" in e["during"]:
         return False
     spans = e.get("episodes") or []
-    return bool(spans) and all(any(p["object_id"] == e["object"] and p["window"][0] <= a and b <= p["window"][1]
+    return bool(spans) and all(any(p.get("true_object_id") == e["object"] and p["window"][0] <= a and b <= p["window"][1]
                                    for p in pushes) for a, b in spans)
 
 
 def intended_move(m: dict, pushes) -> bool:
-    """Whether the truth's move ``m`` is a pushed object's, at the end of a motion within its push's window."""
-    return any(p["object_id"] == m["object"] and p["window"][0] <= m.get("at", -1.0) <= p["window"][1] + 0.5
-               for p in pushes)
+    """Whether the truth's move ``m`` is of an object a push moved (the pushed one or one it pushed along, by
+    their true ids), at the end of a motion within that push's window."""
+    return any(m["object"] in [p.get("true_object_id"), *p.get("true_along_ids", [])]
+               and p["window"][0] <= m.get("at", -1.0) <= p["window"][1] + 0.5 for p in pushes)
 
 
 def _ms(log: str, pattern: str) -> float:
@@ -218,7 +219,8 @@ def run_round(ablation, family, seed, out: Path, time_scale: float, domain: int,
     r.collision_detail = collision_detail(tl, pushes)
     r.pushes = len(pushes)
     r.pushes_done = sum(p["outcome"] == "succeeded" for p in pushes)
-    r.pushed_removed = len({p["object_id"] for p in pushes} & set(tl.get("removed", [])))
+    r.pushed_removed = len({i for p in pushes for i in [p.get("true_object_id"), *p.get("true_along_ids", [])]}
+                           & set(tl.get("removed", [])))
     # The simulator numbers the scene file's objects from 1.
     objects = {i + 1: o for i, o in enumerate(scene["objects"])}
     removed = set(tl.get("removed", []))
