@@ -85,5 +85,3 @@ retrieval_planner:
       tip_margin: 0.8
       # Rectangle the pushed object must stay inside, [x_min, y_min, x_max, y_max], metres.
       extent: [-0.22, -0.22, 0.22, 0.22]
-      # Speed of the sweep, m/s.
-      speed: 0.03

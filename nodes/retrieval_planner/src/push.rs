@@ -72,8 +72,6 @@ pub struct PushParams {
     pub tip_margin: f64,
     /// Rectangle the pushed object must stay inside, `[x_min, y_min, x_max, y_max]`, metres.
     pub extent: Vec<f64>,
-    /// Speed of the sweep, m/s.
-    pub speed: f64,
 }
 
 impl Default for PushParams {
@@ -88,7 +86,6 @@ impl Default for PushParams {
             friction: 0.5,
             tip_margin: 0.8,
             extent: vec![-0.22, -0.22, 0.22, 0.22],
-            speed: 0.03,
         }
     }
 }
@@ -106,7 +103,6 @@ impl PushParams {
             ("push.tip_height", self.tip_height),
             ("push.friction", self.friction),
             ("push.tip_margin", self.tip_margin),
-            ("push.speed", self.speed),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(format!("parameter {n} = {v} must be positive"));
