@@ -402,11 +402,18 @@ def test_a_boxed_in_can_is_freed_by_a_push_and_retrieved_touching_nothing_by_acc
         assert e["during"] == "trajectory" and e["episodes"], e
         for a, b in e["episodes"]:
             assert any(p["window"][0] <= a and b <= p["window"][1] for p in pushed), (e, pushed)
-    # The crate moved as planned (the scan's ids are segmentation's; the
-    # truth's are the scene file's: the moves are the pushes', one each).
-    assert len(truth["moved"]) == len(pushed), truth["moved"]
-    for m, p in zip(truth["moved"], pushed):
-        assert m["object"] in (2, 3) and abs(m["distance"] - p["distance"]) < 0.01, (m, p)
-        assert m["tilt"] < 0.05, m
-    assert truth["toppled"] == [] and truth["fell_off"] == [], truth
+    # A crate pushed (the truth's ids are the scene file's: the crates are 2
+    # and 3), moved as far as planned; whatever else moved is what the push
+    # pushed along (the can, when the crate's way meets it), never more
+    # than the distance; nothing tilted.
     assert len(crates) >= 1
+    moved_by_pushes = {i for p in pushed for i in [p["true_object_id"], *p["true_along_ids"]]}
+    assert {m["object"] for m in truth["moved"]} <= moved_by_pushes, (truth["moved"], pushed)
+    for p in pushed:
+        assert p["true_object_id"] in (2, 3), p
+        lead = [m for m in truth["moved"]
+                if m["object"] == p["true_object_id"] and p["window"][0] <= m["at"] <= p["window"][1] + 0.5]
+        assert len(lead) == 1 and abs(lead[0]["distance"] - p["distance"]) < 0.01, (lead, p)
+    for m in truth["moved"]:
+        assert m["tilt"] < 0.05 and m["distance"] < max(p["distance"] for p in pushed) + 0.01, m
+    assert truth["toppled"] == [] and truth["fell_off"] == [], truth

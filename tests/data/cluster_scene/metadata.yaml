@@ -3,20 +3,20 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 6655558392
+    nanoseconds: 6444586883
   files:
   - duration:
-      nanoseconds: 6655558392
-    message_count: 4
+      nanoseconds: 6444586883
+    message_count: 3
     path: cluster_scene.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797546794123883826
-  message_count: 4
+      nanoseconds_since_epoch: 1797941952647204192
+  message_count: 3
   relative_file_paths:
   - cluster_scene.mcap
   ros_distro: rosbags
   starting_time:
-    nanoseconds_since_epoch: 1797546794123883826
+    nanoseconds_since_epoch: 1797941952647204192
   storage_identifier: mcap
   topics_with_message_count:
   - message_count: 1
@@ -29,7 +29,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: retrieval_msgs/msg/GraspPlan
       type_description_hash: 
-        RIHS01_e979be1c7cccb748e53d702fbab8ae7d62339f6944949392cf58e174b9c9e682
+        RIHS01_23e43f437ef75b703e22c0246a5c1a8aba493022f00169ad356889e446f68a91
   - message_count: 1
     topic_metadata:
       name: /scene_objects
@@ -41,7 +41,7 @@ rosbag2_bagfile_information:
       type: retrieval_msgs/msg/SceneObjects
       type_description_hash: 
         RIHS01_fe64f2374b8586b81e01e51f67cabdc7c78d6eeb698501a6c366ec67d44edddc
-  - message_count: 2
+  - message_count: 1
     topic_metadata:
       name: /scene_sim/ground_truth
       offered_qos_profiles: "- avoid_ros_namespace_conventions: false\n  deadline:
