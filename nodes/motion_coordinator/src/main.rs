@@ -1222,6 +1222,31 @@ async fn safe_first(
 }
 
 #[allow(clippy::too_many_lines)]
+/// Executes `plan` (made from `scene`) with each motion phase sent to the
+/// retrieval's client as the feedback `feedback` makes of it.
+async fn execute_telling(
+    server: &ActionServerOf<RetrieveObjects>,
+    executing: &ros2_client::action::ExecutingGoalHandle<RetrieveObjectsGoal>,
+    shared: &Shared,
+    plan: &GraspPlan,
+    scene: &SceneObjects,
+    feedback: impl Fn(&str) -> RetrieveObjectsFeedback,
+) -> ExecuteGraspResult {
+    let (phases, mut phase_rx) = mpsc::unbounded_channel::<String>();
+    let motion = execute(shared, plan, Some(scene), move |phase, _| {
+        let _ = phases.send(phase.to_string());
+    });
+    tokio::pin!(motion);
+    loop {
+        tokio::select! {
+            r = &mut motion => break r,
+            Some(phase) = phase_rx.recv() => {
+                let _ = server.publish_feedback(executing.clone(), feedback(&phase)).await;
+            }
+        }
+    }
+}
+
 /// Executes the push to singulate of `plan` (made from `scene`), with the
 /// client told of its phases; its row for the report.
 async fn push(
@@ -1279,19 +1304,10 @@ async fn push(
     #[allow(clippy::cast_precision_loss)]
     let now = || shared.clock.now_nanos() as f64 * 1e-9;
     let t0 = now();
-    let (phases, mut phase_rx) = mpsc::unbounded_channel::<String>();
-    let motion = execute(shared, plan, Some(scene), move |phase, _| {
-        let _ = phases.send(phase.to_string());
-    });
-    tokio::pin!(motion);
-    let r = loop {
-        tokio::select! {
-            r = &mut motion => break r,
-            Some(phase) = phase_rx.recv() => {
-                let _ = server.publish_feedback(executing.clone(), fb(format!("{name}: {phase}"))).await;
-            }
-        }
-    };
+    let r = execute_telling(server, executing, shared, plan, scene, |phase| {
+        fb(format!("{name}: {phase}"))
+    })
+    .await;
     let t1 = now();
     if r.outcome == ExecuteGraspResult::OUTCOME_SUCCEEDED {
         info!(
@@ -1707,22 +1723,11 @@ async fn retrieve(
         let t2 = Instant::now();
         // The motion's phases go out as feedback while it runs ("cylindrical,
         // top: lift"), so a client sees where the hand is in the queue.
-        let (phases, mut phase_rx) = mpsc::unbounded_channel::<String>();
-        let motion = execute(shared, &plan, Some(&scene), move |phase, _| {
-            let _ = phases.send(phase.to_string());
-        });
-        tokio::pin!(motion);
-        let r = loop {
-            tokio::select! {
-                r = &mut motion => break r,
-                Some(phase) = phase_rx.recv() => {
-                    let message = format!("{}: {phase}", grasp_name(&plan));
-                    let _ = server
-                        .publish_feedback(executing.clone(), fb("executing", &result, plan.object_id, message))
-                        .await;
-                }
-            }
-        };
+        let r = execute_telling(server, executing, shared, &plan, &scene, |phase| {
+            let message = format!("{}: {phase}", grasp_name(&plan));
+            fb("executing", &result, plan.object_id, message)
+        })
+        .await;
         report.stage_seconds[3] += t2.elapsed().as_secs_f64();
         report.attempts.push(Attempt {
             set_id: plan.set_id,

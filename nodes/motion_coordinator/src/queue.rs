@@ -91,21 +91,7 @@ pub fn motion_queue(
     if !plan.graspable {
         return Err(QueueError::Rejected("the plan has nothing to grasp".into()));
     }
-    for (name, pose) in [
-        ("pre_grasp_pose", &plan.pre_grasp_pose),
-        ("grasp_pose", &plan.grasp_pose),
-        ("lift_pose", &plan.lift_pose),
-    ] {
-        if !pose_is_finite(pose) {
-            return Err(QueueError::Rejected(format!("{name} is not a finite pose")));
-        }
-    }
-    let pre = plan.preshape.aperture;
-    if !(pre.is_finite() && pre > 0.0) {
-        return Err(QueueError::Rejected(format!(
-            "preshape aperture {pre} must be a positive number"
-        )));
-    }
+    let pre = checked_poses(plan, ["pre_grasp_pose", "grasp_pose", "lift_pose"])?;
     if !(plan.transport_height.is_finite()) {
         return Err(QueueError::Rejected(
             "transport height is not finite".into(),
@@ -196,21 +182,14 @@ pub fn motion_queue(
     ])
 }
 
-/// The queue of a push to singulate (`plan.push`): the closed hand (the
-/// preshape's small aperture), a guarded line down from above the sweep's
-/// start, the sweep itself (its contact with the object is the push, so it
-/// is not guarded), back off along the sweep by the distance between the
-/// start and the object, up to the lift pose, and the safe position.
-pub fn push_queue(
-    plan: &GraspPlan,
-    arm: &Puma560,
-    p: &crate::Params,
-) -> Result<Vec<Step>, QueueError> {
-    for (name, pose) in [
-        ("pre_grasp_pose (the sweep's start)", &plan.pre_grasp_pose),
-        ("grasp_pose (the sweep's end)", &plan.grasp_pose),
-        ("lift_pose", &plan.lift_pose),
-    ] {
+/// The plan's three poses (named `names` in the reasons) checked finite,
+/// and its preshape aperture positive; the aperture.
+fn checked_poses(plan: &GraspPlan, names: [&str; 3]) -> Result<f64, QueueError> {
+    for (name, pose) in
+        names
+            .into_iter()
+            .zip([&plan.pre_grasp_pose, &plan.grasp_pose, &plan.lift_pose])
+    {
         if !pose_is_finite(pose) {
             return Err(QueueError::Rejected(format!("{name} is not a finite pose")));
         }
@@ -221,6 +200,39 @@ pub fn push_queue(
             "preshape aperture {aperture} must be a positive number"
         )));
     }
+    Ok(aperture)
+}
+
+/// A line that holds nothing (a push's, a recovery's).
+fn line(phase: &'static str, from: &Iso3, to: &Iso3, speed: f64, guarded: bool) -> Step {
+    Step::Line {
+        phase,
+        from: *from,
+        to: *to,
+        speed,
+        guarded,
+        holding: false,
+    }
+}
+
+/// The queue of a push to singulate (`plan.push`): the closed hand (the
+/// preshape's small aperture), a guarded line down from above the sweep's
+/// start, the sweep itself (its contact with the object is the push, so it
+/// is not guarded), back off along the sweep by the distance between the
+/// start and the object, up to the lift pose, and the safe position.
+pub fn push_queue(
+    plan: &GraspPlan,
+    arm: &Puma560,
+    p: &crate::Params,
+) -> Result<Vec<Step>, QueueError> {
+    let aperture = checked_poses(
+        plan,
+        [
+            "pre_grasp_pose (the sweep's start)",
+            "grasp_pose (the sweep's end)",
+            "lift_pose",
+        ],
+    )?;
     let (start, end, lift) = (
         iso_from_pose(&plan.pre_grasp_pose),
         iso_from_pose(&plan.grasp_pose),
@@ -250,14 +262,6 @@ pub fn push_queue(
         arm,
         p,
     )?;
-    let line = |phase, from: &Iso3, to: &Iso3, speed, guarded| Step::Line {
-        phase,
-        from: *from,
-        to: *to,
-        speed,
-        guarded,
-        holding: false,
-    };
     Ok(vec![
         Step::Preshape {
             aperture,
@@ -338,14 +342,6 @@ pub fn recovery_queue(
         arm,
         p,
     )?;
-    let line = |phase, from: &Iso3, to: &Iso3, speed, guarded| Step::Line {
-        phase,
-        from: *from,
-        to: *to,
-        speed,
-        guarded,
-        holding: false,
-    };
     Ok(vec![
         line("recovery: back-off", at, &up, p.approach_speed, false),
         line(

@@ -236,6 +236,19 @@ pub struct RunReport {
     pub verdict: String,
 }
 
+/// A markdown list of `items`, or "none".
+fn bullets(items: &[String]) -> String {
+    if items.is_empty() {
+        "none".to_string()
+    } else {
+        items
+            .iter()
+            .map(|x| format!("- {x}"))
+            .collect::<Vec<_>>()
+            .join("\n")
+    }
+}
+
 /// The truth log's contacts with objects other than the target, split into
 /// the unintended ones ("object N during PHASE") and the pushes' intended
 /// ones ("object N pushed (push K, ...)"): a contact of the hand (not the
@@ -461,31 +474,13 @@ impl RunReport {
             }
         }
         if let Some(c) = &self.push_contacts {
-            let _ = writeln!(
-                s,
-                "\n## The pushes' contacts (intended)\n\n{}",
-                if c.is_empty() {
-                    "none".to_string()
-                } else {
-                    c.iter()
-                        .map(|x| format!("- {x}"))
-                        .collect::<Vec<_>>()
-                        .join("\n")
-                }
-            );
+            let _ = writeln!(s, "\n## The pushes' contacts (intended)\n\n{}", bullets(c));
         }
         if let Some(c) = &self.true_collisions {
             let _ = writeln!(
                 s,
                 "\n## True collisions (the simulator's truth)\n\n{}",
-                if c.is_empty() {
-                    "none".to_string()
-                } else {
-                    c.iter()
-                        .map(|x| format!("- {x}"))
-                        .collect::<Vec<_>>()
-                        .join("\n")
-                }
+                bullets(c)
             );
         }
         if !self.looks.is_empty() {

@@ -1,34 +1,12 @@
 //! The planner on the simulator's shipped scenes (true objects as fitted
 //! superquadrics) and on bad input.
 
-use retrieval_geometry::{Iso3, Vec3};
+use retrieval_geometry::Vec3;
 use retrieval_planner::grasp::GraspType;
 use retrieval_planner::{Approach, Params, PlannerObject, plan_next};
-use scene_sim::scene::SceneFile;
 
-fn scene(name: &str) -> Vec<PlannerObject> {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join(format!("../../config/scenes/{name}.yaml"));
-    let objects = SceneFile::load(&path)
-        .expect("scene")
-        .objects()
-        .expect("objects");
-    objects
-        .iter()
-        .map(|o| PlannerObject {
-            obstacle: None,
-            top_only: false,
-            id: o.id,
-            fitted: true,
-            params: o.sq.params(),
-            bbox: o.sq.world_aabb(),
-        })
-        .collect()
-}
-
-fn wrist() -> Iso3 {
-    retrieval_geometry::puma560::tool_down(Vec3::new(0.0, -0.3, 0.4), 0.0)
-}
+mod common;
+use common::{scene, wrist};
 
 #[test]
 fn the_tall_thin_bottle_goes_first_from_the_side() {

@@ -1,34 +1,12 @@
 //! Pushes to singulate: when nothing is graspable, the planner's push, and
 //! its refusals with the reason.
 
-use retrieval_geometry::{Iso3, Vec3, iso_from_pose};
+use retrieval_geometry::{Vec3, iso_from_pose};
 use retrieval_planner::push::PushParams;
 use retrieval_planner::{Params, PlannerObject, plan_next};
 
-/// A shipped scene's true objects as fitted superquadrics.
-fn scene(name: &str) -> Vec<PlannerObject> {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join(format!("../../config/scenes/{name}.yaml"));
-    let objects = scene_sim::scene::SceneFile::load(&path)
-        .expect("scene")
-        .objects()
-        .expect("objects");
-    objects
-        .iter()
-        .map(|o| PlannerObject {
-            obstacle: None,
-            top_only: false,
-            id: o.id,
-            fitted: true,
-            params: o.sq.params(),
-            bbox: o.sq.world_aabb(),
-        })
-        .collect()
-}
-
-fn wrist() -> Iso3 {
-    retrieval_geometry::puma560::tool_down(Vec3::new(0.0, -0.3, 0.4), 0.0)
-}
+mod common;
+use common::{scene, wrist};
 
 /// An upright fitted cylinder of radius `r` and height `h` at `(x, y)`.
 fn cylinder(id: u32, x: f64, y: f64, r: f64, h: f64) -> PlannerObject {

@@ -1,0 +1,31 @@
+//! What the planner's integration tests share: the shipped scenes as the
+//! planner sees them, and the hand's resting wrist.
+
+use retrieval_geometry::{Iso3, Vec3};
+use retrieval_planner::PlannerObject;
+
+/// A shipped scene's true objects as fitted superquadrics.
+pub fn scene(name: &str) -> Vec<PlannerObject> {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join(format!("../../config/scenes/{name}.yaml"));
+    let objects = scene_sim::scene::SceneFile::load(&path)
+        .expect("scene")
+        .objects()
+        .expect("objects");
+    objects
+        .iter()
+        .map(|o| PlannerObject {
+            obstacle: None,
+            top_only: false,
+            id: o.id,
+            fitted: true,
+            params: o.sq.params(),
+            bbox: o.sq.world_aabb(),
+        })
+        .collect()
+}
+
+/// The hand's wrist at rest, tool down above the near edge of the table.
+pub fn wrist() -> Iso3 {
+    retrieval_geometry::puma560::tool_down(Vec3::new(0.0, -0.3, 0.4), 0.0)
+}
