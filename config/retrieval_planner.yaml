@@ -72,10 +72,12 @@ retrieval_planner:
       distances: [0.03, 0.05, 0.08]
       # Push directions tried, evenly spaced around the object.
       directions: 16
-      # Clearance kept between the hand, the pushed object and everything else,
-      # and between the fingertips and the object's back at the start, metres.
+      # Clearance kept between the hand and everything else along the push (ahead
+      # of and behind the fingers, around the palm), and between the fingertips
+      # and the object's back at the start, metres.
       clearance: 0.008
-      # Clearance kept between the pushed object, along its whole way, and its neighbours, metres.
+      # Clearance kept between the pushed object, along its whole way, and its
+      # neighbours, and beside the fingers' sweep and descent (across the push), metres.
       path_clearance: 0.003
       # Height of the fingertips above the plane of support during the sweep, metres.
       tip_height: 0.01

@@ -16,13 +16,20 @@
 //! kept when:
 //! - the fingers' and the palm's sweep, the descent at its start and the
 //!   rise at its end reach no other object (the finger-box screening of the
-//!   grasps, grown by `clearance`), and the palm stays above the pushed
-//!   object;
+//!   grasps, grown by `clearance` along the push and around the palm, by
+//!   `path_clearance` beside the fingers), and the palm stays above the
+//!   pushed object; the face is tried centred on the object and half its
+//!   half width to either side (the object's centre stays well inside the
+//!   line of contact: a flat face drives it straight), which keeps the sweep
+//!   off a neighbour beside the object's way;
 //! - the pushed object's footprint, moved along the push, reaches no
 //!   neighbour (`path_clearance` kept; one it would slide along is not
 //!   allowed, one behind it is left), or only fitted ones ahead it then pushes
 //!   along in turn (a row of up to [`MAX_CHAIN`] objects, all moved by the
-//!   push's distance, each clear of the rest); every moved object ends
+//!   push's distance, each clear of the rest, each with its centre inside
+//!   its pusher's width by [`ALONG_INSIDE`]: pushed off to its side it would
+//!   turn); a neighbour touching already is ahead when backing the object
+//!   off by more than the clearances frees it; every moved object ends
 //!   inside `extent` (the table less a margin: nothing is pushed off, nor
 //!   out of the scanned area);
 //! - no moved object tips: the push's force acts at the middle of the
@@ -58,10 +65,13 @@ pub struct PushParams {
     pub distances: Vec<f64>,
     /// Push directions tried, evenly spaced around the object.
     pub directions: i64,
-    /// Clearance kept between the hand, the pushed object and everything
-    /// else, and between the fingertips and the object's back at the start, metres.
+    /// Clearance kept between the hand and everything else along the push
+    /// (ahead of and behind the fingers, around the palm), and between the
+    /// fingertips and the object's back at the start, metres.
     pub clearance: f64,
-    /// Clearance kept between the pushed object, along its whole way, and its neighbours, metres.
+    /// Clearance kept between the pushed object, along its whole way, and
+    /// its neighbours, and beside the fingers' sweep and descent (across the
+    /// push), metres.
     pub path_clearance: f64,
     /// Height of the fingertips above the plane of support during the sweep, metres.
     pub tip_height: f64,
@@ -175,13 +185,13 @@ fn inside(f: &ObjectFrame, e2: f64, p: Vec2) -> bool {
 /// How far behind the centre of `f`, against the push `d`, a face `2 w`
 /// wide across `d` first meets the object's cross-section: the farthest
 /// exit, against `d`, of the rays across the face (to 0.1 mm).
-fn contact_distance(f: &ObjectFrame, e2: f64, d: Vec2, w: f64) -> f64 {
+fn contact_distance(f: &ObjectFrame, e2: f64, d: Vec2, w: f64, offset: f64) -> f64 {
     let c = Vec2::new(f.centre.x, f.centre.y);
     let n = Vec2::new(-d.y, d.x);
     let reach = 1.5 * f.footprint_radius.max(f.horizontal.1);
     let mut farthest: f64 = 0.0;
     for k in -4..=4 {
-        let o = c + n * (w * f64::from(k) / 4.0);
+        let o = c + n * (offset + w * f64::from(k) / 4.0);
         // The ray's inside is an interval (a convex section): its far end.
         let steps = 400;
         let at = |i: i32| reach * f64::from(i) / f64::from(steps);
@@ -236,8 +246,13 @@ fn moved(objects: &[PlannerObject], ids: &[u32], by: Vec2) -> Vec<PlannerObject>
 }
 
 /// A candidate's rank, best highest: a moved object graspable next, fewer
-/// objects moved, square on a box's face, the expected gap.
-type Rank = (bool, std::cmp::Reverse<usize>, bool, f64);
+/// objects moved, square on a box's face, the face centred on the object,
+/// the expected gap.
+type Rank = (bool, std::cmp::Reverse<usize>, bool, bool, f64);
+
+/// How far inside the pusher's face an object pushed along must have its
+/// centre (across the push), metres.
+const ALONG_INSIDE: f64 = 0.0;
 
 /// Most objects one push moves (the pushed one and those it pushes along).
 pub const MAX_CHAIN: usize = 3;
@@ -285,7 +300,10 @@ fn chain_of(
                 };
                 reaches(&at, o)
             };
-            if reached(0.0) && !reached(-1.0) {
+            // Backed off by more than the clearances, a neighbour ahead of
+            // it (touching already) is clear; one beside or behind it is not.
+            let back = -(q.path_clearance + o.margin + 0.002) * steps / distance;
+            if reached(0.0) && !reached(back) {
                 // Ahead, touching already: pushed along.
             } else if reached(0.0) {
                 // Behind it, it is left behind; beside it, the moved object
@@ -308,6 +326,15 @@ fn chain_of(
                 return None;
             };
             if o.obj.obstacle.is_some() || !o.obj.fitted || chain.len() >= MAX_CHAIN {
+                return None;
+            }
+            // Pushed straight only when its centre is behind the pusher's
+            // face (it would turn about a contact off to its side).
+            let across = Vec2::new(-d.y, d.x);
+            let lateral = (Vec2::new(fo.centre.x - fm.centre.x, fo.centre.y - fm.centre.y))
+                .dot(&across)
+                .abs();
+            if lateral > extent_along(fm, across) - ALONG_INSIDE {
                 return None;
             }
             let h = (fm.top_z.min(fo.top_z) - plane_z) / 2.0;
@@ -379,6 +406,9 @@ pub(crate) fn choose_push(
     distances.sort_by(f64::total_cmp);
     let mut why = "no object can be pushed (none fitted)".to_string();
     let mut candidates = 0usize;
+    // Why the candidates failed: [the moved objects' way, the hand's sweep
+    // or descent or rise, no grasp after].
+    let mut failed = [0usize; 3];
     for &distance in &distances {
         let mut best: Option<(Rank, Push)> = None;
         for (i, it) in items.iter().enumerate() {
@@ -413,7 +443,9 @@ pub(crate) fn choose_push(
                 // pushed along, up to `MAX_CHAIN` objects), all by the
                 // push's distance; clear of the rest along the whole way,
                 // inside the extent, none tipping.
+                candidates += 1;
                 let Some(chain) = chain_of(items, i, d, distance, plane_z, q) else {
+                    failed[0] += 1;
                     continue;
                 };
                 let others: Vec<&Item> = items
@@ -426,20 +458,27 @@ pub(crate) fn choose_push(
                     centre: it.footprint.centre + d * distance,
                     ..it.footprint
                 };
-                {
-                    candidates += 1;
+                // Whether some offset's sweep is clear, and whether a grasp follows.
+                let (mut swept, mut planned) = (false, false);
+                // The hand's face centred on the object, or off its centre
+                // by half the face's half width (away from a neighbour
+                // beside its way): the object's centre stays well inside
+                // the line of contact, so a flat face drives it straight
+                // rather than turning it.
+                for offset in [0.0, width / 2.0, -width / 2.0] {
                     // The leading face meets the object where the farthest
                     // of the rays across its width leaves the cross-section.
-                    let contact = contact_distance(f, it.obj.params[10], d, width);
-                    let back = c - d * (contact + depth);
+                    let contact = contact_distance(f, it.obj.params[10], d, width, offset);
+                    let back = c + n * offset - d * (contact + depth);
                     let start = back - d * q.clearance;
                     let end = back + d * distance;
                     let rise = end - d * q.clearance;
                     let len = (end - start).norm();
                     let mid = (start + end) / 2.0;
                     let g = q.clearance;
+                    let side = q.path_clearance;
                     let fingers =
-                        sweep_box(mid, d, (len / 2.0 + depth + g, width + g), (tip, palm));
+                        sweep_box(mid, d, (len / 2.0 + depth + g, width + side), (tip, palm));
                     let palm_box = sweep_box(
                         mid,
                         d,
@@ -448,7 +487,7 @@ pub(crate) fn choose_push(
                     );
                     let column = |at: Vec2| {
                         [
-                            sweep_box(at, d, (depth + g, width + g), (tip, f64::INFINITY)),
+                            sweep_box(at, d, (depth + g, width + side), (tip, f64::INFINITY)),
                             sweep_box(
                                 at,
                                 d,
@@ -470,13 +509,17 @@ pub(crate) fn choose_push(
                     if blocked {
                         continue;
                     }
+                    swept = true;
                     // The expected gain: a grasp with the objects moved.
                     let ids: Vec<u32> = chain.iter().map(|&j| items[j].obj.id).collect();
                     let after = moved(objects, &ids, d * distance);
-                    let Ok(plan) = crate::plan::plan_next(&after, plane_z, wrist, &no_push) else {
+                    let Some(next) = crate::plan::plan_next(&after, plane_z, wrist, &no_push)
+                        .ok()
+                        .and_then(|plan| plan.chosen)
+                    else {
                         continue;
                     };
-                    let Some(next) = plan.chosen else { continue };
+                    planned = true;
                     let gap = gap_to(&end_fp, &others);
                     let own = ids.contains(&next.object_id);
                     // A box pushed square on a face slides straight; pushed
@@ -485,7 +528,13 @@ pub(crate) fn choose_push(
                     let square = it.obj.params[10] >= 0.5
                         || d.dot(&major).abs().max(d.perp(&major).abs()) >= SQUARE_ON;
                     // Fewer objects moved first (least commitment).
-                    let key = (own, std::cmp::Reverse(chain.len()), square, gap);
+                    let key = (
+                        own,
+                        std::cmp::Reverse(chain.len()),
+                        square,
+                        offset == 0.0,
+                        gap,
+                    );
                     let better = best.as_ref().is_none_or(|(k, _)| key > *k);
                     if !better {
                         continue;
@@ -514,6 +563,11 @@ pub(crate) fn choose_push(
                         },
                     ));
                 }
+                if !swept {
+                    failed[1] += 1;
+                } else if !planned {
+                    failed[2] += 1;
+                }
             }
         }
         if let Some((_, push)) = best {
@@ -522,7 +576,8 @@ pub(crate) fn choose_push(
     }
     if candidates > 0 {
         why = format!(
-            "no push opens a grasp: each of {candidates} candidate sweeps would touch another object or leave the objects boxed in"
+            "no push opens a grasp: each of {candidates} candidate sweeps would touch another object or leave the objects boxed in ({} refused for the moved objects' way: it meets an unfitted object, slides along a neighbour, leaves the extent, moves more than {MAX_CHAIN} or tips one; {} for the hand's sweep, descent or rise reaching another object; {} leave nothing graspable)",
+            failed[0], failed[1], failed[2]
         );
     }
     Err(why)
@@ -572,15 +627,76 @@ mod tests {
         };
         // A box 60 x 40 mm pushed along +y square on its long face.
         let b = frame(0.02, 0.03);
-        assert!((contact_distance(&b, 0.1, Vec2::y(), 0.019) - 0.02).abs() < 1e-3);
+        assert!((contact_distance(&b, 0.1, Vec2::y(), 0.019, 0.0) - 0.02).abs() < 1e-3);
         // Pushed along +x: its short face.
-        assert!((contact_distance(&b, 0.1, Vec2::x(), 0.019) - 0.03).abs() < 1e-3);
+        assert!((contact_distance(&b, 0.1, Vec2::x(), 0.019, 0.0) - 0.03).abs() < 1e-3);
         // A cylinder of 20 mm pushed at 45 degrees: its side, not its box's corner.
         let cyl = frame(0.02, 0.02);
         let diag = Vec2::new(1.0, 1.0).normalize();
-        let t = contact_distance(&cyl, 1.0, diag, 0.0);
+        let t = contact_distance(&cyl, 1.0, diag, 0.0, 0.0);
         assert!((t - 0.02).abs() < 1e-3, "{t}");
         assert!(extent_along(&cyl, diag) > 0.028);
+    }
+
+    #[test]
+    fn a_face_off_the_centre_meets_a_box_where_a_centred_one_does() {
+        let b = ObjectFrame {
+            world_rot: Rot3::identity(),
+            centre: Vec3::new(0.1, 0.0, 0.02),
+            vertical_axis: 2,
+            height: 0.04,
+            top_z: 0.04,
+            a_sorted: [0.02, 0.03, 0.02],
+            a_vertical: 0.02,
+            horizontal: (0.02, 0.03, Vec2::x()),
+            footprint_radius: 0.036,
+        };
+        // Square on the long face, 9.5 mm off the centre either way: the
+        // same face.
+        for offset in [0.0095, -0.0095] {
+            let t = contact_distance(&b, 0.1, Vec2::y(), 0.019, offset);
+            assert!((t - 0.02).abs() < 1e-3, "{offset}: {t}");
+        }
+    }
+
+    #[test]
+    fn a_neighbour_touching_ahead_is_pushed_along_one_touching_beside_refuses() {
+        // Two blocks 40 mm deep along x, 0.5 mm apart: the second touches
+        // the first ahead of a push along +x (closer than the clearances),
+        // beside a push along +y.
+        let block = |id: u32, x: f64| PlannerObject {
+            obstacle: None,
+            top_only: false,
+            id,
+            fitted: true,
+            params: [x, 0.0, 0.02, 0.0, 0.0, 0.0, 0.02, 0.02, 0.02, 0.1, 0.1],
+            bbox: (
+                Vec3::new(x - 0.02, -0.02, 0.0),
+                Vec3::new(x + 0.02, 0.02, 0.04),
+            ),
+        };
+        let q = PushParams::default();
+        let p = crate::Params::default();
+        let pair = vec![block(1, 0.0), block(2, 0.0405)];
+        let (items, _) = crate::plan::prepare(&pair, 0.0, &p).expect("valid");
+        assert_eq!(
+            chain_of(&items, 0, Vec2::x(), 0.03, 0.0, &q),
+            Some(vec![0, 1])
+        );
+        assert_eq!(chain_of(&items, 0, Vec2::y(), 0.03, 0.0, &q), None);
+        // Pushed away, it is left behind.
+        assert_eq!(
+            chain_of(&items, 0, -Vec2::x(), 0.03, 0.0, &q),
+            Some(vec![0])
+        );
+        // Ahead but off to the side, its centre beyond the pusher's width:
+        // pushed at its corner it would turn, so not pushed along.
+        let mut off = block(2, 0.0405);
+        off.params[1] = 0.025;
+        off.bbox.0.y += 0.025;
+        off.bbox.1.y += 0.025;
+        let (items, _) = crate::plan::prepare(&[block(1, 0.0), off], 0.0, &p).expect("valid");
+        assert_eq!(chain_of(&items, 0, Vec2::x(), 0.03, 0.0, &q), None);
     }
 
     #[test]

@@ -179,3 +179,37 @@ fn a_lateral_approach_whose_open_hand_would_reach_a_neighbour_is_not_taken() {
     let c = alone.chosen.expect("a plan");
     assert_eq!(c.approach, retrieval_planner::Approach::Lateral);
 }
+
+#[test]
+fn a_square_of_four_is_opened_by_pushing_the_box_with_the_face_off_its_centre() {
+    // The shipped scene: nothing graspable; the eggs (1, 2) roll and are
+    // never pushed; the box (4) is pushed, the block (3) maybe along.
+    let p = Params::default();
+    let objects = scene("square_of_four");
+    let out = plan_next(&objects, 0.0, &wrist(), &p).expect("valid");
+    assert!(out.chosen.is_none(), "boxed in: {:?}", out.chosen);
+    let push = out.push.clone().expect("pushes enabled").expect("a push");
+    assert!(push.object_id == 3 || push.object_id == 4, "{push:?}");
+    assert!(
+        !push.along.contains(&1) && !push.along.contains(&2),
+        "{push:?}"
+    );
+    // The face is off the pushed object's centre line.
+    let o = &objects[push.object_id as usize - 1].params;
+    let across = nalgebra::Vector2::new(-push.direction.y, push.direction.x);
+    let offset =
+        (push.start.translation.vector.xy() - nalgebra::Vector2::new(o[0], o[1])).dot(&across);
+    assert!(offset.abs() > 0.005, "offset {offset}: {push:?}");
+    // And the scene moved as the push says has a grasp.
+    let by = Vec3::new(push.direction.x, push.direction.y, 0.0) * push.distance;
+    let mut moved = objects.clone();
+    for id in std::iter::once(push.object_id).chain(push.along.iter().copied()) {
+        let k = id as usize - 1;
+        moved[k].params[0] += by.x;
+        moved[k].params[1] += by.y;
+        moved[k].bbox.0 += by;
+        moved[k].bbox.1 += by;
+    }
+    let after = plan_next(&moved, 0.0, &wrist(), &p).expect("valid");
+    assert_eq!(after.chosen.map(|c| c.object_id), Some(push.enables));
+}
