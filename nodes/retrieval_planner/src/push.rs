@@ -43,7 +43,8 @@
 //!
 //! The shortest such push wins; among equals, one after which a moved
 //! object is graspable, then the fewest objects moved, then one square on a box's face (it slides
-//! straight rather than turning), then the largest expected gap (the least
+//! straight rather than turning), then the face centred on the object, then
+//! the largest expected gap (the least
 //! distance from the pushed object to a neighbour after the push). The
 //! fingertips start `clearance` behind where the hand's leading face first
 //! meets the object's fitted cross-section.
