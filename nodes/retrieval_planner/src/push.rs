@@ -613,9 +613,10 @@ mod tests {
         assert!(bad.validate().is_err());
     }
 
-    #[test]
-    fn the_leading_face_meets_a_box_at_its_face_and_a_cylinder_at_its_side() {
-        let frame = |minor: f64, major: f64| ObjectFrame {
+    /// An upright object's frame at (0.1, 0), 40 mm high, its half sizes
+    /// `minor` along y and `major` along x.
+    fn frame(minor: f64, major: f64) -> ObjectFrame {
+        ObjectFrame {
             world_rot: Rot3::identity(),
             centre: Vec3::new(0.1, 0.0, 0.02),
             vertical_axis: 2,
@@ -625,7 +626,27 @@ mod tests {
             a_vertical: 0.02,
             horizontal: (minor, major, Vec2::x()),
             footprint_radius: (minor * minor + major * major).sqrt(),
-        };
+        }
+    }
+
+    /// A fitted upright 40 mm cube-sized object at `(x, 0)` of squareness `e2`
+    /// about its vertical axis (0.1: a block, 1: a can).
+    fn upright(id: u32, x: f64, e2: f64) -> PlannerObject {
+        PlannerObject {
+            obstacle: None,
+            top_only: false,
+            id,
+            fitted: true,
+            params: [x, 0.0, 0.02, 0.0, 0.0, 0.0, 0.02, 0.02, 0.02, 0.1, e2],
+            bbox: (
+                Vec3::new(x - 0.02, -0.02, 0.0),
+                Vec3::new(x + 0.02, 0.02, 0.04),
+            ),
+        }
+    }
+
+    #[test]
+    fn the_leading_face_meets_a_box_at_its_face_and_a_cylinder_at_its_side() {
         // A box 60 x 40 mm pushed along +y square on its long face.
         let b = frame(0.02, 0.03);
         assert!((contact_distance(&b, 0.1, Vec2::y(), 0.019, 0.0) - 0.02).abs() < 1e-3);
@@ -641,17 +662,7 @@ mod tests {
 
     #[test]
     fn a_face_off_the_centre_meets_a_box_where_a_centred_one_does() {
-        let b = ObjectFrame {
-            world_rot: Rot3::identity(),
-            centre: Vec3::new(0.1, 0.0, 0.02),
-            vertical_axis: 2,
-            height: 0.04,
-            top_z: 0.04,
-            a_sorted: [0.02, 0.03, 0.02],
-            a_vertical: 0.02,
-            horizontal: (0.02, 0.03, Vec2::x()),
-            footprint_radius: 0.036,
-        };
+        let b = frame(0.02, 0.03);
         // Square on the long face, 9.5 mm off the centre either way: the
         // same face.
         for offset in [0.0095, -0.0095] {
@@ -665,17 +676,7 @@ mod tests {
         // Two blocks 40 mm deep along x, 0.5 mm apart: the second touches
         // the first ahead of a push along +x (closer than the clearances),
         // beside a push along +y.
-        let block = |id: u32, x: f64| PlannerObject {
-            obstacle: None,
-            top_only: false,
-            id,
-            fitted: true,
-            params: [x, 0.0, 0.02, 0.0, 0.0, 0.0, 0.02, 0.02, 0.02, 0.1, 0.1],
-            bbox: (
-                Vec3::new(x - 0.02, -0.02, 0.0),
-                Vec3::new(x + 0.02, 0.02, 0.04),
-            ),
-        };
+        let block = |id: u32, x: f64| upright(id, x, 0.1);
         let q = PushParams::default();
         let p = crate::Params::default();
         let pair = vec![block(1, 0.0), block(2, 0.0405)];
@@ -702,17 +703,7 @@ mod tests {
 
     #[test]
     fn a_push_moves_the_row_it_meets_up_to_three_objects_and_no_unknown_shape() {
-        let can = |id: u32, x: f64| PlannerObject {
-            obstacle: None,
-            top_only: false,
-            id,
-            fitted: true,
-            params: [x, 0.0, 0.02, 0.0, 0.0, 0.0, 0.02, 0.02, 0.02, 0.1, 1.0],
-            bbox: (
-                Vec3::new(x - 0.02, -0.02, 0.0),
-                Vec3::new(x + 0.02, 0.02, 0.04),
-            ),
-        };
+        let can = |id: u32, x: f64| upright(id, x, 1.0);
         let q = PushParams::default();
         let p = crate::Params::default();
         let row: Vec<PlannerObject> = (0..3).map(|k| can(k + 1, 0.041 * f64::from(k))).collect();

@@ -6,7 +6,7 @@ use retrieval_planner::push::PushParams;
 use retrieval_planner::{Params, PlannerObject, plan_next};
 
 mod common;
-use common::{scene, wrist};
+use common::{scene, shifted, wrist};
 
 /// An upright fitted cylinder of radius `r` and height `h` at `(x, y)`.
 fn cylinder(id: u32, x: f64, y: f64, r: f64, h: f64) -> PlannerObject {
@@ -73,12 +73,7 @@ fn a_boxed_in_can_is_freed_by_pushing_a_crate_away_and_then_graspable() {
     assert!(push.lift.translation.z > end.translation.z);
     // The scene moved as the push says: the can is graspable.
     let by = Vec3::new(push.direction.x, push.direction.y, 0.0) * push.distance;
-    let mut moved = objects.clone();
-    let k = push.object_id as usize - 1;
-    moved[k].params[0] += by.x;
-    moved[k].params[1] += by.y;
-    moved[k].bbox.0 += by;
-    moved[k].bbox.1 += by;
+    let moved = shifted(&objects, &[push.object_id], by);
     let after = plan_next(&moved, 0.0, &wrist(), &p).expect("valid");
     assert_eq!(after.chosen.map(|c| c.object_id), Some(1));
     // And the message says so.
@@ -117,16 +112,9 @@ fn a_push_that_would_tip_the_object_is_not_made() {
 #[test]
 fn nothing_is_pushed_off_the_extent_nor_with_pushes_disabled() {
     // The corner at the extent's edge: the way out leads off it.
-    let shift = |o: &mut PlannerObject, dx: f64, dy: f64| {
-        o.params[0] += dx;
-        o.params[1] += dy;
-        o.bbox.0 += Vec3::new(dx, dy, 0.0);
-        o.bbox.1 += Vec3::new(dx, dy, 0.0);
-    };
-    let mut objects = cornered();
-    for o in &mut objects {
-        shift(o, -0.19, -0.19);
-    }
+    let corner = cornered();
+    let ids: Vec<u32> = corner.iter().map(|o| o.id).collect();
+    let objects = shifted(&corner, &ids, Vec3::new(-0.19, -0.19, 0.0));
     let p = Params::default();
     let out = plan_next(&objects, 0.0, &wrist(), &p).expect("valid");
     if let Some(Ok(push)) = &out.push {
@@ -202,14 +190,10 @@ fn a_square_of_four_is_opened_by_pushing_the_box_with_the_face_off_its_centre() 
     assert!(offset.abs() > 0.005, "offset {offset}: {push:?}");
     // And the scene moved as the push says has a grasp.
     let by = Vec3::new(push.direction.x, push.direction.y, 0.0) * push.distance;
-    let mut moved = objects.clone();
-    for id in std::iter::once(push.object_id).chain(push.along.iter().copied()) {
-        let k = id as usize - 1;
-        moved[k].params[0] += by.x;
-        moved[k].params[1] += by.y;
-        moved[k].bbox.0 += by;
-        moved[k].bbox.1 += by;
-    }
+    let ids: Vec<u32> = std::iter::once(push.object_id)
+        .chain(push.along.iter().copied())
+        .collect();
+    let moved = shifted(&objects, &ids, by);
     let after = plan_next(&moved, 0.0, &wrist(), &p).expect("valid");
     assert_eq!(after.chosen.map(|c| c.object_id), Some(push.enables));
 }

@@ -29,3 +29,22 @@ pub fn scene(name: &str) -> Vec<PlannerObject> {
 pub fn wrist() -> Iso3 {
     retrieval_geometry::puma560::tool_down(Vec3::new(0.0, -0.3, 0.4), 0.0)
 }
+
+/// The objects with `ids` moved by `by` (in the table's plane), as a push
+/// moves them.
+#[allow(dead_code)]
+pub fn shifted(objects: &[PlannerObject], ids: &[u32], by: Vec3) -> Vec<PlannerObject> {
+    objects
+        .iter()
+        .map(|o| {
+            let mut o = o.clone();
+            if ids.contains(&o.id) {
+                o.params[0] += by.x;
+                o.params[1] += by.y;
+                o.bbox.0 += by;
+                o.bbox.1 += by;
+            }
+            o
+        })
+        .collect()
+}
