@@ -55,6 +55,17 @@ motion_coordinator:
     look_around_margin: 0.06
     # Times the region may grow in one retrieval (0 = never look again).
     max_look_arounds: 3
+    # A fresh scan's highest surface more than this above the height its
+    # stripes cover makes the retrieval scan again covering it (plus this
+    # margin); a surface within this of the top of the imaging volume may
+    # stand above it, metres.
+    higher_look_margin: 0.01
+    # How much higher than the imaging volume's top the scan again images
+    # when a surface reaches that top (the image coordinator adds a raised
+    # layer of subscans), metres.
+    higher_look_raise: 0.05
+    # Times one retrieval may scan again for higher tops (0 = never).
+    max_higher_looks: 2
     # Scan directions of the retrieval's scans (1, 2 or 4).
     scan_directions: 2
     # Scan velocity of the retrieval's scans, m/s.

@@ -342,7 +342,7 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     ),
     (
         "retrieval_msgs/action/ScanRegion",
-        "RIHS01_d4219ad12118efcd8122d7ae5da89aee5212b176ed047055766f4ef71e6b38a9",
+        "RIHS01_017be87716dc5ed8c20f7f760491a34ad7af593f17184b5912a90283f004df3c",
     ),
     (
         "retrieval_msgs/action/ScanRegion_Feedback",
@@ -354,7 +354,7 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     ),
     (
         "retrieval_msgs/action/ScanRegion_GetResult",
-        "RIHS01_215726311ec1dc3eeb080396cff8b76d3a4f8082600eb70b30c1bb2b24e0a5e9",
+        "RIHS01_beb7f383992e976faff620fcc27a892e72516f4e657d52be445b8d17dc75b4ee",
     ),
     (
         "retrieval_msgs/action/ScanRegion_GetResult_Request",
@@ -362,23 +362,23 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     ),
     (
         "retrieval_msgs/action/ScanRegion_GetResult_Response",
-        "RIHS01_5d112cda87482a6378c7494ed18feefc7f62f9984d212c00d34c2b41c0ab041e",
+        "RIHS01_263d248b0707d5405a071b307efb7aeb02be9137776158d64807429cf4292fc9",
     ),
     (
         "retrieval_msgs/action/ScanRegion_Goal",
-        "RIHS01_fcd732896d0c6f6f54c9be7219969c3db10d6685bcc828257300dc6fe252fb1a",
+        "RIHS01_e32023898c7d3acad0f64cd3912258bd8714b50eb23edd6da68471655fef71ac",
     ),
     (
         "retrieval_msgs/action/ScanRegion_Result",
-        "RIHS01_620fe183ab7e320051936a1888103891020071f2417ffee50d521090e1c4b948",
+        "RIHS01_1b2adc9567e04b0b798e13b725eb61997058ee43f6bc51ce2e95a6318154c7c2",
     ),
     (
         "retrieval_msgs/action/ScanRegion_SendGoal",
-        "RIHS01_26bec604139c64a8b9f6a5121c9a4b8721f1f3e7c9386fb43f5dc2c26ca63597",
+        "RIHS01_6895b19617d6539a5c7145f78b6b0fb48e66a947a02868cee51b1d36d065ab35",
     ),
     (
         "retrieval_msgs/action/ScanRegion_SendGoal_Request",
-        "RIHS01_f89cdf3f4b122fe3c89ba13b6d8cee317c182558b23c16686e8ba33e662ece30",
+        "RIHS01_d94ec8cfd2f6ca0db1aabe96d96fea88b6b9a10908878ba1661c81073e771af6",
     ),
     (
         "retrieval_msgs/action/ScanRegion_SendGoal_Response",
@@ -410,7 +410,7 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     ),
     (
         "retrieval_msgs/msg/SceneObjects",
-        "RIHS01_fe64f2374b8586b81e01e51f67cabdc7c78d6eeb698501a6c366ec67d44edddc",
+        "RIHS01_0d7dcf7f50b85c7bace8bce0a0a51b6ea447f3bbf33c8d8391cc432bed9dc2d9",
     ),
     (
         "retrieval_msgs/msg/StripeFrame",
@@ -430,7 +430,7 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     ),
     (
         "retrieval_msgs/srv/FitRangeImage",
-        "RIHS01_1bdb5b5c293ae2f2cb9b386f80f247317807bf908ddade636bf7515e7865881e",
+        "RIHS01_38fa61440398d91f48038f1a9a8c163a12a4d2fc409561b0ef3746b6c87cb488",
     ),
     (
         "retrieval_msgs/srv/FitRangeImage_Request",
@@ -438,7 +438,7 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     ),
     (
         "retrieval_msgs/srv/FitRangeImage_Response",
-        "RIHS01_6d7332180ce52013d013e329b0a1f623047cb419927d0d5b21c3c15eb604d6df",
+        "RIHS01_cd435df60aa26b69ea2ba590fe70c96a7909f2554ce6aa708ed5b653f2ad29aa",
     ),
     (
         "retrieval_msgs/srv/HandCommand",
@@ -466,11 +466,11 @@ pub const TYPE_HASHES: &[(&str, &str)] = &[
     ),
     (
         "retrieval_msgs/srv/PlanGrasp",
-        "RIHS01_1dd65c58ca15befc9003a6ea6f7e0f70d03e7155a927bdce112ea4356407f7d0",
+        "RIHS01_66fb947b59d52bd28324eb30545b9b0dc4b2c690363280830ead82f1098f3c90",
     ),
     (
         "retrieval_msgs/srv/PlanGrasp_Request",
-        "RIHS01_9e131e341cb0b6acbab4570bfbbcebbe9df34f1f939b5cbf56e8cd3bb4aaa9f7",
+        "RIHS01_8c4a0dc93044ddadb5b4aeaf080d9ae941fd55f34e474ef41ac3c58522d1b66b",
     ),
     (
         "retrieval_msgs/srv/PlanGrasp_Response",

@@ -122,6 +122,33 @@ def test_objects_cut_off_by_the_region_are_looked_at_again_and_nothing_is_left_u
     assert "## Looking again" in report and "too small to grasp" in report
 
 
+def test_tops_above_the_imaging_volume_are_looked_at_from_higher_and_retrieved(procs, ros, tmp_path):
+    """Scene "above_the_volume": a bottle 178 mm tall, above the 172 mm
+    imaging volume (the default scan sees no top, only its rim at the
+    volume's edge), a rod 164 mm tall whose top falls between the default
+    stripes, and a box. The first scan's highest surface reaches the volume's
+    top, so the region is scanned again with a raised layer of subscans;
+    then all three are seen whole and taken, touching nothing else."""
+    logs = truth_log(ros)
+    start_all(procs, "above_the_volume", tmp_path)
+    stages, notes = [], []
+
+    def feedback(f):
+        stages.append(f.feedback.stage)
+        notes.append(f.feedback.message)
+
+    r = retrieve(ros, feedback=feedback)
+    assert r.success, r.message
+    assert stages.count("looking higher") == 1, stages
+    assert any("at the imaging volume's top" in n and "covering 222 mm" in n for n in notes), notes
+    ros.spin_until(lambda: logs and len(logs[-1]["removed"]) == 3, 10)
+    assert sorted(logs[-1]["removed"]) == [1, 2, 3], logs[-1]
+    assert logs[-1]["collisions"] == [], logs[-1]
+    assert r.message == "the region is clear", r.message
+    report = (tmp_path / "report.md").read_text()
+    assert "## Looking again" in report and "looking again covering 222 mm" in report
+
+
 def test_a_disturbance_mid_task_is_detected_rescanned_and_recovered(procs, ros):
     """The target is moved away after the scan: the hand closes on nothing,
     backs off, and the loop rescans and still clears the table."""

@@ -85,11 +85,16 @@ def test_impossible_scan_goals_are_aborted_with_their_reason(procs, ros):
     dirs.world_from_region.orientation.w = 1.0
     r = scan(ros, client, dirs)
     assert not r.success and "directions" in r.message
-    # The node still serves a good goal afterwards.
+    high = ScanRegion.Goal(length_x=0.1, length_y=0.1, imaging_height=0.5)
+    high.world_from_region.orientation.w = 1.0
+    r = scan(ros, client, high)
+    assert not r.success and "imaging_height" in r.message, r.message
+    # The node still serves a good goal afterwards, and says what it covered.
     ok = ScanRegion.Goal(length_x=0.05, length_y=0.05, directions=1)
     ok.world_from_region.orientation.w = 1.0
     r = scan(ros, client, ok)
     assert r.success, r.message
+    assert abs(r.covered_height - 0.06) < 1e-9 and abs(r.imaging_top - 0.172) < 1e-9, r
 
 
 def test_lost_frames_are_retried_and_reported_never_a_silent_hole(procs, ros):

@@ -12,6 +12,15 @@
 //! length. Each subscan is a straight line of the laser source at the
 //! standoff above the region, at the scan velocity; its range image has one
 //! column per 0.23 mm and one row per frame (velocity / frame rate).
+//!
+//! A request may ask for tops up to `imaging_height` to be covered (the
+//! default is `coverage_height`). Up to the scanner's imaging volume (172 mm)
+//! that only narrows the strips. Above it, a surface is too close to the
+//! camera to image at all, so a second layer of subscans flies higher by the
+//! excess: its volume reaches `imaging_height`, and its strips overlap up to
+//! its volume's top. The first layer then covers at least up to the second
+//! one's plane, so no height in `[0, imaging_height]` falls in a gap; the
+//! merge keeps the highest surface.
 
 use nalgebra::{Translation3, UnitQuaternion};
 use retrieval_geometry::scanner_head::{ScannerHead, frames_for_line};
@@ -20,7 +29,8 @@ use retrieval_geometry::{Iso3, Vec3};
 /// One subscan of a region.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SubscanPlan {
-    /// Index in the set: row-major over the grid, then direction.
+    /// Index in the set, in scan order: layer, then direction, then the
+    /// grid row-major.
     pub index: u32,
     /// Grid row (across the stripes).
     pub grid_row: u32,
@@ -65,6 +75,59 @@ pub struct RegionRequest {
     pub velocity: f64,
     /// 1, 2 or 4 directions.
     pub directions: u32,
+    /// Tops up to this height above the plane must fall in no gap between
+    /// the stripes, metres (0 = `coverage_height`).
+    pub imaging_height: f64,
+}
+
+/// The heights a set images: its layers and what they cover.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Coverage {
+    /// Tops up to this height above the plane fall in no gap, metres.
+    pub covered_height: f64,
+    /// The highest surface the set images, metres above the plane.
+    pub imaging_top: f64,
+    /// Each layer's raise of the head above the standoff and the height
+    /// above the layer's own plane up to which its strips overlap, metres.
+    pub layers: Vec<(f64, f64)>,
+}
+
+/// The layers a request needs; fails for a height no two layers can image.
+pub fn coverage(
+    req: &RegionRequest,
+    head: &ScannerHead,
+    limits: &Limits,
+) -> Result<Coverage, String> {
+    let want = if req.imaging_height == 0.0 {
+        limits.coverage_height.min(head.height)
+    } else {
+        req.imaging_height
+    };
+    if !(want.is_finite() && want > 0.0 && want <= 2.0 * head.height) {
+        return Err(format!(
+            "imaging_height = {} m must lie in (0, {:.3}] (two imaging volumes of {:.3} m)",
+            req.imaging_height,
+            2.0 * head.height,
+            head.height
+        ));
+    }
+    Ok(if want <= head.height {
+        Coverage {
+            covered_height: want,
+            imaging_top: head.height,
+            layers: vec![(0.0, want)],
+        }
+    } else {
+        let raise = want - head.height;
+        Coverage {
+            covered_height: want,
+            imaging_top: want,
+            layers: vec![
+                (0.0, limits.coverage_height.max(raise).min(head.height)),
+                (raise, head.height),
+            ],
+        }
+    })
 }
 
 /// Limits of the decomposition.
@@ -126,85 +189,89 @@ pub fn decompose(
         ],
         d => return Err(format!("directions = {d}: 1, 2 or 4 are supported")),
     };
-    let strip =
-        head.width * (head.standoff - limits.coverage_height.min(head.height)) / head.standoff;
+    let layers = coverage(req, head, limits)?.layers;
     let mut out = Vec::new();
-    for (d, angle) in angles.iter().enumerate() {
-        let quarter = d >= 2;
-        let (lx, ly) = if quarter {
-            (req.length_y, req.length_x)
-        } else {
-            (req.length_x, req.length_y)
-        };
-        // Rows/cols given by the goal refer to the first direction's grid.
-        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-        let n = if req.rows > 0 && !quarter {
-            req.rows
-        } else {
-            (lx / strip).ceil().max(1.0) as u32
-        };
-        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-        let m = if req.cols > 0 && !quarter {
-            req.cols
-        } else {
-            (ly / limits.imaging_length).ceil().max(1.0) as u32
-        };
-        if f64::from(n) * strip < lx - 1e-9 {
-            return Err(format!(
-                "{n} strips of {:.1} mm cannot cover {:.1} mm",
-                strip * 1e3,
-                lx * 1e3
-            ));
-        }
-        let piece = ly / f64::from(m);
-        if piece > limits.imaging_length + 1e-9 {
-            return Err(format!(
-                "{m} pieces of {:.1} mm exceed the imaging length {:.1} mm",
-                piece * 1e3,
-                limits.imaging_length * 1e3
-            ));
-        }
-        let world_from_scan = req.world_from_region
-            * Iso3::from_parts(
-                Translation3::identity(),
-                UnitQuaternion::from_axis_angle(&Vec3::z_axis(), *angle),
-            );
-        for i in 0..n {
-            let xc = if n == 1 {
-                0.0
+    for (layer, &(raise, cover)) in layers.iter().enumerate() {
+        let strip = head.width * (head.standoff - cover) / head.standoff;
+        for (d, angle) in angles.iter().enumerate() {
+            let quarter = d >= 2;
+            let (lx, ly) = if quarter {
+                (req.length_y, req.length_x)
             } else {
-                -lx / 2.0 + strip / 2.0 + f64::from(i) * (lx - strip) / f64::from(n - 1)
+                (req.length_x, req.length_y)
             };
-            for j in 0..m {
-                let y0 = -ly / 2.0 + f64::from(j) * piece;
-                let frames = frames_for_line(piece, req.velocity, limits.frame_rate);
-                let index = u32::try_from(out.len()).unwrap_or(u32::MAX);
-                let head_at = |y: f64| world_from_scan * Iso3::translation(xc, y, head.standoff);
-                out.push(SubscanPlan {
-                    index,
-                    grid_row: i,
-                    grid_col: j,
-                    #[allow(clippy::cast_possible_truncation)]
-                    direction_index: d as u32,
-                    world_from_image: world_from_scan
-                        * Iso3::translation(xc - head.width / 2.0, y0, 0.0),
-                    start_head: head_at(y0),
-                    end_head: head_at(
-                        y0 + f64::from(frames - 1) * req.velocity / limits.frame_rate,
-                    ),
-                    scan_direction: world_from_scan.rotation * Vec3::y(),
-                    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-                    columns: head.columns as u32,
-                    frames_expected: frames,
-                    resolution_x: head.resolution_x(),
-                    resolution_y: req.velocity / limits.frame_rate,
-                    length: piece,
-                });
-                if out.len() > limits.max_subscans as usize {
-                    return Err(format!(
-                        "the region needs more than {} subscans",
-                        limits.max_subscans
-                    ));
+            // Rows/cols given by the goal refer to the first layer's first
+            // direction's grid.
+            #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+            let n = if req.rows > 0 && !quarter && layer == 0 {
+                req.rows
+            } else {
+                (lx / strip).ceil().max(1.0) as u32
+            };
+            #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+            let m = if req.cols > 0 && !quarter && layer == 0 {
+                req.cols
+            } else {
+                (ly / limits.imaging_length).ceil().max(1.0) as u32
+            };
+            if f64::from(n) * strip < lx - 1e-9 {
+                return Err(format!(
+                    "{n} strips of {:.1} mm cannot cover {:.1} mm",
+                    strip * 1e3,
+                    lx * 1e3
+                ));
+            }
+            let piece = ly / f64::from(m);
+            if piece > limits.imaging_length + 1e-9 {
+                return Err(format!(
+                    "{m} pieces of {:.1} mm exceed the imaging length {:.1} mm",
+                    piece * 1e3,
+                    limits.imaging_length * 1e3
+                ));
+            }
+            let world_from_scan = req.world_from_region
+                * Iso3::from_parts(
+                    Translation3::new(0.0, 0.0, raise),
+                    UnitQuaternion::from_axis_angle(&Vec3::z_axis(), *angle),
+                );
+            for i in 0..n {
+                let xc = if n == 1 {
+                    0.0
+                } else {
+                    -lx / 2.0 + strip / 2.0 + f64::from(i) * (lx - strip) / f64::from(n - 1)
+                };
+                for j in 0..m {
+                    let y0 = -ly / 2.0 + f64::from(j) * piece;
+                    let frames = frames_for_line(piece, req.velocity, limits.frame_rate);
+                    let index = u32::try_from(out.len()).unwrap_or(u32::MAX);
+                    let head_at =
+                        |y: f64| world_from_scan * Iso3::translation(xc, y, head.standoff);
+                    out.push(SubscanPlan {
+                        index,
+                        grid_row: i,
+                        grid_col: j,
+                        #[allow(clippy::cast_possible_truncation)]
+                        direction_index: d as u32,
+                        world_from_image: world_from_scan
+                            * Iso3::translation(xc - head.width / 2.0, y0, 0.0),
+                        start_head: head_at(y0),
+                        end_head: head_at(
+                            y0 + f64::from(frames - 1) * req.velocity / limits.frame_rate,
+                        ),
+                        scan_direction: world_from_scan.rotation * Vec3::y(),
+                        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+                        columns: head.columns as u32,
+                        frames_expected: frames,
+                        resolution_x: head.resolution_x(),
+                        resolution_y: req.velocity / limits.frame_rate,
+                        length: piece,
+                    });
+                    if out.len() > limits.max_subscans as usize {
+                        return Err(format!(
+                            "the region needs more than {} subscans",
+                            limits.max_subscans
+                        ));
+                    }
                 }
             }
         }
@@ -236,6 +303,7 @@ mod tests {
             cols: 0,
             velocity: 0.04,
             directions: dirs,
+            imaging_height: 0.0,
         }
     }
 
@@ -261,6 +329,61 @@ mod tests {
         let p = &plans[0];
         let corner = p.world_from_image.translation.vector;
         assert!((corner - Vec3::new(first - 0.0675, -0.15, 0.0)).norm() < 1e-9);
+    }
+
+    #[test]
+    fn taller_tops_narrow_the_strips_and_above_the_volume_a_raised_layer_is_added() {
+        let head = ScannerHead::default();
+        let l = limits();
+        // 15 cm: strips of 135 * 25 / 40 = 84.4 mm -> 4 across 30 cm, one layer.
+        let mut r = req(0.3, 0.3, 2);
+        r.imaging_height = 0.15;
+        let c = coverage(&r, &head, &l).expect("valid");
+        assert_eq!(c.layers, vec![(0.0, 0.15)]);
+        assert!((c.imaging_top - 0.172).abs() < 1e-12 && (c.covered_height - 0.15).abs() < 1e-12);
+        let plans = decompose(&r, &head, &l).expect("valid");
+        assert_eq!(plans.len(), 2 * 4 * 2);
+        assert!(
+            plans
+                .iter()
+                .all(|p| p.start_head.translation.z.abs() - 0.40 < 1e-12)
+        );
+        // 22 cm: the first layer as by default (coverage 6 cm: 3 strips), a
+        // second 48 mm higher covering its whole volume (77 mm: 4 strips).
+        r.imaging_height = 0.22;
+        let c = coverage(&r, &head, &l).expect("valid");
+        assert_eq!(c.layers.len(), 2);
+        assert!((c.layers[1].0 - 0.048).abs() < 1e-12 && (c.imaging_top - 0.22).abs() < 1e-12);
+        let plans = decompose(&r, &head, &l).expect("valid");
+        assert_eq!(plans.len(), 12 + 16);
+        let (low, high): (Vec<_>, Vec<_>) = plans.iter().partition(|p| p.index < 12);
+        assert!(
+            low.iter()
+                .all(|p| (p.start_head.translation.z - 0.40).abs() < 1e-12)
+        );
+        assert!(
+            high.iter()
+                .all(|p| (p.start_head.translation.z - 0.448).abs() < 1e-12)
+        );
+        // The raised images lie on the raised plane (GUS's heights are above it).
+        assert!(
+            high.iter()
+                .all(|p| (p.world_from_image.translation.z - 0.048).abs() < 1e-12)
+        );
+        assert!(plans.iter().enumerate().all(|(k, p)| p.index as usize == k));
+        // A raise of more than the first layer's default coverage widens its
+        // overlap to the raised plane: no height between falls in a gap.
+        r.imaging_height = 0.28;
+        let c = coverage(&r, &head, &l).expect("valid");
+        assert!((c.layers[0].1 - 0.108).abs() < 1e-12, "{:?}", c.layers);
+        for bad in [-0.01, f64::NAN, 0.35] {
+            r.imaging_height = bad;
+            assert!(
+                decompose(&r, &head, &l)
+                    .expect_err("height")
+                    .contains("imaging_height")
+            );
+        }
     }
 
     #[test]

@@ -13,7 +13,7 @@ use retrieval_geometry::scanner_head::ScannerHead;
 use retrieval_kit::NodeParams;
 use serde::{Deserialize, Serialize};
 
-pub use decompose::{Limits, RegionRequest, SubscanPlan, decompose};
+pub use decompose::{Coverage, Limits, RegionRequest, SubscanPlan, coverage, decompose};
 
 /// Parameters of the `image_coordinator` node (`config/image_coordinator.yaml`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

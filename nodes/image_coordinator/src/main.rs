@@ -21,7 +21,7 @@ use std::time::Duration;
 use arm_client::{Arm, FreeMove};
 use futures::StreamExt;
 use image_coordinator::reach::{check_reach, scanner_arm, tool_pose};
-use image_coordinator::{Params, RegionRequest, SubscanPlan, decompose};
+use image_coordinator::{Params, RegionRequest, SubscanPlan, coverage, decompose};
 use retrieval_geometry::joint_trajectory::{self, LineTiming};
 use retrieval_geometry::puma560::{Joints, Puma560};
 use retrieval_geometry::{Vec3, iso_from_pose, pose_from_iso};
@@ -197,6 +197,7 @@ fn aborted(message: String, set_id: u32, done: u32, failed: u32) -> ScanRegionRe
         set_id,
         subscans_completed: done,
         subscans_failed: failed,
+        ..Default::default()
     }
 }
 
@@ -227,9 +228,12 @@ async fn scan(
         } else {
             goal.directions
         },
+        imaging_height: goal.imaging_height,
     };
-    let plans = match decompose(&req, &p.scanner, &p.limits()) {
-        Ok(plans) => plans,
+    let (plans, heights) = match decompose(&req, &p.scanner, &p.limits())
+        .and_then(|plans| Ok((plans, coverage(&req, &p.scanner, &p.limits())?)))
+    {
+        Ok(ok) => ok,
         Err(e) => return aborted(e, 0, 0, 0),
     };
     let arm = scanner_arm(&p.scanner_arm_base, p.scanner_tool_length);
@@ -245,9 +249,12 @@ async fn scan(
     let total = plans.len() as u32;
     info!(
         shared.logger,
-        "scan {set_id}: {total} subscans at {} m/s from {} direction(s)",
+        "scan {set_id}: {total} subscans at {} m/s from {} direction(s), {} layer(s): tops covered up to {:.0} mm, imaged up to {:.0} mm",
         req.velocity,
-        req.directions
+        req.directions,
+        heights.layers.len(),
+        heights.covered_height * 1e3,
+        heights.imaging_top * 1e3
     );
     let mut collected = Vec::with_capacity(plans.len());
     let mut rx = shared.subscans.lock().await;
@@ -347,6 +354,8 @@ async fn scan(
         set_id,
         subscans_completed: total,
         subscans_failed: 0,
+        covered_height: heights.covered_height,
+        imaging_top: heights.imaging_top,
     }
 }
 

@@ -68,9 +68,15 @@ mod tests {
             cols: 0,
             velocity: 0.04,
             directions: 2,
+            imaging_height: 0.0,
         };
         let plans = decompose(&req, &p.scanner, &p.limits()).expect("valid");
         check_reach(&arm, &plans, p.wrist_margin).expect("reachable");
+        // Also with the head raised to image tops of 22 cm.
+        req.imaging_height = 0.22;
+        let plans = decompose(&req, &p.scanner, &p.limits()).expect("valid");
+        check_reach(&arm, &plans, p.wrist_margin).expect("reachable raised");
+        req.imaging_height = 0.0;
         req.world_from_region = Iso3::translation(1.2, 0.0, 0.0);
         let plans = decompose(&req, &p.scanner, &p.limits()).expect("valid");
         let err = check_reach(&arm, &plans, p.wrist_margin).expect_err("too far");

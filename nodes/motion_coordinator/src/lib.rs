@@ -70,6 +70,17 @@ pub struct Params {
     pub look_around_margin: f64,
     /// Times the region may grow in one retrieval (0 = never look again).
     pub max_look_arounds: i64,
+    /// A fresh scan's highest surface more than this above the height its
+    /// stripes cover makes the retrieval scan again covering it (plus this
+    /// margin); a surface within this of the top of the imaging volume may
+    /// stand above it, metres.
+    pub higher_look_margin: f64,
+    /// How much higher than the imaging volume's top the scan again images
+    /// when a surface reaches that top (the image coordinator adds a raised
+    /// layer of subscans), metres.
+    pub higher_look_raise: f64,
+    /// Times one retrieval may scan again for higher tops (0 = never).
+    pub max_higher_looks: i64,
     /// Scan directions of the retrieval's scans (1, 2 or 4).
     pub scan_directions: i64,
     /// Scan velocity of the retrieval's scans, m/s.
@@ -136,6 +147,9 @@ impl Default for Params {
             max_region: vec![0.0, 0.0, 0.0, 0.6, 0.6],
             look_around_margin: 0.06,
             max_look_arounds: 3,
+            higher_look_margin: 0.01,
+            higher_look_raise: 0.05,
+            max_higher_looks: 2,
             scan_directions: 2,
             scan_velocity: 0.04,
             time_scale: 4.0,
@@ -180,6 +194,9 @@ impl NodeParams for Params {
             ("max_pushes", IntAtLeast(0)),
             ("look_around_margin", AtLeast(0.0)),
             ("max_look_arounds", IntAtLeast(0)),
+            ("higher_look_margin", Positive),
+            ("higher_look_raise", Positive),
+            ("max_higher_looks", IntAtLeast(0)),
         ]
     }
 
@@ -251,6 +268,53 @@ mod tests {
             retrieval_kit::params::check_shipped_config::<Params>("motion_coordinator", &file),
             Ok(())
         );
+    }
+}
+
+/// The height a scan must cover again, if the last one's highest surface
+/// (`highest`, above the plane) rose more than `margin` above the height its
+/// stripes covered (`covered`): the surface plus `margin`, or, when it is
+/// within `margin` of the set's `imaging_top` (beyond which nothing images),
+/// that top plus `raise`. All in metres.
+#[must_use]
+pub fn higher_look(
+    highest: f64,
+    covered: f64,
+    imaging_top: f64,
+    margin: f64,
+    raise: f64,
+) -> Option<f64> {
+    if !(highest.is_finite() && covered > 0.0) || highest <= covered + margin {
+        return None;
+    }
+    Some(if highest >= imaging_top - margin {
+        imaging_top + raise
+    } else {
+        highest + margin
+    })
+}
+
+#[cfg(test)]
+mod higher_look_tests {
+    use super::higher_look;
+
+    #[test]
+    fn only_tops_above_the_covered_height_look_again_and_the_volume_top_raises_it() {
+        // Default scans cover 60 mm and image up to 172 mm.
+        assert_eq!(higher_look(0.041, 0.06, 0.172, 0.01, 0.05), None);
+        assert_eq!(higher_look(0.069, 0.06, 0.172, 0.01, 0.05), None);
+        let w = higher_look(0.141, 0.06, 0.172, 0.01, 0.05).expect("a rod's top");
+        assert!((w - 0.151).abs() < 1e-12);
+        // A top at the volume's edge: something may stand above it.
+        let w = higher_look(0.1756, 0.06, 0.172, 0.01, 0.05).expect("at the top");
+        assert!((w - 0.222).abs() < 1e-12);
+        // Once covered, no further look; above the raised top, once more.
+        assert_eq!(higher_look(0.178, 0.222, 0.222, 0.01, 0.05), None);
+        let w = higher_look(0.235, 0.222, 0.240, 0.01, 0.05).expect("higher still");
+        assert!((w - 0.29).abs() < 1e-12);
+        // An empty map (0) or a scan that reported no coverage never looks.
+        assert_eq!(higher_look(0.0, 0.06, 0.172, 0.01, 0.05), None);
+        assert_eq!(higher_look(0.15, 0.0, 0.0, 0.01, 0.05), None);
     }
 }
 

@@ -1154,7 +1154,7 @@ async fn scan_and_segment(
     shared: &Shared,
     goal: &ScanRegionGoal,
     times: &mut [f64; 4],
-) -> Result<SceneObjects, String> {
+) -> Result<(SceneObjects, [f64; 2]), String> {
     let t0 = Instant::now();
     let r = call_action::<ScanRegion>(
         &shared.scan,
@@ -1182,7 +1182,7 @@ async fn scan_and_segment(
     .await;
     times[1] += t1.elapsed().as_secs_f64();
     match wait {
-        Ok(Some(s)) => Ok(s),
+        Ok(Some(s)) => Ok((s, [r.covered_height, r.imaging_top])),
         _ => Err(format!(
             "no scene for subscan set {} from segmentation",
             r.set_id
@@ -1402,9 +1402,13 @@ async fn retrieve(
             cols: 0,
             scan_velocity: p.scan_velocity,
             directions: p.scan_directions as u32,
+            imaging_height: 0.0,
         };
     let mut scan_goal = scan_goal_of(region, lx, ly);
     let mut looks = 0i64;
+    let mut higher_looks = 0i64;
+    // What the last scan's stripes covered and imaged, metres above the plane.
+    let mut heights = [0.0, 0.0];
     let started = Instant::now();
     let mut report = RunReport {
         title: format!("region {:.2} x {:.2} m", lx, ly),
@@ -1479,7 +1483,8 @@ async fn retrieve(
                 )
                 .await;
             match scan_and_segment(shared, &scan_goal, &mut report.stage_seconds).await {
-                Ok(s) => {
+                Ok((s, h)) => {
+                    heights = h;
                     if scans > 0 {
                         result.rescans += 1;
                     }
@@ -1518,6 +1523,46 @@ async fn retrieve(
                 ),
             )
             .await;
+        // Look higher where a top rose above what the stripes covered (it may
+        // fall between two stripes) or reached the imaging volume's top
+        // (above it nothing images): the same region is scanned again
+        // covering it; when the region also grows, the grown scan covers it.
+        let higher = if fresh && higher_looks < p.max_higher_looks {
+            motion_coordinator::higher_look(
+                scene.highest_surface,
+                heights[0],
+                heights[1],
+                p.higher_look_margin,
+                p.higher_look_raise,
+            )
+        } else {
+            None
+        };
+        if let Some(want) = higher {
+            higher_looks += 1;
+            let note = format!(
+                "scan {scans} (scene {}): a surface {:.0} mm above the plane, {} the {:.0} mm the stripes covered (the scan images up to {:.0} mm); looking again covering {:.0} mm",
+                scene.set_id,
+                scene.highest_surface * 1e3,
+                if scene.highest_surface >= heights[1] - p.higher_look_margin {
+                    "at the imaging volume's top, above"
+                } else {
+                    "above"
+                },
+                heights[0] * 1e3,
+                heights[1] * 1e3,
+                want * 1e3
+            );
+            info!(shared.logger, "{note}");
+            let _ = server
+                .publish_feedback(
+                    executing.clone(),
+                    fb("looking higher", &result, 0, note.clone()),
+                )
+                .await;
+            report.looks.push(note);
+            scan_goal.imaging_height = want;
+        }
         // Look again where the scan cut an object off: the region grows to
         // hold it (up to max_region, the table) and is scanned again.
         let cut: Vec<&SceneObject> = scene.objects.iter().filter(|o| o.touches_border).collect();
@@ -1548,11 +1593,16 @@ async fn retrieve(
                     .await;
                 report.looks.push(note);
                 area = g;
-                scan_goal =
-                    scan_goal_of(pose_from_iso(&Iso3::translation(g.x, g.y, g.z)), g.lx, g.ly);
+                scan_goal = ScanRegionGoal {
+                    imaging_height: scan_goal.imaging_height,
+                    ..scan_goal_of(pose_from_iso(&Iso3::translation(g.x, g.y, g.z)), g.lx, g.ly)
+                };
                 report.title = format!("region {:.2} x {:.2} m", g.lx, g.ly);
                 continue;
             }
+        }
+        if higher.is_some() {
+            continue;
         }
         // Never attack what cannot be grasped: objects seen only in part,
         // and objects the arm could not reach, are obstacles, with the

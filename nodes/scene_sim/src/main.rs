@@ -1116,6 +1116,12 @@ fn publish_truth(shared: &Shared) {
         support_plane_z: w.plane_z,
         objects: w.objects.iter().map(object_message).collect(),
         culled: Vec::new(),
+        // The truth's highest surface: the tallest object's top.
+        highest_surface: w
+            .objects
+            .iter()
+            .map(|o| o.sq.world_aabb().1.z - w.plane_z)
+            .fold(0.0, f64::max),
     };
     let entry = |(id, during): &(u32, String)| TruthEntry {
         object: *id,

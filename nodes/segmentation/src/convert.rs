@@ -70,6 +70,7 @@ pub fn scene_message(
                 area_m2: c.area_m2,
             })
             .collect(),
+        highest_surface: seg.highest_surface,
     }
 }
 

@@ -106,8 +106,26 @@ pub struct Segmentation {
     pub culled: Vec<Culled>,
     /// Spurious returns rejected.
     pub speckles: usize,
+    /// Height above the plane of the map's highest surface: the lowest of
+    /// its [`HIGHEST_SURFACE_CELLS`] highest cells (a stray return alone
+    /// does not count), metres; 0 when the map has fewer returns.
+    pub highest_surface: f64,
     /// Timings.
     pub timings: Timings,
+}
+
+/// Cells that must reach a height for it to count as the map's highest
+/// surface (a patch of 2.5 x 2.5 mm at the default 0.5 mm merge resolution).
+pub const HIGHEST_SURFACE_CELLS: usize = 25;
+
+/// The lowest of the `k` highest finite heights, 0 when there are fewer.
+fn kth_highest(data: &[f32], k: usize) -> f64 {
+    let mut finite: Vec<f32> = data.iter().copied().filter(|h| h.is_finite()).collect();
+    if k == 0 || finite.len() < k {
+        return 0.0;
+    }
+    let (_, kth, _) = finite.select_nth_unstable_by(k - 1, |a, b| b.total_cmp(a));
+    f64::from(*kth).max(0.0)
 }
 
 /// The region's surface points, and points on its silhouette's walls: an
@@ -496,6 +514,7 @@ pub fn segment(
     }
     let t3 = Instant::now();
     Segmentation {
+        highest_surface: kth_highest(&map.data, HIGHEST_SURFACE_CELLS),
         map,
         objects,
         labels,

@@ -149,3 +149,90 @@ fn the_demo_scene_with_a_lying_cylinder_is_fitted() {
         assert!(c < 4e-3 && s < 4e-3, "{c} {s}");
     }
 }
+
+/// Scene "above_the_volume": a bottle 178 mm tall (above the 172 mm imaging
+/// volume), a rod 164 mm tall at the seam of two default strips, a box.
+/// The default scan misses the bottle's top and splits the rod's, yet its
+/// highest surface reaches the volume's top (what makes the motion
+/// coordinator look higher); the scan covering 222 mm (a second layer 50 mm
+/// up) fits both whole.
+#[test]
+fn tops_above_the_volume_are_missed_by_default_and_seen_whole_from_a_raised_layer() {
+    let truth = scene("above_the_volume");
+    let describe = |seg: &Segmentation| {
+        seg.objects
+            .iter()
+            .map(|o| {
+                let c = o.sq.world_from_object.translation.vector;
+                format!(
+                    "#{} {} ({:.3}, {:.3}) top {:.1} mm",
+                    o.id,
+                    if o.fitted { "fitted" } else { "unidentified" },
+                    c.x,
+                    c.y,
+                    o.bbox.1.z * 1e3
+                )
+            })
+            .collect::<Vec<_>>()
+    };
+    let near = |seg: &Segmentation, x: f64, y: f64| -> Vec<(bool, f64)> {
+        seg.objects
+            .iter()
+            .filter(|o| {
+                let c = o.sq.world_from_object.translation.vector;
+                (c.x - x).hypot(c.y - y) < 0.03
+            })
+            .map(|o| (o.fitted, o.bbox.1.z))
+            .collect()
+    };
+    let low = segment(
+        &support::scan(&truth, 0.3),
+        &Iso3::identity(),
+        0.3,
+        0.3,
+        &Params::default(),
+    );
+    println!(
+        "default: highest surface {:.1} mm; {:?}",
+        low.highest_surface * 1e3,
+        describe(&low)
+    );
+    assert!(
+        low.highest_surface > 0.160 && low.highest_surface < 0.176,
+        "{}",
+        low.highest_surface
+    );
+    assert!(
+        near(&low, -0.06, -0.03).iter().all(|(_, top)| *top < 0.175),
+        "the bottle's top is beyond the volume"
+    );
+    let high = segment(
+        &support::scan_covering(&truth, 0.3, 0.222),
+        &Iso3::identity(),
+        0.3,
+        0.3,
+        &Params::default(),
+    );
+    println!(
+        "covering 222 mm: highest surface {:.1} mm; {:?}",
+        high.highest_surface * 1e3,
+        describe(&high)
+    );
+    assert!(
+        (high.highest_surface - 0.178).abs() < 3e-3,
+        "{}",
+        high.highest_surface
+    );
+    for (x, y, top) in [
+        (-0.06, -0.03, 0.178),
+        (0.05, -0.055, 0.164),
+        (0.04, 0.06, 0.04),
+    ] {
+        let found = near(&high, x, y);
+        assert!(
+            found.len() == 1 && found[0].0 && (found[0].1 - top).abs() < 4e-3,
+            "at ({x}, {y}): {found:?}"
+        );
+    }
+    assert_eq!(high.objects.len(), 3);
+}

@@ -3,20 +3,20 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 6444586883
+    nanoseconds: 6408902645
   files:
   - duration:
-      nanoseconds: 6444586883
+      nanoseconds: 6408902645
     message_count: 3
     path: cluster_scene.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797941952647204192
+      nanoseconds_since_epoch: 1798071661190407090
   message_count: 3
   relative_file_paths:
   - cluster_scene.mcap
   ros_distro: rosbags
   starting_time:
-    nanoseconds_since_epoch: 1797941952647204192
+    nanoseconds_since_epoch: 1798071661190407090
   storage_identifier: mcap
   topics_with_message_count:
   - message_count: 1
@@ -40,7 +40,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: retrieval_msgs/msg/SceneObjects
       type_description_hash: 
-        RIHS01_fe64f2374b8586b81e01e51f67cabdc7c78d6eeb698501a6c366ec67d44edddc
+        RIHS01_0d7dcf7f50b85c7bace8bce0a0a51b6ea447f3bbf33c8d8391cc432bed9dc2d9
   - message_count: 1
     topic_metadata:
       name: /scene_sim/ground_truth
@@ -51,5 +51,5 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: retrieval_msgs/msg/SceneObjects
       type_description_hash: 
-        RIHS01_fe64f2374b8586b81e01e51f67cabdc7c78d6eeb698501a6c366ec67d44edddc
+        RIHS01_0d7dcf7f50b85c7bace8bce0a0a51b6ea447f3bbf33c8d8391cc432bed9dc2d9
   version: 8

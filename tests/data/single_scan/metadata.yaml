@@ -3,20 +3,20 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 2988223785
+    nanoseconds: 3170309001
   files:
   - duration:
-      nanoseconds: 2988223785
-    message_count: 5
+      nanoseconds: 3170309001
+    message_count: 4
     path: single_scan.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797546783603895527
-  message_count: 5
+      nanoseconds_since_epoch: 1798071855987585978
+  message_count: 4
   relative_file_paths:
   - single_scan.mcap
   ros_distro: rosbags
   starting_time:
-    nanoseconds_since_epoch: 1797546783603895527
+    nanoseconds_since_epoch: 1798071855987585978
   storage_identifier: mcap
   topics_with_message_count:
   - message_count: 2
@@ -30,7 +30,7 @@ rosbag2_bagfile_information:
       type: retrieval_msgs/action/ScanRegion_FeedbackMessage
       type_description_hash: 
         RIHS01_774b1e40e8849dd7a36d63808c391498b472255b76107d4c3bda8f3086fed72f
-  - message_count: 2
+  - message_count: 1
     topic_metadata:
       name: /scene_sim/ground_truth
       offered_qos_profiles: "- avoid_ros_namespace_conventions: false\n  deadline:
@@ -40,7 +40,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: retrieval_msgs/msg/SceneObjects
       type_description_hash: 
-        RIHS01_fe64f2374b8586b81e01e51f67cabdc7c78d6eeb698501a6c366ec67d44edddc
+        RIHS01_0d7dcf7f50b85c7bace8bce0a0a51b6ea447f3bbf33c8d8391cc432bed9dc2d9
   - message_count: 1
     topic_metadata:
       name: /subscan_sets

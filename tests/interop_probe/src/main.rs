@@ -306,6 +306,7 @@ async fn run_goal(
         set_id: goal.cols,
         subscans_completed: done,
         subscans_failed: 0,
+        ..Default::default()
     };
     let sent = tokio::time::timeout(
         Duration::from_secs(10),

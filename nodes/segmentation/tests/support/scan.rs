@@ -21,6 +21,11 @@ pub fn scene(name: &str) -> Vec<WorldObject> {
 
 /// The range images of a `size` x `size` region around the origin scanned from two directions.
 pub fn scan(objects: &[WorldObject], size: f64) -> Vec<RangeImage> {
+    scan_covering(objects, size, 0.0)
+}
+
+/// The same with tops covered up to `imaging_height` (0: the default).
+pub fn scan_covering(objects: &[WorldObject], size: f64, imaging_height: f64) -> Vec<RangeImage> {
     let cp = CoordParams::default();
     let req = RegionRequest {
         world_from_region: Iso3::identity(),
@@ -30,6 +35,7 @@ pub fn scan(objects: &[WorldObject], size: f64) -> Vec<RangeImage> {
         cols: 0,
         velocity: 0.04,
         directions: 2,
+        imaging_height,
     };
     let plans = decompose(&req, &cp.scanner, &cp.limits()).expect("plans");
     let renderer = StripeRenderer::new(cp.scanner.clone(), SensorNoise::default());
