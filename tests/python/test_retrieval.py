@@ -58,8 +58,12 @@ def test_scenes_are_cleared_without_true_collisions(procs, ros, tmp_path, scene,
     assert r.objects_removed == count, r
     assert list(r.left_object_ids) == []
     # Least commitment: after each success the scene carries over; the only
-    # rescan is the one that finds the carried-over (empty) scene clear.
-    assert r.anomalies == 0 and r.rescans == 1, r
+    # rescans are the one that finds the carried-over (empty) scene clear and,
+    # for the 150 mm bottle (above the 100 mm the default stripes cover), the
+    # look covering its top.
+    higher = 1 if scene == "tall_thin" else 0
+    assert ("looking higher" in stages) == bool(higher), stages
+    assert r.anomalies == 0 and r.rescans == 1 + higher, r
     ros.spin_until(lambda: logs and len(logs[-1]["removed"]) == count, 10)
     assert sorted(logs[-1]["removed"]) == list(range(1, count + 1))
     assert logs[-1]["collisions"] == [], logs[-1]
@@ -139,14 +143,16 @@ def test_tops_above_the_imaging_volume_are_looked_at_from_higher_and_retrieved(p
 
     r = retrieve(ros, feedback=feedback)
     assert r.success, r.message
-    assert stages.count("looking higher") == 1, stages
+    assert "looking higher" in stages, stages
     assert any("at the imaging volume's top" in n and "covering 222 mm" in n for n in notes), notes
     ros.spin_until(lambda: logs and len(logs[-1]["removed"]) == 3, 10)
     assert sorted(logs[-1]["removed"]) == [1, 2, 3], logs[-1]
     assert logs[-1]["collisions"] == [], logs[-1]
     assert r.message == "the region is clear", r.message
     report = (tmp_path / "report.md").read_text()
-    assert "## Looking again" in report and "looking again covering 222 mm" in report
+    # One look higher: the later scans keep the raised layer.
+    assert "## Looking again" in report and report.count("looking again covering") == 1, report
+    assert "looking again covering 222 mm" in report
 
 
 def test_a_disturbance_mid_task_is_detected_rescanned_and_recovered(procs, ros):

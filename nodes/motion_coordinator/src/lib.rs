@@ -300,7 +300,7 @@ mod higher_look_tests {
 
     #[test]
     fn only_tops_above_the_covered_height_look_again_and_the_volume_top_raises_it() {
-        // Default scans cover 60 mm and image up to 172 mm.
+        // A scan covering 60 mm, imaging up to 172 mm.
         assert_eq!(higher_look(0.041, 0.06, 0.172, 0.01, 0.05), None);
         assert_eq!(higher_look(0.069, 0.06, 0.172, 0.01, 0.05), None);
         let w = higher_look(0.141, 0.06, 0.172, 0.01, 0.05).expect("a rod's top");
