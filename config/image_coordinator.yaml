@@ -6,9 +6,8 @@ image_coordinator:
     # Longest subscan line, metres (the paper's 164 mm imaging length).
     imaging_length: 0.164
     # Height up to which neighbouring stripes must overlap, metres (tops up
-    # to it fall in no gap between two stripes; at 0.10 a 30 cm region still
-    # takes 3 strips).
-    coverage_height: 0.10
+    # to it fall in no gap between two stripes).
+    coverage_height: 0.06
     # Camera frame rate, Hz (the paper's 60 Hz).
     camera_rate_hz: 60.0
     # Scan velocity when a goal gives none, m/s (the paper's 4 cm/s).

@@ -59,9 +59,9 @@ def test_scenes_are_cleared_without_true_collisions(procs, ros, tmp_path, scene,
     assert list(r.left_object_ids) == []
     # Least commitment: after each success the scene carries over; the only
     # rescans are the one that finds the carried-over (empty) scene clear and,
-    # for the 150 mm bottle (above the 100 mm the default stripes cover), the
-    # look covering its top.
-    higher = 1 if scene == "tall_thin" else 0
+    # for tops more than 10 mm above the 60 mm the default stripes cover (the
+    # 80 mm box, the 150 mm bottle), the look covering them.
+    higher = 1 if scene in ("three_separated", "tall_thin") else 0
     assert ("looking higher" in stages) == bool(higher), stages
     assert r.anomalies == 0 and r.rescans == 1 + higher, r
     ros.spin_until(lambda: logs and len(logs[-1]["removed"]) == count, 10)
@@ -83,7 +83,8 @@ def test_with_rescan_after_success_every_retrieval_is_followed_by_a_scan(procs, 
     r = retrieve(ros)
     assert r.success, r.message
     assert r.objects_removed == 3 and r.attempts == 3, r
-    assert r.rescans == 3 and r.anomalies == 0, r
+    # One more: the look covering the 80 mm box's top.
+    assert r.rescans == 4 and r.anomalies == 0, r
 
 
 def test_an_object_too_large_for_the_hand_is_left_with_the_reason(procs, ros):

@@ -94,7 +94,7 @@ def test_impossible_scan_goals_are_aborted_with_their_reason(procs, ros):
     ok.world_from_region.orientation.w = 1.0
     r = scan(ros, client, ok)
     assert r.success, r.message
-    assert abs(r.covered_height - 0.10) < 1e-9 and abs(r.imaging_top - 0.172) < 1e-9, r
+    assert abs(r.covered_height - 0.06) < 1e-9 and abs(r.imaging_top - 0.172) < 1e-9, r
 
 
 def test_lost_frames_are_retried_and_reported_never_a_silent_hole(procs, ros):

@@ -22,8 +22,7 @@ pub struct Params {
     /// Longest subscan line, metres (the paper's 164 mm imaging length).
     pub imaging_length: f64,
     /// Height up to which neighbouring stripes must overlap, metres (tops up
-    /// to it fall in no gap between two stripes; at 0.10 a 30 cm region still
-    /// takes 3 strips).
+    /// to it fall in no gap between two stripes).
     pub coverage_height: f64,
     /// Camera frame rate, Hz (the paper's 60 Hz).
     pub camera_rate_hz: f64,
@@ -76,7 +75,7 @@ impl Default for Params {
     fn default() -> Self {
         Self {
             imaging_length: 0.164,
-            coverage_height: 0.10,
+            coverage_height: 0.06,
             camera_rate_hz: 60.0,
             default_velocity: 0.04,
             default_directions: 2,
