@@ -39,6 +39,17 @@ def retrieve(ros, timeout=500, feedback=None):
     return ros.wait_future(handle.get_result_async(), timeout).result
 
 
+def stages_and_notes():
+    """The retrieval's feedback stages and messages as they come, and the callback that collects them."""
+    stages, notes = [], []
+
+    def feedback(f):
+        stages.append(f.feedback.stage)
+        notes.append(f.feedback.message)
+
+    return stages, notes, feedback
+
+
 def truth_log(ros):
     from std_msgs.msg import String
 
@@ -106,12 +117,7 @@ def test_objects_cut_off_by_the_region_are_looked_at_again_and_nothing_is_left_u
     the box are taken, the crate is never touched, and the cube is reported."""
     logs = truth_log(ros)
     start_all(procs, "edge", tmp_path)
-    stages, notes = [], []
-
-    def feedback(f):
-        stages.append(f.feedback.stage)
-        notes.append(f.feedback.message)
-
+    stages, notes, feedback = stages_and_notes()
     r = retrieve(ros, feedback=feedback)
     assert r.success, r.message
     assert "looking again" in stages, stages
@@ -136,12 +142,7 @@ def test_tops_above_the_imaging_volume_are_looked_at_from_higher_and_retrieved(p
     then all three are seen whole and taken, touching nothing else."""
     logs = truth_log(ros)
     start_all(procs, "above_the_volume", tmp_path)
-    stages, notes = [], []
-
-    def feedback(f):
-        stages.append(f.feedback.stage)
-        notes.append(f.feedback.message)
-
+    stages, notes, feedback = stages_and_notes()
     r = retrieve(ros, feedback=feedback)
     assert r.success, r.message
     assert "looking higher" in stages, stages
