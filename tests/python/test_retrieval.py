@@ -157,6 +157,36 @@ def test_tops_above_the_imaging_volume_are_looked_at_from_higher_and_retrieved(p
     assert "looking again covering 222 mm" in report
 
 
+def test_a_plan_out_of_the_arms_reach_is_no_attempt_and_is_planned_again_from_the_top(procs, ros, tmp_path):
+    """Scene "lateral_out_of_reach" (tall benchmark seed 8300): the planner
+    offers a lateral approach whose first line the hand arm cannot follow
+    within its joint limits. The coordinator solves every plan's motions
+    before the attempt: that plan moves nothing, counts as no attempt, is
+    reported as out of reach, and the object is planned again from the same
+    scene with its top grasps; all seven are taken, touching nothing else."""
+    logs = truth_log(ros)
+    start_all(procs, "lateral_out_of_reach", tmp_path)
+    stages, notes, feedback = stages_and_notes()
+    r = retrieve(ros, feedback=feedback)
+    assert r.success, r.message
+    assert r.message == "the region is clear", r.message
+    refused = [n for n in notes if "out of reach" in n]
+    assert refused and all("lateral" in n and "planning it again from the top" in n for n in refused), notes
+    report = json.loads((tmp_path / "report.json").read_text())
+    assert report["out_of_reach"] == refused, report["out_of_reach"]
+    outcomes = [a["outcome"] for a in report["attempts"]]
+    assert "unreachable" not in outcomes, outcomes
+    assert r.attempts == len(outcomes) == 7 and r.objects_removed == 7, (r, outcomes)
+    # The refused object was then taken from the top.
+    first = refused[0].split(" ")[1]
+    assert any(str(a["object_id"]) == first and a["grasp"].endswith("top") and a["outcome"] == "succeeded"
+               for a in report["attempts"]), report["attempts"]
+    assert "## Plans out of the hand arm's reach (not attempted)" in (tmp_path / "report.md").read_text()
+    ros.spin_until(lambda: logs and len(logs[-1]["removed"]) == 7, 10)
+    assert sorted(logs[-1]["removed"]) == list(range(1, 8)), logs[-1]
+    assert logs[-1]["collisions"] == [], logs[-1]
+
+
 def test_a_disturbance_mid_task_is_detected_rescanned_and_recovered(procs, ros):
     """The target is moved away after the scan: the hand closes on nothing,
     backs off, and the loop rescans and still clears the table."""

@@ -1750,6 +1750,50 @@ async fn retrieve(
             report.left = left;
             break;
         }
+        // The plan's motions are solved for the hand arm before the attempt:
+        // one it cannot follow moves nothing and is no attempt; the object is
+        // planned again from the same scene without that approach (a lateral
+        // one falls back to its top grasps), or left as out of reach.
+        let drop = Vec3::new(p.drop_off[0], p.drop_off[1], p.drop_off[2]);
+        if let Err(QueueError::Unreachable(why)) =
+            motion_queue(&plan, drop, &hand_arm(&p.hand_arm_base), &p)
+        {
+            let at = scene
+                .objects
+                .iter()
+                .find(|o| o.id == plan.object_id)
+                .map_or(
+                    (plan.grasp_pose.position.x, plan.grasp_pose.position.y),
+                    |o| (o.x, o.y),
+                );
+            let lateral = plan.approach == GraspPlan::APPROACH_LATERAL;
+            let note = format!(
+                "object {} of scene {} ({}): {why}; {}",
+                plan.object_id,
+                plan.set_id,
+                grasp_name(&plan),
+                if lateral {
+                    "planning it again from the top"
+                } else {
+                    "left as out of reach"
+                }
+            );
+            info!(shared.logger, "not attempted: {note}");
+            let _ = server
+                .publish_feedback(
+                    executing.clone(),
+                    fb("planning", &result, plan.object_id, note.clone()),
+                )
+                .await;
+            report.out_of_reach.push(note);
+            if lateral {
+                top_only_at.push(at);
+            } else {
+                unreachable_at.push(at);
+            }
+            carried = Some(scene);
+            continue;
+        }
         if result.attempts >= max_attempts {
             final_message = format!("stopped after {max_attempts} attempts");
             break;

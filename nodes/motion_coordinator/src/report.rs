@@ -221,6 +221,9 @@ pub struct RunReport {
     pub looks: Vec<String>,
     /// Every scan with its fitted objects.
     pub scans: Vec<ScanRow>,
+    /// Plans whose motions the hand arm could not follow, found before any
+    /// motion (no attempt): each replanned without that approach.
+    pub out_of_reach: Vec<String>,
     /// Pushes to singulate, in order.
     pub pushes: Vec<PushRow>,
     /// True collisions (simulation only: the simulator's truth log), as
@@ -482,6 +485,15 @@ impl RunReport {
                 "\n## True collisions (the simulator's truth)\n\n{}",
                 bullets(c)
             );
+        }
+        if !self.out_of_reach.is_empty() {
+            let _ = writeln!(
+                s,
+                "\n## Plans out of the hand arm's reach (not attempted)\n"
+            );
+            for l in &self.out_of_reach {
+                let _ = writeln!(s, "- {l}");
+            }
         }
         if !self.looks.is_empty() {
             let _ = writeln!(s, "\n## Looking again\n");

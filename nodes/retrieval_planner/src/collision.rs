@@ -283,6 +283,81 @@ pub fn finger_boxes(
     out
 }
 
+/// Largest angle between a finger's closing direction and the object's
+/// outward normal where the finger's inner face first meets it, degrees, for
+/// a grip that holds. A coupled finger meets a can's flank with the inner
+/// edge of its face, the can wedged between the two; as the can slides
+/// towards one of them, that one's contact turns square and the other's
+/// steeper, so each pushes it on (the wedge is unstable) and only friction
+/// holds it. In the physical world, turning the wrist 180 degrees to the
+/// carrying posture, a can whose flank meets those edges 36 degrees off (34
+/// mm across) slides until a finger reads it on its outer sensor (packed
+/// seed 8409: 9 N, the attempt stopped), a 40 mm can (30 degrees) on some
+/// turns, a 50 mm can (24 degrees) and a box on none (`scene_sim`'s physics
+/// test `the_coupled_fingers_hold_what_they_bear_on_and_lose_what_slips_between_them`).
+pub const MAX_BEARING_TILT_DEG: f64 = 25.0;
+
+/// Where the inner face of a finger that stands `out` from the hand's axis
+/// (unit, horizontal), `lateral` to the side of that line (along `out`
+/// turned by +pi/2) and `width` wide, first meets the object's
+/// mid-section outline as it closes: the angle between the outline's
+/// outward normal there and `out`, radians, or `None` when the face passes
+/// beside the outline without meeting it.
+pub fn bearing_tilt(f: &ObjectFrame, out: Vec2, lateral: f64, width: f64) -> Option<f64> {
+    let (minor, major, major_dir) = f.horizontal;
+    let minor_dir = Vec2::new(-major_dir.y, major_dir.x);
+    let side = Vec2::new(-out.y, out.x);
+    let e = f.footprint_e.clamp(0.05, 2.0);
+    let p = 2.0 / e;
+    // The outline in polar form, sampled by angle (even a rectangle's flat
+    // sides get points every 0.1 mm at 5 cm): r(phi) =
+    // (|cos phi / a|^(2/e) + |sin phi / b|^(2/e))^(-e/2).
+    const SAMPLES: usize = 2880;
+    let mut best: Option<(f64, Vec2)> = None;
+    for k in 0..SAMPLES {
+        #[allow(clippy::cast_precision_loss)]
+        let phi = k as f64 * std::f64::consts::TAU / SAMPLES as f64;
+        let (s, c) = phi.sin_cos();
+        let r = ((c / major).abs().powf(p) + (s / minor).abs().powf(p)).powf(-e / 2.0);
+        let (x, y) = (r * c, r * s);
+        let q = major_dir * x + minor_dir * y;
+        if (q.dot(&side) - lateral).abs() > width / 2.0 {
+            continue;
+        }
+        let reach = q.dot(&out);
+        if best.is_none_or(|(b, _)| reach > b) {
+            // The gradient of |x/a|^(2/e) + |y/b|^(2/e) (its positive factor dropped).
+            let gx = (x / major).abs().powf(p - 1.0) * x.signum() / major;
+            let gy = (y / minor).abs().powf(p - 1.0) * y.signum() / minor;
+            best = Some((reach, major_dir * gx + minor_dir * gy));
+        }
+    }
+    let (_, n) = best?;
+    let n = n.try_normalize(1e-12)?;
+    Some(n.dot(&out).clamp(-1.0, 1.0).acos())
+}
+
+/// Whether the coupled fingers of a cylindrical top grasp with hand
+/// rotation `rot` bear on the object: each meets its outline within
+/// [`MAX_BEARING_TILT_DEG`] of its closing direction. They stand
+/// `finger_spacing` apart, so on an object narrower than that they pass
+/// beside it (and the thumb pushes it between them), and on an ellipsoid's
+/// narrow end or a thin can's flank they meet it at a slant and slide off.
+pub fn coupled_fingers_bear(
+    f: &ObjectFrame,
+    rot: &retrieval_geometry::Rot3,
+    hand: &HandModel,
+) -> bool {
+    let (_, ty) = plane_axes(rot);
+    // `finger_boxes`: the coupled fingers on +ty, `finger_spacing / 2` to
+    // either side along the tool x.
+    let s = hand.finger_spacing / 2.0;
+    let limit = MAX_BEARING_TILT_DEG.to_radians();
+    [-s, s]
+        .iter()
+        .all(|&lateral| bearing_tilt(f, ty, lateral, hand.finger_width).is_some_and(|t| t <= limit))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -378,6 +453,69 @@ mod tests {
         assert!(box_reaches_superellipse(&across, &f, 1.0, 0.0));
         // The margin grows the shape.
         assert!(box_reaches_superellipse(&corner, &f, 1.0, 0.01));
+    }
+
+    /// An upright superquadric at the origin: semi-axes `(ax, ay)` along x
+    /// and y, 15.5 mm half height, squareness `e2` about its vertical axis.
+    fn upright(ax: f64, ay: f64, e1: f64, e2: f64) -> ObjectFrame {
+        object_frame(
+            &[0.0, 0.0, 0.0155, 0.0, 0.0, 0.0, ax, ay, 0.0155, e1, e2],
+            0.1,
+        )
+        .expect("upright")
+    }
+
+    #[test]
+    fn the_coupled_fingers_bear_on_a_can_and_a_box_but_not_beside_a_thin_can_or_an_ellipsoids_end()
+    {
+        let hand = HandModel::default();
+        let quarter =
+            retrieval_geometry::Rot3::from_axis_angle(&Vec3::z_axis(), std::f64::consts::FRAC_PI_2);
+        // A 40 mm can: the coupled fingers' inner edges, 10 mm off the
+        // closing line, meet its circular flank asin(10 / 20) = 30 degrees off.
+        let can = upright(0.020, 0.020, 0.1, 1.0);
+        let rot = top_orientations(&can)[0];
+        let (_, ty) = plane_axes(&rot);
+        let tilt = bearing_tilt(&can, ty, 0.02, hand.finger_width).expect("meets it");
+        assert!(
+            (tilt.to_degrees() - 30.0).abs() < 0.2,
+            "{}",
+            tilt.to_degrees()
+        );
+        assert!(!coupled_fingers_bear(&can, &rot, &hand));
+        // A 50 mm can: 23.6 degrees.
+        let can = upright(0.025, 0.025, 0.1, 1.0);
+        assert!(coupled_fingers_bear(
+            &can,
+            &top_orientations(&can)[0],
+            &hand
+        ));
+        // A 34 mm can: 36 degrees.
+        let thin = upright(0.017, 0.017, 0.1, 1.0);
+        assert!(!coupled_fingers_bear(
+            &thin,
+            &top_orientations(&thin)[0],
+            &hand
+        ));
+        // A 10 mm rod: the fingers pass beside it.
+        let rod = upright(0.005, 0.005, 0.1, 1.0);
+        let (_, ty) = plane_axes(&top_orientations(&rod)[0]);
+        assert_eq!(bearing_tilt(&rod, ty, 0.02, hand.finger_width), None);
+        // An ellipsoid 56 x 30 mm: across its narrow side the fingers meet
+        // its flank; across its long side they meet its narrow ends slanted.
+        let ellipsoid = upright(0.028, 0.015, 1.0, 1.0);
+        let across = top_orientations(&ellipsoid)[0];
+        assert!(coupled_fingers_bear(&ellipsoid, &across, &hand));
+        assert!(!coupled_fingers_bear(
+            &ellipsoid,
+            &(across * quarter),
+            &hand
+        ));
+        // A box of the same outline has flat ends: both ways bear.
+        let brick = upright(0.028, 0.015, 0.1, 0.1);
+        let across = top_orientations(&brick)[0];
+        assert!(coupled_fingers_bear(&brick, &across, &hand));
+        assert!(coupled_fingers_bear(&brick, &(across * quarter), &hand));
     }
 
     #[test]

@@ -46,6 +46,9 @@ pub struct ObjectFrame {
     /// the vertical axis: the major semi-axis for a round section, up to
     /// the half-diagonal for a square one, where a box's corners stand.
     pub footprint_radius: f64,
+    /// Squareness of that mid-section (`|x/a|^(2/e) + |y/b|^(2/e) = 1`):
+    /// near 0 a rectangle, 1 an ellipse.
+    pub footprint_e: f64,
 }
 
 impl ObjectFrame {
@@ -107,6 +110,7 @@ pub fn object_frame(p: &[f64; 11], eps: f64) -> Option<ObjectFrame> {
         a_vertical: a[k],
         horizontal: (minor, major, dir),
         footprint_radius: superellipse_radius(a[h1], a[h2], e),
+        footprint_e: e,
     })
 }
 

@@ -610,8 +610,16 @@ fn plan_pass(
                 .collect();
             for (stab, t) in ranked {
                 let mut found = None;
-                let mut blocker = 0;
+                let mut blocker = None;
                 for (opening, rot) in &tries {
+                    // Beyond the paper: the coupled fingers must meet the
+                    // object's sides, not pass beside a narrow one or slide
+                    // off a slanted one (the thumb would push it between them).
+                    if t == GraspType::Cylindrical
+                        && !crate::collision::coupled_fingers_bear(&f, rot, &p.hand)
+                    {
+                        continue;
+                    }
                     let boxes = finger_boxes(&f, t, rot, &p.hand, *opening);
                     let blocking = if p.collision_screening {
                         items
@@ -622,7 +630,7 @@ fn plan_pass(
                         None
                     };
                     match blocking {
-                        Some((_, it)) => blocker = it.obj.id,
+                        Some((_, it)) => blocker = Some(it.obj.id),
                         None => {
                             found = Some((*rot, boxes, *opening));
                             break;
@@ -630,11 +638,18 @@ fn plan_pass(
                     }
                 }
                 let Some((rot, boxes, opening)) = found else {
+                    let reason = match blocker {
+                        Some(b) => format!("finger boxes collide with object {b}"),
+                        None => format!(
+                            "the coupled fingers would not bear on its sides (more than {:.0} degrees off their closing direction, or beside it)",
+                            crate::collision::MAX_BEARING_TILT_DEG
+                        ),
+                    };
                     rejected.push(Rejection {
                         object_id: id,
                         grasp: Some(t),
                         approach: Approach::Top,
-                        reason: format!("finger boxes collide with object {blocker}"),
+                        reason,
                     });
                     continue;
                 };

@@ -626,6 +626,7 @@ mod tests {
             a_vertical: 0.02,
             horizontal: (minor, major, Vec2::x()),
             footprint_radius: (minor * minor + major * major).sqrt(),
+            footprint_e: 0.1,
         }
     }
 

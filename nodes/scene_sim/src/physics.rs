@@ -1218,6 +1218,88 @@ mod tests {
         }
     }
 
+    /// What the planner's bearing rule (`coupled_fingers_bear`,
+    /// `MAX_BEARING_TILT_DEG`) stands on. A cylindrical grip, lifted 20 cm
+    /// and turned 178.5 degrees about the vertical at the wrist's 1 rad/s
+    /// and 4 rad/s^2 (the turn to the carrying posture of packed seed 8409):
+    /// a 50 mm can (its flank 24 degrees off where the coupled fingers' inner
+    /// edges meet it) and a lying ellipsoid across its narrow side stay held
+    /// with nothing on the outer sensors; a 34 mm can (36 degrees), and a 40
+    /// mm can (30 degrees) on some turns, slide in the wedge between the
+    /// coupled fingers until one reads the can on its outer sensor, where a
+    /// pinch holds it; a 26 mm can (50 degrees) is not even gripped (the
+    /// thumb pushes it between them), nor the ellipsoid across its long side
+    /// (its narrow end slips between them), which a pinch holds.
+    #[test]
+    fn the_coupled_fingers_hold_what_they_bear_on_and_lose_what_slips_between_them() {
+        // (held after the close, held after the turn, the largest outer reading).
+        let grip = |scene: &str, layout: Layout, aperture: f64, yaw: f64| {
+            let mut p = world(scene, &far()).expect("world");
+            p.teleport_hand(&tool_down(Vec3::new(0.0, 0.0, 0.30), yaw));
+            p.set_layout(layout, aperture);
+            let _ = p.advance(&tool_down(Vec3::new(0.0, 0.0, 0.2), yaw), 1.0);
+            let _ = p.close(5.0);
+            let gripped = p.held().is_some();
+            let mut outer = 0.0f64;
+            for k in 1..=20 {
+                let c = p.advance(
+                    &tool_down(Vec3::new(0.0, 0.0, 0.2 + 0.01 * f64::from(k)), yaw),
+                    0.05,
+                );
+                outer = c.touch.outer.iter().copied().fold(outer, f64::max);
+            }
+            let turn = 178.5f64.to_radians();
+            let d = trapezoid_durations(&[turn / 50.0; 50], 1.0, 4.0);
+            for (k, dt) in (1u32..).zip(&d) {
+                let c = p.advance(
+                    &tool_down(Vec3::new(0.0, 0.0, 0.4), yaw + turn * f64::from(k) / 50.0),
+                    *dt,
+                );
+                outer = c.touch.outer.iter().copied().fold(outer, f64::max);
+            }
+            (gripped, p.held().is_some(), outer)
+        };
+        let can = |r: f64| {
+            format!(
+                "objects:\n  - {{name: c, shape: cylinder, size: [{r}, {r}, 0.04], x: 0.0, y: 0.0}}\n"
+            )
+        };
+        let ellipsoid = "objects:\n  - {name: e, shape: ellipsoid, size: [0.0161, 0.03, 0.0162], x: 0.0, y: 0.0}\n";
+        let quarter_turn = std::f64::consts::FRAC_PI_2;
+        let holds = |(gripped, held, outer): (bool, bool, f64)| gripped && held && outer < 0.5;
+        for yaw in [0.0, 0.4, 1.0, 2.0] {
+            let g = grip(&can(0.025), Layout::Cylindrical, 0.07, yaw);
+            assert!(holds(g), "50 mm can, yaw {yaw}: {g:?}");
+            let (gripped, _, outer) = grip(&can(0.017), Layout::Cylindrical, 0.06, yaw);
+            assert!(
+                gripped && outer > 5.0,
+                "34 mm can, yaw {yaw}: gripped {gripped}, outer {outer} N"
+            );
+            let g = grip(&can(0.017), Layout::Pinch, 0.06, yaw);
+            assert!(holds(g), "34 mm can, pinch, yaw {yaw}: {g:?}");
+            assert!(
+                !grip(&can(0.013), Layout::Cylindrical, 0.06, yaw).0,
+                "26 mm can, yaw {yaw}"
+            );
+        }
+        // A 40 mm can (30 degrees) holds through some turns, not all.
+        let (gripped, _, outer) = grip(&can(0.020), Layout::Cylindrical, 0.06, 0.4);
+        assert!(
+            gripped && outer > 5.0,
+            "40 mm can: gripped {gripped}, outer {outer} N"
+        );
+        // The tool y (the closing direction) along the world x at yaw pi/2:
+        // across the ellipsoid's 32 mm; at yaw 0 along its 60 mm.
+        assert!(holds(grip(
+            ellipsoid,
+            Layout::Cylindrical,
+            0.06,
+            quarter_turn
+        )));
+        assert!(!grip(ellipsoid, Layout::Cylindrical, 0.09, 0.0).0);
+        assert!(holds(grip(ellipsoid, Layout::Pinch, 0.08, 0.0)));
+    }
+
     /// A link of the arm swept through a box: the contact is the arm's
     /// (not the hand's), and the box is pushed.
     #[test]
