@@ -4,6 +4,7 @@ an ungraspable object left with its reason, a disturbance detected and
 recovered from, and bad goals refused."""
 import json
 import math
+import re
 import time
 
 import pytest
@@ -178,7 +179,7 @@ def test_a_plan_out_of_the_arms_reach_is_no_attempt_and_is_planned_again_from_th
     assert "unreachable" not in outcomes, outcomes
     assert r.attempts == len(outcomes) == 7 and r.objects_removed == 7, (r, outcomes)
     # The refused object was then taken from the top.
-    first = refused[0].split(" ")[1]
+    first = re.match(r"not attempted: object (\d+) of scene", refused[0]).group(1)
     assert any(str(a["object_id"]) == first and a["grasp"].endswith("top") and a["outcome"] == "succeeded"
                for a in report["attempts"]), report["attempts"]
     assert "## Plans out of the hand arm's reach (not attempted)" in (tmp_path / "report.md").read_text()

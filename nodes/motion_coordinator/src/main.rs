@@ -1221,6 +1221,20 @@ async fn safe_first(
     }
 }
 
+/// Logs `note`, sends it to the retrieval's client as `feedback` and returns
+/// it for the report (a look again, a look higher, a plan out of reach).
+async fn tell_note(
+    server: &ActionServerOf<RetrieveObjects>,
+    executing: &ros2_client::action::ExecutingGoalHandle<RetrieveObjectsGoal>,
+    shared: &Shared,
+    note: String,
+    feedback: RetrieveObjectsFeedback,
+) -> String {
+    info!(shared.logger, "{note}");
+    let _ = server.publish_feedback(executing.clone(), feedback).await;
+    note
+}
+
 #[allow(clippy::too_many_lines)]
 /// Executes `plan` (made from `scene`) with each motion phase sent to the
 /// retrieval's client as the feedback `feedback` makes of it.
@@ -1553,14 +1567,10 @@ async fn retrieve(
                 heights[1] * 1e3,
                 want * 1e3
             );
-            info!(shared.logger, "{note}");
-            let _ = server
-                .publish_feedback(
-                    executing.clone(),
-                    fb("looking higher", &result, 0, note.clone()),
-                )
-                .await;
-            report.looks.push(note);
+            let feedback = fb("looking higher", &result, 0, note.clone());
+            report
+                .looks
+                .push(tell_note(server, executing, shared, note, feedback).await);
             scan_goal.imaging_height = want;
         }
         // Look again where the scan cut an object off: the region grows to
@@ -1584,14 +1594,10 @@ async fn retrieve(
                     g.x,
                     g.y
                 );
-                info!(shared.logger, "{note}");
-                let _ = server
-                    .publish_feedback(
-                        executing.clone(),
-                        fb("looking again", &result, 0, note.clone()),
-                    )
-                    .await;
-                report.looks.push(note);
+                let feedback = fb("looking again", &result, 0, note.clone());
+                report
+                    .looks
+                    .push(tell_note(server, executing, shared, note, feedback).await);
                 area = g;
                 scan_goal = ScanRegionGoal {
                     imaging_height: scan_goal.imaging_height,
@@ -1768,7 +1774,7 @@ async fn retrieve(
                 );
             let lateral = plan.approach == GraspPlan::APPROACH_LATERAL;
             let note = format!(
-                "object {} of scene {} ({}): {why}; {}",
+                "not attempted: object {} of scene {} ({}): {why}; {}",
                 plan.object_id,
                 plan.set_id,
                 grasp_name(&plan),
@@ -1778,14 +1784,10 @@ async fn retrieve(
                     "left as out of reach"
                 }
             );
-            info!(shared.logger, "not attempted: {note}");
-            let _ = server
-                .publish_feedback(
-                    executing.clone(),
-                    fb("planning", &result, plan.object_id, note.clone()),
-                )
-                .await;
-            report.out_of_reach.push(note);
+            let feedback = fb("planning", &result, plan.object_id, note.clone());
+            report
+                .out_of_reach
+                .push(tell_note(server, executing, shared, note, feedback).await);
             if lateral {
                 top_only_at.push(at);
             } else {
