@@ -1713,14 +1713,23 @@ async fn retrieve(
             // planner's first reason; regions culled as too small listed too.
             // An object's own reason (too large, seen only in part, out of
             // reach) before a collision with a neighbour.
+            // The object's own reason (too large, seen only in part, out of
+            // reach) first, then a neighbour in its fingers' way, then a
+            // cylindrical grasp's coupled fingers that would not bear on it.
+            let rank = |why: &str| {
+                if why.starts_with("the coupled fingers would not bear") {
+                    0
+                } else if why.starts_with("finger boxes collide") {
+                    1
+                } else {
+                    2
+                }
+            };
             let mut left: Vec<(u32, String)> = Vec::new();
             for r in &plan.rejected {
-                let own = !r.reason.starts_with("finger boxes collide");
                 match left.iter_mut().find(|(id, _)| *id == r.object_id) {
                     None => left.push((r.object_id, r.reason.clone())),
-                    Some(l) if own && l.1.starts_with("finger boxes collide") => {
-                        l.1.clone_from(&r.reason)
-                    }
+                    Some(l) if rank(&r.reason) > rank(&l.1) => l.1.clone_from(&r.reason),
                     Some(_) => {}
                 }
             }
