@@ -1221,6 +1221,31 @@ async fn safe_first(
     }
 }
 
+/// Remembers where `plan`'s object stands (its fitted centre in `scene`, else
+/// the grasp's position) as out of the hand arm's reach for that approach: a
+/// lateral approach falls back to the object's top grasps (`top_only_at`);
+/// out of reach from the top too, the object is left as out of reach.
+fn remember_out_of_reach(
+    plan: &GraspPlan,
+    scene: &SceneObjects,
+    top_only_at: &mut Vec<(f64, f64)>,
+    unreachable_at: &mut Vec<(f64, f64)>,
+) {
+    let at = scene
+        .objects
+        .iter()
+        .find(|o| o.id == plan.object_id)
+        .map_or(
+            (plan.grasp_pose.position.x, plan.grasp_pose.position.y),
+            |o| (o.x, o.y),
+        );
+    if plan.approach == GraspPlan::APPROACH_LATERAL {
+        top_only_at.push(at);
+    } else {
+        unreachable_at.push(at);
+    }
+}
+
 /// Logs `note`, sends it to the retrieval's client as `feedback` and returns
 /// it for the report (a look again, a look higher, a plan out of reach).
 async fn tell_note(
@@ -1773,14 +1798,6 @@ async fn retrieve(
         if let Err(QueueError::Unreachable(why)) =
             motion_queue(&plan, drop, &hand_arm(&p.hand_arm_base), &p)
         {
-            let at = scene
-                .objects
-                .iter()
-                .find(|o| o.id == plan.object_id)
-                .map_or(
-                    (plan.grasp_pose.position.x, plan.grasp_pose.position.y),
-                    |o| (o.x, o.y),
-                );
             let lateral = plan.approach == GraspPlan::APPROACH_LATERAL;
             let note = format!(
                 "not attempted: object {} of scene {} ({}): {why}; {}",
@@ -1797,11 +1814,7 @@ async fn retrieve(
             report
                 .out_of_reach
                 .push(tell_note(server, executing, shared, note, feedback).await);
-            if lateral {
-                top_only_at.push(at);
-            } else {
-                unreachable_at.push(at);
-            }
+            remember_out_of_reach(&plan, &scene, &mut top_only_at, &mut unreachable_at);
             carried = Some(scene);
             continue;
         }
@@ -1885,20 +1898,7 @@ async fn retrieve(
                     .await;
             }
             ExecuteGraspResult::OUTCOME_UNREACHABLE => {
-                let g = iso_from_pose(&plan.grasp_pose);
-                let at = scene
-                    .objects
-                    .iter()
-                    .find(|o| o.id == plan.object_id)
-                    .map_or((g.translation.x, g.translation.y), |o| (o.x, o.y));
-                // A lateral approach out of reach falls back to the top
-                // grasps of the same object; out of reach from the top too,
-                // the object is left as out of reach.
-                if plan.approach == GraspPlan::APPROACH_LATERAL {
-                    top_only_at.push(at);
-                } else {
-                    unreachable_at.push(at);
-                }
+                remember_out_of_reach(&plan, &scene, &mut top_only_at, &mut unreachable_at);
             }
             _ => {
                 failures_in_a_row += 1;

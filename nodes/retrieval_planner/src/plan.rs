@@ -604,23 +604,31 @@ fn plan_pass(
             if p.tight_clearance > 0.0 && p.tight_clearance < p.hand.clearance {
                 openings.push(p.tight_clearance);
             }
-            let tries: Vec<(f64, Rot3)> = openings
+            let tries: Vec<(f64, usize)> = openings
                 .iter()
-                .flat_map(|&c| orientations.iter().map(move |r| (c, *r)))
+                .flat_map(|&c| (0..orientations.len()).map(move |k| (c, k)))
                 .collect();
+            // Beyond the paper: in a cylindrical grasp the coupled fingers
+            // must meet the object's sides, not pass beside a narrow one or
+            // slide off a slanted one (the thumb would push it between them);
+            // per orientation, whatever the opening.
+            let bears: Vec<bool> = if types.contains(&GraspType::Cylindrical) {
+                orientations
+                    .iter()
+                    .map(|r| crate::collision::coupled_fingers_bear(&f, r, &p.hand))
+                    .collect()
+            } else {
+                vec![true; orientations.len()]
+            };
             for (stab, t) in ranked {
                 let mut found = None;
                 let mut blocker = None;
-                for (opening, rot) in &tries {
-                    // Beyond the paper: the coupled fingers must meet the
-                    // object's sides, not pass beside a narrow one or slide
-                    // off a slanted one (the thumb would push it between them).
-                    if t == GraspType::Cylindrical
-                        && !crate::collision::coupled_fingers_bear(&f, rot, &p.hand)
-                    {
+                for &(opening, k) in &tries {
+                    if t == GraspType::Cylindrical && !bears[k] {
                         continue;
                     }
-                    let boxes = finger_boxes(&f, t, rot, &p.hand, *opening);
+                    let rot = &orientations[k];
+                    let boxes = finger_boxes(&f, t, rot, &p.hand, opening);
                     let blocking = if p.collision_screening {
                         items
                             .iter()
@@ -632,7 +640,7 @@ fn plan_pass(
                     match blocking {
                         Some((_, it)) => blocker = Some(it.obj.id),
                         None => {
-                            found = Some((*rot, boxes, *opening));
+                            found = Some((*rot, boxes, opening));
                             break;
                         }
                     }
