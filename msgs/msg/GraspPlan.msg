@@ -27,7 +27,7 @@ uint8 grasp_type
 uint8 approach
 geometry_msgs/Pose pre_grasp_pose   # wrist pose before enclosure, backed off along the tool's -z
 geometry_msgs/Pose grasp_pose       # wrist pose at enclosure
-geometry_msgs/Pose lift_pose        # wrist pose after lifting to the transport height
+geometry_msgs/Pose lift_pose        # wrist pose after lifting to the transport height; an offset from grasp_pose in x, y (a draw-away from a neighbour the object touches) is made within the first 3 mm of the rise
 HandPreshape preshape
 float64 transport_height         # wrist height for transport above the plane, metres
 float64 stability                # the chosen grasp's stability score (higher is more stable)

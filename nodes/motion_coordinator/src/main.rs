@@ -1736,13 +1736,14 @@ async fn retrieve(
         if !plan.graspable {
             // The final scan's word: each object left once, with the
             // planner's first reason; regions culled as too small listed too.
-            // An object's own reason (too large, seen only in part, out of
-            // reach) before a collision with a neighbour.
             // The object's own reason (too large, seen only in part, out of
             // reach) first, then a neighbour in its fingers' way, then a
-            // cylindrical grasp's coupled fingers that would not bear on it.
+            // cylindrical grasp's coupled fingers that would not bear on it
+            // or a spherical grasp's fingers that would not meet it together.
             let rank = |why: &str| {
-                if why.starts_with("the coupled fingers would not bear") {
+                if why.starts_with("the coupled fingers would not bear")
+                    || why.starts_with("the three fingers would not meet it together")
+                {
                     0
                 } else if why.starts_with("finger boxes collide") {
                     1

@@ -122,15 +122,25 @@ pub fn motion_queue(
         nalgebra::Translation3::new(pre_grasp.translation.x, pre_grasp.translation.y, high),
         pre_grasp.rotation,
     );
-    let lines: [(&str, &Iso3, &Iso3); 5] = [
+    // The lift's horizontal offset (the planner's draw-away from a neighbour
+    // the object touches) is made as the object leaves the table, within
+    // `DRAW_AWAY_RISE`; then straight up.
+    let drawn = drawn_away(&grasp, &lift);
+    let lines: [(&str, &Iso3, &Iso3); 6] = [
         ("approach", &above_pre, &pre_grasp),
         ("enclosure", &pre_grasp, &grasp),
-        ("lift", &grasp, &lift),
+        ("lift", &grasp, &drawn),
+        ("lift", &drawn, &lift),
         ("transport", &turned, &above_drop),
         ("descent to the drop-off", &above_drop, &drop),
     ];
     check_lines(&lines, arm, p)?;
-    Ok(vec![
+    let lift_lines = if drawn == grasp {
+        vec![(grasp, lift)]
+    } else {
+        vec![(grasp, drawn), (drawn, lift)]
+    };
+    Ok([
         Step::Preshape {
             aperture: pre,
             spread: plan.preshape.spread,
@@ -153,14 +163,17 @@ pub fn motion_queue(
             holding: false,
         },
         Step::Close,
-        Step::Line {
-            phase: "lift",
-            from: grasp,
-            to: lift,
-            speed: p.approach_speed,
-            guarded: true,
-            holding: true,
-        },
+    ]
+    .into_iter()
+    .chain(lift_lines.into_iter().map(|(from, to)| Step::Line {
+        phase: "lift",
+        from,
+        to,
+        speed: p.approach_speed,
+        guarded: true,
+        holding: true,
+    }))
+    .chain([
         Step::Line {
             phase: "transport",
             from: turned,
@@ -180,6 +193,24 @@ pub fn motion_queue(
         Step::Open,
         Step::Retreat,
     ])
+    .collect())
+}
+
+/// Height, metres, within which a lift's horizontal offset (a draw-away) is
+/// made as the object leaves the table.
+pub const DRAW_AWAY_RISE: f64 = 0.003;
+
+/// Where a lift from `grasp` to `lift` ends its draw-away: `lift`'s
+/// horizontal offset from `grasp` made `DRAW_AWAY_RISE` up (at most as high
+/// as `lift`), in `grasp`'s rotation; `grasp` itself when `lift` stands
+/// straight above it (within 0.1 mm).
+pub fn drawn_away(grasp: &Iso3, lift: &Iso3) -> Iso3 {
+    let (g, l) = (grasp.translation.vector, lift.translation.vector);
+    if (l - g).xy().norm() <= 1e-4 {
+        return *grasp;
+    }
+    let z = g.z + DRAW_AWAY_RISE.min((l.z - g.z).max(0.0));
+    Iso3::from_parts(nalgebra::Translation3::new(l.x, l.y, z), grasp.rotation)
 }
 
 /// The plan's three poses (named `names` in the reasons) checked finite,
@@ -413,6 +444,41 @@ mod tests {
                 ..
             }
         ));
+    }
+
+    #[test]
+    fn a_lift_drawn_away_makes_its_offset_as_the_object_leaves_the_table_then_rises() {
+        let p = crate::Params::default();
+        let arm = hand_arm(&p.hand_arm_base);
+        let drop = Vec3::new(p.drop_off[0], p.drop_off[1], p.drop_off[2]);
+        let mut drawn = plan(0.05, 0.0);
+        drawn.lift_pose = pose_from_iso(&tool_down(Vec3::new(0.048, 0.0, 0.35), 0.3));
+        let q = motion_queue(&drawn, drop, &arm, &p).expect("reachable");
+        let lifts: Vec<(Iso3, Iso3)> = q
+            .iter()
+            .filter_map(|s| match s {
+                Step::Line {
+                    phase: "lift",
+                    from,
+                    to,
+                    holding: true,
+                    guarded: true,
+                    ..
+                } => Some((*from, *to)),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(lifts.len(), 2, "the draw-away, then straight up");
+        let (a, b) = (lifts[0].1.translation.vector, lifts[1].1.translation.vector);
+        assert!(
+            (a - Vec3::new(0.048, 0.0, 0.2 + DRAW_AWAY_RISE)).norm() < 1e-12,
+            "{a}"
+        );
+        assert!((b - Vec3::new(0.048, 0.0, 0.35)).norm() < 1e-12, "{b}");
+        assert_eq!(lifts[0].0, iso_from_pose(&drawn.grasp_pose));
+        // A lift straight above the grasp stays one line.
+        let q = motion_queue(&plan(0.05, 0.0), drop, &arm, &p).expect("reachable");
+        assert_eq!(q.iter().filter(|s| s.phase() == "lift").count(), 1);
     }
 
     #[test]

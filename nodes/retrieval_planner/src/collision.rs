@@ -304,6 +304,16 @@ pub const MAX_BEARING_TILT_DEG: f64 = 25.0;
 /// outward normal there and `out`, radians, or `None` when the face passes
 /// beside the outline without meeting it.
 pub fn bearing_tilt(f: &ObjectFrame, out: Vec2, lateral: f64, width: f64) -> Option<f64> {
+    let (_, n) = first_contact(f, out, lateral, width)?;
+    let n = n.try_normalize(1e-12)?;
+    Some(n.dot(&out).clamp(-1.0, 1.0).acos())
+}
+
+/// Where a finger face as in [`bearing_tilt`] first meets the mid-section
+/// outline: its reach along `out` from the object's centre, metres, and the
+/// outline's outward normal there (not normalised); `None` when the face
+/// passes beside it.
+fn first_contact(f: &ObjectFrame, out: Vec2, lateral: f64, width: f64) -> Option<(f64, Vec2)> {
     let (minor, major, major_dir) = f.horizontal;
     let minor_dir = Vec2::new(-major_dir.y, major_dir.x);
     let side = Vec2::new(-out.y, out.x);
@@ -332,9 +342,42 @@ pub fn bearing_tilt(f: &ObjectFrame, out: Vec2, lateral: f64, width: f64) -> Opt
             best = Some((reach, major_dir * gx + minor_dir * gy));
         }
     }
-    let (_, n) = best?;
-    let n = n.try_normalize(1e-12)?;
-    Some(n.dot(&out).clamp(-1.0, 1.0).acos())
+    best
+}
+
+/// Largest difference, metres, between the reaches at which the three
+/// fingers of a spherical top grasp meet an object (see
+/// [`spherical_reach_spread`]) for the grasp to be offered: the fingers
+/// close together from one opening, so the first to touch shoves the object
+/// until the others meet it, by about two thirds of this.
+pub const MAX_SPHERICAL_REACH_SPREAD: f64 = 0.0015;
+
+/// How far apart, metres, the three fingers of a spherical top grasp with
+/// hand rotation `rot` meet the fitted mid-section outline, measured from
+/// the hand's axis through the fitted centre: the largest reach less the
+/// smallest. The fingers close radially at 120 degrees, the first along
+/// -tool y (as in `finger_boxes`). 0 on a circle; on an ellipse of semi-axes
+/// a and b at least about 0.75 (a - b); on a box some millimetres, where
+/// two fingers meet its corners. `None` when a finger
+/// passes beside it.
+pub fn spherical_reach_spread(
+    f: &ObjectFrame,
+    rot: &retrieval_geometry::Rot3,
+    hand: &HandModel,
+) -> Option<f64> {
+    let (tx, ty) = plane_axes(rot);
+    let mut reach = Vec::with_capacity(3);
+    for k in 0..3 {
+        let a = f64::from(k) * 2.0 * std::f64::consts::PI / 3.0;
+        let out = tx * a.sin() + ty * (-a.cos());
+        reach.push(first_contact(f, out, 0.0, hand.finger_width)?.0);
+    }
+    let (lo, hi) = reach
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| {
+            (lo.min(*r), hi.max(*r))
+        });
+    Some(hi - lo)
 }
 
 /// Whether the coupled fingers of a cylindrical top grasp with hand
@@ -516,6 +559,37 @@ mod tests {
         let across = top_orientations(&brick)[0];
         assert!(coupled_fingers_bear(&brick, &across, &hand));
         assert!(coupled_fingers_bear(&brick, &(across * quarter), &hand));
+    }
+
+    #[test]
+    fn the_spherical_fingers_meet_a_can_together_but_an_ellipse_or_a_box_apart() {
+        let hand = HandModel::default();
+        let spread = |f: &ObjectFrame| {
+            let pair = top_orientations(f);
+            let quarter = retrieval_geometry::Rot3::from_axis_angle(
+                &Vec3::z_axis(),
+                std::f64::consts::FRAC_PI_2,
+            );
+            [pair[0], pair[1], pair[0] * quarter, pair[1] * quarter]
+                .iter()
+                .map(|r| spherical_reach_spread(f, r, &hand).expect("meets it"))
+                .fold(f64::INFINITY, f64::min)
+        };
+        // A can: together, in every orientation.
+        let can = upright(0.025, 0.025, 0.1, 1.0);
+        assert!(spread(&can) < 1e-4, "{}", spread(&can));
+        // Ellipses: three quarters of (a - b) at best, within the limit at
+        // 25 x 23.5 mm, past it at 25 x 22 (the 8503 ellipsoid, 29.2 x 23.4
+        // mm, was shoved 2.6 mm into its neighbour).
+        let near = spread(&upright(0.025, 0.0235, 1.0, 1.0));
+        assert!((near - 0.75 * 0.0015).abs() < 2e-4, "{near}");
+        assert!(near <= MAX_SPHERICAL_REACH_SPREAD);
+        assert!(spread(&upright(0.025, 0.022, 1.0, 1.0)) > MAX_SPHERICAL_REACH_SPREAD);
+        assert!(spread(&upright(0.0292, 0.0234, 1.0, 1.0)) > 0.004);
+        // A square box: one finger on a face, two on corners, 9 mm further
+        // out (25 (sin 60 + cos 60) - 25).
+        let square = spread(&upright(0.025, 0.025, 0.1, 0.1));
+        assert!((square - 0.009).abs() < 0.0015, "{square}");
     }
 
     #[test]

@@ -91,7 +91,7 @@ fn plan(
     }
     let summary = match &out.chosen {
         Some(c) => format!(
-            "object {}: {:?} grasp from the {}, the wrist at ({:.4}, {:.4}, {:.4}) m turned {:.1} deg about z, opening {:.1} mm for {:.1} mm, stratum {}, group {}, hull layer {}, transport at {:.3} m ({} candidates turned down)",
+            "object {}: {:?} grasp from the {}, the wrist at ({:.4}, {:.4}, {:.4}) m turned {:.1} deg about z, opening {:.1} mm for {:.1} mm, stratum {}, group {}, hull layer {}, transport at {:.3} m{} ({} candidates turned down)",
             c.object_id,
             c.grasp,
             if c.approach == retrieval_planner::Approach::Top {
@@ -109,6 +109,19 @@ fn plan(
             c.group,
             c.hull_layer,
             c.transport_height,
+            {
+                let away = (c.lift.translation.vector - c.grasp_pose.translation.vector).xy();
+                if away.norm() > 1e-4 {
+                    format!(
+                        ", drawn away {:.1} mm towards ({:.2}, {:.2}) as it leaves the table",
+                        away.norm() * 1e3,
+                        away.x / away.norm(),
+                        away.y / away.norm()
+                    )
+                } else {
+                    String::new()
+                }
+            },
             out.rejected.len()
         ),
         None if out.rejected.is_empty() => {

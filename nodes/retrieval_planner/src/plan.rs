@@ -620,11 +620,28 @@ fn plan_pass(
             } else {
                 vec![true; orientations.len()]
             };
+            // Beyond the paper: a spherical grasp only where its three
+            // fingers meet the object together (a round section); else the
+            // first to touch shoves it into what stands beside it, and a box
+            // met on two corners slides out between them when lifted.
+            let together: Vec<bool> = if types.contains(&GraspType::Spherical) {
+                orientations
+                    .iter()
+                    .map(|r| {
+                        crate::collision::spherical_reach_spread(&f, r, &p.hand)
+                            .is_some_and(|d| d <= crate::collision::MAX_SPHERICAL_REACH_SPREAD)
+                    })
+                    .collect()
+            } else {
+                vec![true; orientations.len()]
+            };
             for (stab, t) in ranked {
                 let mut found = None;
                 let mut blocker = None;
                 for &(opening, k) in &tries {
-                    if t == GraspType::Cylindrical && !bears[k] {
+                    if (t == GraspType::Cylindrical && !bears[k])
+                        || (t == GraspType::Spherical && !together[k])
+                    {
                         continue;
                     }
                     let rot = &orientations[k];
@@ -648,6 +665,10 @@ fn plan_pass(
                 let Some((rot, boxes, opening)) = found else {
                     let reason = match blocker {
                         Some(b) => format!("finger boxes collide with object {b}"),
+                        None if t == GraspType::Spherical => format!(
+                            "the three fingers would not meet it together (more than {:.1} mm apart: not round enough)",
+                            crate::collision::MAX_SPHERICAL_REACH_SPREAD * 1e3
+                        ),
                         None => format!(
                             "the coupled fingers would not bear on its sides (more than {:.0} degrees off their closing direction, or beside it)",
                             crate::collision::MAX_BEARING_TILT_DEG
@@ -663,7 +684,12 @@ fn plan_pass(
                 };
                 let q = nalgebra::UnitQuaternion::from_rotation_matrix(&rot);
                 let (pre, g) = (top_pre, top_grasp);
-                let lift = Vec3::new(g.x, g.y, transport_height);
+                let away = if p.collision_screening {
+                    draw_away(items, i, &boxes)
+                } else {
+                    Vec2::zeros()
+                };
+                let lift = Vec3::new(g.x + away.x, g.y + away.y, transport_height);
                 let aperture = match t {
                     // The three fingers at 120 degrees may stand where the
                     // footprint reaches farthest (a box's corners).
@@ -695,8 +721,13 @@ fn plan_pass(
 /// paper's test), and, for a fitted upright neighbour, its true
 /// cross-section; both grown by the neighbour's margin.
 pub(crate) fn reaches(b: &Box2, it: &Item) -> bool {
+    reaches_by(b, it, it.margin)
+}
+
+/// [`reaches`] with the neighbour grown by `margin` instead of its own.
+fn reaches_by(b: &Box2, it: &Item, margin: f64) -> bool {
     let grown = Box2 {
-        half: it.footprint.half.add_scalar(it.margin),
+        half: it.footprint.half.add_scalar(margin),
         ..it.footprint
     };
     if !b.overlaps(&grown) {
@@ -704,10 +735,84 @@ pub(crate) fn reaches(b: &Box2, it: &Item) -> bool {
     }
     match &it.frame {
         Some(f) if it.obj.fitted && f.vertical_axis == 2 => {
-            crate::collision::box_reaches_superellipse(b, f, it.obj.params[10], it.margin)
+            crate::collision::box_reaches_superellipse(b, f, it.obj.params[10], margin)
         }
         _ => true,
     }
+}
+
+/// Gap, metres, between the fitted footprints under which a neighbour
+/// touches the target for the lift's draw-away ([`draw_away`]): the packed
+/// scenes' face-to-face objects stand 0.5 mm apart and a push leaves the row
+/// it moved touching, but the fits of two touching objects come out short
+/// of each other by up to 3.5 mm together (the segmentation's erosion and
+/// its split of touching regions take their common boundary; packed seed
+/// 8509 after a push).
+const TOUCH_GAP: f64 = 0.005;
+
+/// How far, metres, a top grasp's lift draws the object away from the
+/// neighbours it touches as it leaves the table, at most (then 1 mm if the
+/// fingers would reach something else there, else not at all).
+const DRAW_AWAY: f64 = 0.002;
+
+/// Beyond the paper: the horizontal draw-away of a top grasp's lift from the
+/// neighbours the target touches (its footprint grown by [`TOUCH_GAP`]
+/// reaches their fitted cross-sections), made as the object leaves the table.
+/// Lifted straight up, an object pressed against a neighbour (a row a push
+/// moved; packed seed 8509) drags along it for centimetres. The direction is
+/// the sum, over those neighbours, of the target's own axis (major or minor)
+/// that separates the two best, pointing away; zero when nothing touches,
+/// when touching neighbours stand on opposite sides, or when the finger and
+/// palm boxes (`boxes`) moved by it would reach any other object.
+fn draw_away(items: &[Item], i: usize, boxes: &[Box2]) -> Vec2 {
+    let target = &items[i];
+    let touch = Box2 {
+        half: target.footprint.half.add_scalar(TOUCH_GAP),
+        ..target.footprint
+    };
+    let ax = target.footprint.axis;
+    let axes = [ax, Vec2::new(-ax.y, ax.x)];
+    let mut sum = Vec2::zeros();
+    for (j, it) in items.iter().enumerate() {
+        if j == i || !reaches_by(&touch, it, 0.0) {
+            continue;
+        }
+        let d = target.footprint.centre - it.footprint.centre;
+        // The separating axis: the one along which the two footprints'
+        // projections overlap least (or stand farthest apart).
+        let reach = |b: &Box2, u: &Vec2| {
+            let (bx, by) = (b.axis, Vec2::new(-b.axis.y, b.axis.x));
+            b.half.x * bx.dot(u).abs() + b.half.y * by.dot(u).abs()
+        };
+        let Some(u) = axes.iter().max_by(|u, v| {
+            let sep =
+                |w: &Vec2| d.dot(w).abs() - reach(&target.footprint, w) - reach(&it.footprint, w);
+            sep(u).total_cmp(&sep(v))
+        }) else {
+            continue;
+        };
+        sum += u * d.dot(u).signum();
+    }
+    let Some(dir) = sum.try_normalize(1e-6) else {
+        return Vec2::zeros();
+    };
+    for dist in [DRAW_AWAY, DRAW_AWAY / 2.0] {
+        let shift = dir * dist;
+        let clear = boxes.iter().all(|b| {
+            let moved = Box2 {
+                centre: b.centre + shift,
+                ..*b
+            };
+            items
+                .iter()
+                .enumerate()
+                .all(|(j, it)| j == i || !reaches(&moved, it))
+        });
+        if clear {
+            return shift;
+        }
+    }
+    Vec2::zeros()
 }
 
 /// Least margin around a neighbour's fitted cross-section in the screening,

@@ -444,3 +444,72 @@ fn a_neighbour_whose_silhouette_is_wider_than_its_fit_is_kept_further_off() {
         c.aperture
     );
 }
+
+/// A box (32 x 44 mm) with a fitted neighbour of its shape `gap` off one
+/// narrow side: 0.5 mm as the packed scenes and a push leave them, more as
+/// the fits of touching objects come out.
+fn beside(gap: f64) -> Vec<PlannerObject> {
+    let fitted = |id: u32, x: f64| PlannerObject {
+        obstacle: None,
+        top_only: false,
+        id,
+        fitted: true,
+        params: [x, 0.0, 0.025, 0.0, 0.0, 0.0, 0.016, 0.022, 0.025, 0.2, 0.2],
+        bbox: (
+            Vec3::new(x - 0.016, -0.022, 0.0),
+            Vec3::new(x + 0.016, 0.022, 0.05),
+        ),
+    };
+    vec![fitted(1, 0.0), fitted(2, 0.032 + gap)]
+}
+
+#[test]
+fn a_box_touching_a_neighbour_is_drawn_away_from_it_as_it_leaves_the_table() {
+    let p = Params::default();
+    let offset = |objects: &[PlannerObject]| {
+        let out = plan_next(objects, 0.0, &wrist(), &p).expect("valid");
+        let c = out.chosen.expect("a grasp");
+        let at = objects
+            .iter()
+            .find(|o| o.id == c.object_id)
+            .expect("planned")
+            .params[0];
+        (
+            at,
+            (c.lift.translation.vector - c.grasp_pose.translation.vector).xy(),
+        )
+    };
+    // The box planned is drawn 2 mm away from the other, along the axis
+    // that separates them (x).
+    for gap in [0.0005, 0.004] {
+        let (at, away) = offset(&beside(gap));
+        let from_other = if at > 0.01 { 1.0 } else { -1.0 };
+        assert!(
+            (away - retrieval_geometry::Vec2::new(0.002 * from_other, 0.0)).norm() < 1e-9,
+            "gap {gap}, the box at {at}: {away}"
+        );
+    }
+    // 8 mm off, nothing touches it: straight up.
+    let (_, free) = offset(&beside(0.008));
+    assert!(free.norm() < 1e-12, "{free}");
+    let objects = beside(0.0005);
+    // Alone, straight up.
+    let (_, alone) = offset(&objects[..1]);
+    assert!(alone.norm() < 1e-12, "{alone}");
+    // Touched on both narrow sides, no way is away from both: straight up.
+    let (_, both) = offset(&boxed_in());
+    assert!(both.norm() < 1e-12, "{both}");
+    // Without the screening the planner knows no neighbours: straight up.
+    let unscreened = Params {
+        collision_screening: false,
+        ..Params::default()
+    };
+    let out = plan_next(&beside(0.0005), 0.0, &wrist(), &unscreened).expect("valid");
+    let c = out.chosen.expect("a grasp");
+    assert!(
+        (c.lift.translation.vector - c.grasp_pose.translation.vector)
+            .xy()
+            .norm()
+            < 1e-12
+    );
+}

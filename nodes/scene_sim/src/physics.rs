@@ -1300,6 +1300,97 @@ mod tests {
         assert!(holds(grip(ellipsoid, Layout::Pinch, 0.08, 0.0)));
     }
 
+    /// The physics under the planner's spherical rule
+    /// (`MAX_SPHERICAL_REACH_SPREAD`): three fingers closing together from
+    /// one opening leave a can where it stood, shove an ellipse by about two
+    /// thirds of how far apart they meet it, and hold a box met on two
+    /// corners so that it slides out between them as it is lifted; two
+    /// fingers across the box hold it still.
+    #[test]
+    fn three_fingers_closing_together_keep_a_can_still_and_shove_what_they_meet_apart() {
+        // (shift by the close, shift in the hand over a 60 mm lift), mm.
+        let grip = |shape: &str, a: f64, b: f64, layout: Layout, yaw: f64| {
+            let scene = format!(
+                "objects:\n  - {{name: o, shape: {shape}, size: [{a}, {b}, 0.03], x: 0.0, y: 0.0}}\n"
+            );
+            let mut p = world(&scene, &far()).expect("world");
+            let start = p.poses()[0].1.translation.vector;
+            p.teleport_hand(&tool_down(Vec3::new(0.0, 0.0, 0.28), yaw));
+            p.set_layout(layout, 0.075);
+            let _ = p.advance(&tool_down(Vec3::new(0.0, 0.0, 0.2), yaw), 1.0);
+            let _ = p.close(5.0);
+            let closed = p.poses()[0].1.translation.vector - start;
+            for k in 1..=24 {
+                let _ = p.advance(
+                    &tool_down(Vec3::new(0.0, 0.0, 0.2 + 0.0025 * f64::from(k)), yaw),
+                    0.05,
+                );
+            }
+            assert!(p.held().is_some(), "{shape} {a} x {b}: held");
+            let lifted = p.poses()[0].1.translation.vector - start;
+            (closed.xy().norm() * 1e3, lifted.xy().norm() * 1e3)
+        };
+        let quarter = std::f64::consts::FRAC_PI_2;
+        for yaw in [0.0, quarter] {
+            let (c, l) = grip("cylinder", 0.025, 0.025, Layout::Spherical, yaw);
+            assert!(c < 0.2 && l < 0.2, "can, yaw {yaw}: {c}, {l} mm");
+            // 25 x 20 mm: they meet it 3.9 to 4.5 mm apart.
+            let (c, l) = grip("ellipsoid", 0.025, 0.020, Layout::Spherical, yaw);
+            assert!(
+                (2.0..3.5).contains(&c) && (l - c).abs() < 0.3,
+                "ellipse, yaw {yaw}: {c}, {l} mm"
+            );
+            // 25 x 23 mm: 1.5 mm apart, about 1 mm.
+            let (c, _) = grip("ellipsoid", 0.025, 0.023, Layout::Spherical, yaw);
+            assert!((0.6..1.4).contains(&c), "near round, yaw {yaw}: {c} mm");
+        }
+        // A 54 x 48 mm box, one finger on its short end and two on the
+        // corners across: out between them.
+        let (_, l) = grip("box", 0.027, 0.024, Layout::Spherical, quarter);
+        assert!(l > 10.0, "box, spherical: {l} mm");
+        // Two fingers across its narrow side hold it within a millimetre.
+        for layout in [Layout::Pinch, Layout::Cylindrical] {
+            let (c, l) = grip("box", 0.027, 0.024, layout, 0.0);
+            assert!(c < 0.5 && l < 1.0, "box, {layout:?}: {c}, {l} mm");
+        }
+    }
+
+    /// The physics under the planner's draw-away (`draw_away`): a box
+    /// pressed against a neighbour, as a push left the pair on packed seed
+    /// 8509 (the poses after it), pinched and lifted straight up drags along
+    /// the neighbour's side; drawn 2 mm away within the first 3 mm of the
+    /// rise, it barely touches it.
+    #[test]
+    fn a_box_drawn_away_from_the_neighbour_it_touches_as_it_rises_does_not_drag_along_it() {
+        let scene = "objects:\n  - {name: o01, shape: box, size: [0.0225, 0.023, 0.0435], x: -0.027496, y: -0.106315, yaw: -0.627305}\n  - {name: o02, shape: rounded_block, size: [0.0229, 0.0298, 0.0363], x: 0.006062, y: -0.065429, yaw: -0.627308}\n";
+        let (x, y, yaw) = (-0.0275, -0.1063, 53.7f64.to_radians());
+        // The largest force between the carried box and the other.
+        let lift = |away: Vec3| {
+            let mut p = world(scene, &far()).expect("world");
+            p.teleport_hand(&tool_down(Vec3::new(x, y, 0.28), yaw));
+            p.set_layout(Layout::Pinch, 0.063);
+            let _ = p.advance(&tool_down(Vec3::new(x, y, 0.2), yaw), 1.0);
+            let _ = p.close(5.0);
+            assert_eq!(p.held(), Some(1));
+            let mut peak = 0.0f64;
+            for k in 1..=100 {
+                let h = 0.0005 * f64::from(k);
+                let at = Vec3::new(x, y, 0.2 + h) + away * (h / 0.003).min(1.0);
+                let c = p.advance(&tool_down(at, yaw), 0.01);
+                peak = c.carried.iter().map(|(_, f)| *f).fold(peak, f64::max);
+            }
+            assert_eq!(p.held(), Some(1));
+            peak
+        };
+        // The pair touches along o01's minor axis (+y of its frame).
+        let (s, c) = (-0.627305f64).sin_cos();
+        let from_o02 = Vec3::new(s, -c, 0.0);
+        let straight = lift(Vec3::zeros());
+        assert!(straight > 0.3, "straight up: {straight} N");
+        let drawn = lift(from_o02 * 0.002);
+        assert!(drawn < 0.1, "drawn away: {drawn} N");
+    }
+
     /// A link of the arm swept through a box: the contact is the arm's
     /// (not the hand's), and the box is pushed.
     #[test]
