@@ -36,6 +36,10 @@ retrieval_planner:
     # Opening of the fingers beyond the object's sides tried when the hand's
     # nominal clearance collides, metres (0 = not tried).
     tight_clearance: 0.004
+    # Largest difference between the reaches at which the three fingers
+    # of a spherical grasp meet the object for the grasp to be offered,
+    # metres (a large value: any, as the paper).
+    max_spherical_reach_spread: 0.0015
     # The PENN hand's geometry.
     hand:
       # Finger length from the palm to the fingertip, metres.

@@ -142,7 +142,7 @@ def test_one_benchmark_round_through_the_node_graph_writes_the_report(tmp_path, 
 def test_one_round_in_the_physical_world_clears_the_isolated_scene(tmp_path, domain_id):
     """`--world physical` (the default): the same round with rigid-body physics. Isolated seed 0 holds a rounded
     block (a cylindrical grasp once squeezed it out of the hand: its body had the mass of its inner
-    box) and boxes under spherical grasps (a fingertip once landed on a corner)."""
+    box) and boxes (a fingertip once landed on a corner under a spherical grasp, which boxes no longer get)."""
     out = tmp_path / "bench"
     r = subprocess.run([sys.executable, "-m", "retrieval_tools.clutter", "--world", "physical", "--families",
                         "isolated", "--ablations", "full", "--scenes", "1", "-o", str(out), "--domain-base",

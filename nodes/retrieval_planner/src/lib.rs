@@ -66,6 +66,10 @@ pub struct Params {
     /// Opening of the fingers beyond the object's sides tried when the
     /// hand's nominal `clearance` collides, metres (0 = not tried).
     pub tight_clearance: f64,
+    /// Largest difference between the reaches at which the three fingers
+    /// of a spherical grasp meet the object for the grasp to be offered,
+    /// metres (a large value: any, as the paper).
+    pub max_spherical_reach_spread: f64,
     /// The PENN hand's geometry.
     pub hand: HandModel,
     /// Pushes to singulate a boxed-in object (beyond the paper).
@@ -91,6 +95,7 @@ impl Default for Params {
             lateral_approaches: true,
             collision_screening: true,
             tight_clearance: 0.004,
+            max_spherical_reach_spread: collision::MAX_SPHERICAL_REACH_SPREAD,
             hand: HandModel::default(),
             push: push::PushParams::default(),
         }
@@ -130,6 +135,7 @@ impl NodeParams for Params {
             ("vertical_epsilon", Positive),
             ("ordering", OneOf(&["paper", "random"])),
             ("tight_clearance", AtLeast(0.0)),
+            ("max_spherical_reach_spread", AtLeast(0.0)),
         ]
     }
 }

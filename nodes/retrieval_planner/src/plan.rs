@@ -629,7 +629,7 @@ fn plan_pass(
                     .iter()
                     .map(|r| {
                         crate::collision::spherical_reach_spread(&f, r, &p.hand)
-                            .is_some_and(|d| d <= crate::collision::MAX_SPHERICAL_REACH_SPREAD)
+                            .is_some_and(|d| d <= p.max_spherical_reach_spread)
                     })
                     .collect()
             } else {
@@ -667,7 +667,7 @@ fn plan_pass(
                         Some(b) => format!("finger boxes collide with object {b}"),
                         None if t == GraspType::Spherical => format!(
                             "the three fingers would not meet it together (more than {:.1} mm apart: not round enough)",
-                            crate::collision::MAX_SPHERICAL_REACH_SPREAD * 1e3
+                            p.max_spherical_reach_spread * 1e3
                         ),
                         None => format!(
                             "the coupled fingers would not bear on its sides (more than {:.0} degrees off their closing direction, or beside it)",
