@@ -608,40 +608,32 @@ fn plan_pass(
                 .iter()
                 .flat_map(|&c| (0..orientations.len()).map(move |k| (c, k)))
                 .collect();
-            // Beyond the paper: in a cylindrical grasp the coupled fingers
-            // must meet the object's sides, not pass beside a narrow one or
-            // slide off a slanted one (the thumb would push it between them);
-            // per orientation, whatever the opening.
-            let bears: Vec<bool> = if types.contains(&GraspType::Cylindrical) {
-                orientations
-                    .iter()
-                    .map(|r| crate::collision::coupled_fingers_bear(&f, r, &p.hand))
-                    .collect()
-            } else {
-                vec![true; orientations.len()]
-            };
-            // Beyond the paper: a spherical grasp only where its three
-            // fingers meet the object together (a round section); else the
-            // first to touch shoves it into what stands beside it, and a box
-            // met on two corners slides out between them when lifted.
-            let together: Vec<bool> = if types.contains(&GraspType::Spherical) {
-                orientations
-                    .iter()
-                    .map(|r| {
-                        crate::collision::spherical_reach_spread(&f, r, &p.hand)
-                            .is_some_and(|d| d <= p.max_spherical_reach_spread)
-                    })
-                    .collect()
-            } else {
-                vec![true; orientations.len()]
-            };
             for (stab, t) in ranked {
+                // Beyond the paper: whether the grasp's fingers meet the
+                // object as they must, per orientation, whatever the opening.
+                // A cylindrical grasp's coupled fingers meet its sides, not
+                // pass beside a narrow one or slide off a slanted one (the
+                // thumb would push it between them); a spherical grasp's
+                // three fingers meet it together (a round section), else the
+                // first to touch shoves it into what stands beside it, and a
+                // box met on two corners slides out between them when lifted.
+                let offered: Vec<bool> = orientations
+                    .iter()
+                    .map(|r| match t {
+                        GraspType::Cylindrical => {
+                            crate::collision::coupled_fingers_bear(&f, r, &p.hand)
+                        }
+                        GraspType::Spherical => {
+                            crate::collision::spherical_reach_spread(&f, r, &p.hand)
+                                .is_some_and(|d| d <= p.max_spherical_reach_spread)
+                        }
+                        GraspType::Pinch => true,
+                    })
+                    .collect();
                 let mut found = None;
                 let mut blocker = None;
                 for &(opening, k) in &tries {
-                    if (t == GraspType::Cylindrical && !bears[k])
-                        || (t == GraspType::Spherical && !together[k])
-                    {
+                    if !offered[k] {
                         continue;
                     }
                     let rot = &orientations[k];
@@ -772,6 +764,11 @@ fn draw_away(items: &[Item], i: usize, boxes: &[Box2]) -> Vec2 {
     };
     let ax = target.footprint.axis;
     let axes = [ax, Vec2::new(-ax.y, ax.x)];
+    // A footprint's half extent along `u`.
+    let reach = |b: &Box2, u: &Vec2| {
+        let (bx, by) = (b.axis, Vec2::new(-b.axis.y, b.axis.x));
+        b.half.x * bx.dot(u).abs() + b.half.y * by.dot(u).abs()
+    };
     let mut sum = Vec2::zeros();
     for (j, it) in items.iter().enumerate() {
         if j == i || !reaches_by(&touch, it, 0.0) {
@@ -780,10 +777,6 @@ fn draw_away(items: &[Item], i: usize, boxes: &[Box2]) -> Vec2 {
         let d = target.footprint.centre - it.footprint.centre;
         // The separating axis: the one along which the two footprints'
         // projections overlap least (or stand farthest apart).
-        let reach = |b: &Box2, u: &Vec2| {
-            let (bx, by) = (b.axis, Vec2::new(-b.axis.y, b.axis.x));
-            b.half.x * bx.dot(u).abs() + b.half.y * by.dot(u).abs()
-        };
         let Some(u) = axes.iter().max_by(|u, v| {
             let sep =
                 |w: &Vec2| d.dot(w).abs() - reach(&target.footprint, w) - reach(&it.footprint, w);
