@@ -997,15 +997,9 @@ async fn follow_external_hand(sub: ros2_client::Subscription<JointState>, shared
 
 /// Switches the laser: on for a subscan (the frames' stamps), off with the
 /// count of frames it sent.
+/// Switches the laser and keeps the world on disk, under one lock (the
+/// file holds the instant the answer tells of).
 fn set_laser(shared: &Shared, req: &SetLaserRequest) -> SetLaserResponse {
-    let resp = switch_laser(shared, req);
-    if let Ok(w) = shared.world.lock() {
-        keep_world(shared, &w, false);
-    }
-    resp
-}
-
-fn switch_laser(shared: &Shared, req: &SetLaserRequest) -> SetLaserResponse {
     let Ok(mut w) = shared.world.lock() else {
         return SetLaserResponse {
             success: false,
@@ -1013,6 +1007,12 @@ fn switch_laser(shared: &Shared, req: &SetLaserRequest) -> SetLaserResponse {
             frames_published: 0,
         };
     };
+    let resp = switch_laser(&mut w, req);
+    keep_world(shared, &w, false);
+    resp
+}
+
+fn switch_laser(w: &mut World, req: &SetLaserRequest) -> SetLaserResponse {
     let before = w.laser.take();
     if req.on {
         w.laser = Some(Laser {

@@ -544,6 +544,16 @@ impl Physics {
         self.world.bodies.get(b.body).map(|b| b.mass())
     }
 
+    /// The normal force of each contact of object `id` with the table (0)
+    /// or another object, newtons.
+    pub fn contact_forces(&self, id: u32) -> Vec<(u32, f64)> {
+        self.objects
+            .iter()
+            .find(|b| b.id == id)
+            .map(|b| self.pair_forces(b.collider))
+            .unwrap_or_default()
+    }
+
     /// The held object.
     pub fn held(&self) -> Option<u32> {
         self.held
