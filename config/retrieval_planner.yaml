@@ -40,6 +40,13 @@ retrieval_planner:
     # of a spherical grasp meet the object for the grasp to be offered,
     # metres (a large value: any, as the paper).
     max_spherical_reach_spread: 0.0015
+    # Least depth a top grasp raised above the neighbours its fingers would
+    # reach at the usual depth still grips down the target's side, metres
+    # (0 = never raised; beyond the paper).
+    raised_grasp_depth: 0.02
+    # Height a raised grasp keeps its fingertips above the tops of the
+    # neighbours it passes over, metres.
+    raised_grasp_clearance: 0.005
     # The PENN hand's geometry.
     hand:
       # Finger length from the palm to the fingertip, metres.

@@ -227,14 +227,31 @@ pub fn finger_boxes(
     hand: &HandModel,
     opening: f64,
 ) -> Vec<Box2> {
+    finger_boxes_at(f, t, rot, hand, opening, top_palm(f, hand))
+}
+
+/// The palm's height in a top grasp: `clearance` above the object's top,
+/// or higher so that the fingertips stop `clearance` above the table (see
+/// `top_poses`).
+pub fn top_palm(f: &ObjectFrame, hand: &HandModel) -> f64 {
+    (f.top_z + hand.clearance).max(f.top_z - f.height + hand.clearance + hand.finger_length)
+}
+
+/// [`finger_boxes`] with the palm at height `palm` (a grasp raised above
+/// the neighbours: the fingers reach `finger_length` down from it).
+pub fn finger_boxes_at(
+    f: &ObjectFrame,
+    t: GraspType,
+    rot: &retrieval_geometry::Rot3,
+    hand: &HandModel,
+    opening: f64,
+    palm: f64,
+) -> Vec<Box2> {
     let (tx, ty) = plane_axes(rot);
     let c = Vec2::new(f.centre.x, f.centre.y);
     // The widths across and along the closing direction (minor and major
     // when the hand closes across the narrow side).
     let minor = half_width_along(f, ty);
-    // The fingertips stop `clearance` above the table (see `top_poses`).
-    let palm =
-        (f.top_z + hand.clearance).max(f.top_z - f.height + hand.clearance + hand.finger_length);
     let z = (palm - hand.finger_length, palm);
     // A finger sweeping radially along `dir`: inner face from `contact +
     // opening` (at most the hand's full opening) in to `contact`.

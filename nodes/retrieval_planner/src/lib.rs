@@ -70,6 +70,13 @@ pub struct Params {
     /// of a spherical grasp meet the object for the grasp to be offered,
     /// metres (a large value: any, as the paper).
     pub max_spherical_reach_spread: f64,
+    /// Least depth, metres, a top grasp raised above the neighbours its
+    /// fingers would reach at the usual depth still grips down the
+    /// target's side (0 = never raised; beyond the paper).
+    pub raised_grasp_depth: f64,
+    /// Height, metres, a raised grasp keeps its fingertips above the tops
+    /// of the neighbours it passes over.
+    pub raised_grasp_clearance: f64,
     /// The PENN hand's geometry.
     pub hand: HandModel,
     /// Pushes to singulate a boxed-in object (beyond the paper).
@@ -96,6 +103,8 @@ impl Default for Params {
             collision_screening: true,
             tight_clearance: 0.004,
             max_spherical_reach_spread: collision::MAX_SPHERICAL_REACH_SPREAD,
+            raised_grasp_depth: 0.02,
+            raised_grasp_clearance: 0.005,
             hand: HandModel::default(),
             push: push::PushParams::default(),
         }
@@ -136,6 +145,8 @@ impl NodeParams for Params {
             ("ordering", OneOf(&["paper", "random"])),
             ("tight_clearance", AtLeast(0.0)),
             ("max_spherical_reach_spread", AtLeast(0.0)),
+            ("raised_grasp_depth", AtLeast(0.0)),
+            ("raised_grasp_clearance", AtLeast(0.0)),
         ]
     }
 }

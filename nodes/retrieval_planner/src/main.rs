@@ -91,7 +91,7 @@ fn plan(
     }
     let summary = match &out.chosen {
         Some(c) => format!(
-            "object {}: {:?} grasp from the {}, the wrist at ({:.4}, {:.4}, {:.4}) m turned {:.1} deg about z, opening {:.1} mm for {:.1} mm, stratum {}, group {}, hull layer {}, transport at {:.3} m{} ({} candidates turned down)",
+            "object {}: {:?} grasp from the {}, the wrist at ({:.4}, {:.4}, {:.4}) m turned {:.1} deg about z, opening {:.1} mm for {:.1} mm{}, stratum {}, group {}, hull layer {}, transport at {:.3} m{} ({} candidates turned down)",
             c.object_id,
             c.grasp,
             if c.approach == retrieval_planner::Approach::Top {
@@ -105,6 +105,10 @@ fn plan(
             c.grasp_pose.rotation.euler_angles().2.to_degrees(),
             c.aperture * 1e3,
             c.closing_width * 1e3,
+            c.raised_depth.map_or(String::new(), |d| format!(
+                ", raised above its neighbours: gripped by its top {:.0} mm",
+                d * 1e3
+            )),
             c.stratum,
             c.group,
             c.hull_layer,

@@ -8,7 +8,7 @@
 use retrieval_geometry::{Iso3, Rot3, Vec2, Vec3};
 
 use crate::Params;
-use crate::collision::{Box2, finger_boxes, footprint};
+use crate::collision::{Box2, finger_boxes, finger_boxes_at, footprint};
 use crate::convex_hull::{hull_angles, onion_layers};
 use crate::grasp::{
     GraspType, grasp_types, least_wrist_rotation, spread, stability, top_orientations, top_poses,
@@ -84,6 +84,9 @@ pub struct Chosen {
     pub hull_angle: f64,
     /// The finger boxes of the chosen grasp (for markers and figures).
     pub finger_boxes: Vec<Box2>,
+    /// For a raised top grasp, how far down the target's side its fingers
+    /// reach from its top, metres (`None`: the usual depth).
+    pub raised_depth: Option<f64>,
 }
 
 /// The planner's answer: a chosen action or none, and every rejection.
@@ -438,6 +441,7 @@ fn plan_pass(
                     hull_layer: li,
                     hull_angle: angle,
                     finger_boxes: boxes,
+                    raised_depth: None,
                 };
             if lateral {
                 if li > 0 {
@@ -632,29 +636,47 @@ fn plan_pass(
                     .collect();
                 let mut found = None;
                 let mut blocker = None;
-                for &(opening, k) in &tries {
-                    if !offered[k] {
-                        continue;
-                    }
-                    let rot = &orientations[k];
-                    let boxes = finger_boxes(&f, t, rot, &p.hand, opening);
-                    let blocking = if p.collision_screening {
+                let blocking = |boxes: &[Box2]| {
+                    if p.collision_screening {
                         items
                             .iter()
                             .enumerate()
                             .find(|(j, it)| *j != i && boxes.iter().any(|b| reaches(b, it)))
+                            .map(|(_, it)| it)
                     } else {
                         None
-                    };
-                    match blocking {
-                        Some((_, it)) => blocker = Some(it.obj.id),
-                        None => {
-                            found = Some((*rot, boxes, opening));
-                            break;
+                    }
+                };
+                // Beyond the paper: when every try collides, the same tries
+                // raised above the neighbours they reach (see `raised_palm`).
+                'passes: for raise in [false, true] {
+                    for &(opening, k) in &tries {
+                        if !offered[k] {
+                            continue;
+                        }
+                        let rot = &orientations[k];
+                        let boxes = finger_boxes(&f, t, rot, &p.hand, opening);
+                        let (boxes, palm) = if raise {
+                            let Some(palm) = raised_palm(items, i, &f, &boxes, p) else {
+                                continue;
+                            };
+                            (
+                                finger_boxes_at(&f, t, rot, &p.hand, opening, palm),
+                                Some(palm),
+                            )
+                        } else {
+                            (boxes, None)
+                        };
+                        match blocking(&boxes) {
+                            Some(it) => blocker = Some(it.obj.id),
+                            None => {
+                                found = Some((*rot, boxes, opening, palm));
+                                break 'passes;
+                            }
                         }
                     }
                 }
-                let Some((rot, boxes, opening)) = found else {
+                let Some((rot, boxes, opening, raised)) = found else {
                     let reason = match blocker {
                         Some(b) => format!("finger boxes collide with object {b}"),
                         None if t == GraspType::Spherical => format!(
@@ -675,13 +697,24 @@ fn plan_pass(
                     continue;
                 };
                 let q = nalgebra::UnitQuaternion::from_rotation_matrix(&rot);
-                let (pre, g) = (top_pre, top_grasp);
+                let (pre, g, transport) = match raised {
+                    None => (top_pre, top_grasp, transport_height),
+                    Some(palm) => {
+                        let g = Vec3::new(top_grasp.x, top_grasp.y, palm + p.hand.palm_to_wrist);
+                        // Lifted so that the object's bottom, as low
+                        // below the wrist as at the grasp, clears all.
+                        let transport = transport_height
+                            .max(g.z + p.hand.clearance)
+                            .max(clear_all(g.z - plane_z));
+                        (top_pre + (g - top_grasp), g, transport)
+                    }
+                };
                 let away = if p.collision_screening {
                     draw_away(items, i, &boxes)
                 } else {
                     Vec2::zeros()
                 };
-                let lift = Vec3::new(g.x + away.x, g.y + away.y, transport_height);
+                let lift = Vec3::new(g.x + away.x, g.y + away.y, transport);
                 let aperture = match t {
                     // The three fingers at 120 degrees may stand where the
                     // footprint reaches farthest (a box's corners).
@@ -689,7 +722,7 @@ fn plan_pass(
                     _ => 2.0 * crate::collision::closing_half_width(&f, &rot),
                 } + 2.0 * opening;
                 let closing = aperture - 2.0 * opening;
-                outcome.chosen = Some(base(
+                let mut chosen = base(
                     t,
                     Approach::Top,
                     Iso3::from_parts(pre.into(), q),
@@ -699,7 +732,10 @@ fn plan_pass(
                     closing,
                     stab,
                     boxes,
-                ));
+                );
+                chosen.transport_height = transport;
+                chosen.raised_depth = raised.map(|palm| f.top_z - (palm - p.hand.finger_length));
+                outcome.chosen = Some(chosen);
                 outcome.rejected = rejected;
                 return outcome;
             }
@@ -707,6 +743,35 @@ fn plan_pass(
     }
     outcome.rejected = rejected;
     outcome
+}
+
+/// Beyond the paper: the palm's height for a top grasp of item `i` (frame
+/// `f`) raised above the neighbours its finger and palm boxes at the usual
+/// depth (`boxes`) reach: the fingertips `raised_grasp_clearance` above the
+/// highest of their tops. `None` when that leaves less than
+/// `raised_grasp_depth` of the target's side to grip, or the target is not
+/// an upright object with straight sides (its vertical squareness `e1` at
+/// most 0.5: a box, a cylinder, a rounded block; an ellipsoid's flank turns
+/// in towards its top, and fingers on it would slip up and off).
+fn raised_palm(
+    items: &[Item],
+    i: usize,
+    f: &crate::object_frame::ObjectFrame,
+    boxes: &[Box2],
+    p: &crate::Params,
+) -> Option<f64> {
+    if p.raised_grasp_depth <= 0.0 || f.vertical_axis != 2 || items[i].obj.params[9] > 0.5 {
+        return None;
+    }
+    let highest = items
+        .iter()
+        .enumerate()
+        .filter(|(j, it)| *j != i && boxes.iter().any(|b| reaches(b, it)))
+        .map(|(_, it)| it.footprint.z.1)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let tip = highest + p.raised_grasp_clearance;
+    (highest.is_finite() && f.top_z - tip >= p.raised_grasp_depth)
+        .then_some(tip + p.hand.finger_length)
 }
 
 /// Whether a finger box reaches a neighbour: its bounding rectangle (the

@@ -340,6 +340,7 @@ fn a_boxed_in_object_is_pinched_with_the_tight_opening_only() {
     let out = plan_next(&boxed_in(), 0.0, &wrist(), &p).expect("valid");
     let c = out.chosen.expect("a tight grasp");
     assert_eq!(c.object_id, 1);
+    assert_eq!(c.raised_depth, None, "at the usual depth");
     assert_eq!(
         c.grasp,
         GraspType::Pinch,
@@ -512,4 +513,105 @@ fn a_box_touching_a_neighbour_is_drawn_away_from_it_as_it_leaves_the_table() {
             .norm()
             < 1e-12
     );
+}
+
+/// A tall can (36 mm across, 87 mm tall) among four unidentified
+/// neighbours (avoided by their boxes) of height `h` standing 10 mm off its
+/// sides on both horizontal axes: too close for a 15 mm finger at any
+/// opening at the usual depth. `target_e1`: the can's vertical squareness.
+fn tall_among(h: f64, target_e1: f64) -> Vec<PlannerObject> {
+    let r = 0.018;
+    let target = PlannerObject {
+        obstacle: None,
+        top_only: false,
+        id: 1,
+        fitted: true,
+        params: [
+            0.0, 0.0, 0.0435, 0.0, 0.0, 0.0, r, r, 0.0435, target_e1, 1.0,
+        ],
+        bbox: (Vec3::new(-r, -r, 0.0), Vec3::new(r, r, 0.087)),
+    };
+    let wall = |id: u32, lo: [f64; 2], hi: [f64; 2]| PlannerObject {
+        obstacle: None,
+        top_only: false,
+        id,
+        fitted: false,
+        params: [0.0; 11],
+        bbox: (Vec3::new(lo[0], lo[1], 0.0), Vec3::new(hi[0], hi[1], h)),
+    };
+    let (near, far) = (r + 0.010, 0.08);
+    vec![
+        target,
+        wall(2, [near, -far], [far, far]),
+        wall(3, [-far, -far], [-near, far]),
+        wall(4, [-near, near], [near, far]),
+        wall(5, [-near, -far], [near, -near]),
+    ]
+}
+
+#[test]
+fn a_tall_can_among_short_neighbours_is_gripped_by_its_top_above_them() {
+    let p = Params::default();
+    let out = plan_next(&tall_among(0.04, 0.1), 0.0, &wrist(), &p).expect("valid");
+    let c = out.chosen.expect("a raised grasp");
+    assert_eq!(c.object_id, 1);
+    assert_eq!(c.approach, Approach::Top);
+    // The fingertips 5 mm above the neighbours' 40 mm tops: the palm 90 mm
+    // above them, the wrist 100 mm above the palm; 42 mm of the side gripped.
+    let wrist_z = 0.04 + p.raised_grasp_clearance + p.hand.finger_length + p.hand.palm_to_wrist;
+    assert!(
+        (c.grasp_pose.translation.z - wrist_z).abs() < 1e-9,
+        "{}",
+        c.grasp_pose.translation.z
+    );
+    assert!(c.finger_boxes.iter().all(|b| b.z.0 >= 0.045 - 1e-9));
+    let depth = c.raised_depth.expect("raised");
+    assert!((depth - 0.042).abs() < 1e-9, "{depth}");
+    // Lifted so that the can's bottom, 45 mm below the fingertips, clears
+    // the neighbours; approached from above.
+    assert!(c.transport_height >= wrist_z + p.hand.clearance);
+    assert!(c.pre_grasp.translation.z > c.grasp_pose.translation.z);
+    // 61 mm neighbours leave 21 mm of its side above them: raised too.
+    let no_push = |p: Params| Params {
+        push: retrieval_planner::push::PushParams {
+            enabled: false,
+            ..p.push.clone()
+        },
+        ..p
+    };
+    let out = plan_next(
+        &tall_among(0.061, 0.1),
+        0.0,
+        &wrist(),
+        &no_push(Params::default()),
+    )
+    .expect("valid");
+    assert_eq!(out.chosen.map(|c| c.object_id), Some(1));
+    // Never raised, or the neighbours too tall to leave 20 mm, or a
+    // round-topped target (an ellipsoid's flank turns in): boxed in.
+    for (objects, params) in [
+        (
+            tall_among(0.04, 0.1),
+            no_push(Params {
+                raised_grasp_depth: 0.0,
+                ..Params::default()
+            }),
+        ),
+        (tall_among(0.063, 0.1), no_push(Params::default())),
+        (tall_among(0.04, 1.0), no_push(Params::default())),
+    ] {
+        let out = plan_next(&objects, 0.0, &wrist(), &params).expect("valid");
+        assert!(
+            out.chosen.is_none(),
+            "{:?}",
+            out.chosen.map(|c| c.grasp_pose)
+        );
+        assert!(
+            out.rejected
+                .iter()
+                .any(|r| r.object_id == 1 && r.reason.contains("finger boxes collide")),
+            "{:?}",
+            out.rejected
+        );
+    }
 }

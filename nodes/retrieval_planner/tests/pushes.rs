@@ -103,7 +103,15 @@ fn a_push_that_would_tip_the_object_is_not_made() {
     // Tall and thin: pushed at mid-height it tips before it slides.
     let mut objects = cornered();
     objects[0] = cylinder(1, 0.0, 0.0, 0.013, 0.09);
+    // Gripped by its top, above the 50 mm walls, it needs no push.
     let out = plan_next(&objects, 0.0, &wrist(), &Params::default()).expect("valid");
+    assert_eq!(out.chosen.map(|c| c.object_id), Some(1));
+    // Not gripped so: the push would tip it.
+    let p = Params {
+        raised_grasp_depth: 0.0,
+        ..Params::default()
+    };
+    let out = plan_next(&objects, 0.0, &wrist(), &p).expect("valid");
     assert!(out.chosen.is_none(), "{:?}", out.chosen);
     let why = out.push.expect("pushes enabled").expect_err("no push");
     assert!(why.contains("would tip it"), "{why}");

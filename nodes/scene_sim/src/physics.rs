@@ -1401,6 +1401,50 @@ mod tests {
         assert!(drawn < 0.1, "drawn away: {drawn} N");
     }
 
+    /// The physics under the planner's raised grasp (`raised_grasp_depth`):
+    /// a tall can (36 mm across, 87 mm tall, as packed scenes place them)
+    /// gripped by only its top 20 mm, the fingertips above its shorter
+    /// neighbours, by a pinch and by a cylindrical grasp, stays held and
+    /// upright through a 20 cm lift and a 40 cm carry at 0.2 m/s with 1
+    /// m/s^2 ramps. (This world holds it so by as little as its top 2 mm:
+    /// the planner's 20 mm are for a real hand's pads.)
+    #[test]
+    fn a_tall_can_gripped_by_its_top_20_mm_is_lifted_and_carried_upright() {
+        for layout in [Layout::Pinch, Layout::Cylindrical] {
+            let scene = "objects:\n  - {name: can, shape: cylinder, x: 0.0, y: 0.0, size: [0.018, 0.018, 0.0435]}\n";
+            let mut p = world(scene, &far()).expect("world");
+            // Fingertips 20 mm below the top: the palm 90 mm above them,
+            // the wrist 100 mm above the palm.
+            let wrist = 0.087 - 0.02 + 0.09 + 0.10;
+            p.teleport_hand(&tool_down(Vec3::new(0.0, 0.0, wrist + 0.1), 0.0));
+            p.set_layout(layout, 0.056);
+            let _ = p.advance(&tool_down(Vec3::new(0.0, 0.0, wrist), 0.0), 1.0);
+            let _ = p.close(5.0);
+            assert_eq!(p.held(), Some(1), "{layout:?}: held");
+            let mut held = true;
+            let lift = tool_down(Vec3::new(0.0, 0.0, wrist + 0.2), 0.0);
+            let carry = tool_down(Vec3::new(0.4, 0.0, wrist + 0.2), 0.0);
+            for (target, length) in [(lift, 0.2), (carry, 0.4)] {
+                let from = p.tool();
+                let d = trapezoid_durations(&[length / 50.0; 50], 0.2, 1.0);
+                for (k, dt) in d.iter().enumerate() {
+                    let s = f64::from(u32::try_from(k + 1).expect("small")) / 50.0;
+                    let c = p.advance(&from.lerp_slerp(&target, s), *dt);
+                    held &= c.lost.is_none();
+                }
+            }
+            let can = p.poses()[0].1;
+            let tilt = (can.rotation * Vec3::z()).angle(&Vec3::z());
+            assert!(held && p.held() == Some(1), "{layout:?}: dropped");
+            assert!(tilt < 0.1, "{layout:?}: tilted {tilt} rad");
+            assert!(
+                (can.translation.x - 0.4).abs() < 0.01 && can.translation.z > 0.2,
+                "{layout:?}: the can at {:?}",
+                can.translation
+            );
+        }
+    }
+
     /// A link of the arm swept through a box: the contact is the arm's
     /// (not the hand's), and the box is pushed.
     #[test]
