@@ -6,7 +6,7 @@ use retrieval_planner::grasp::GraspType;
 use retrieval_planner::{Approach, Params, PlannerObject, plan_next};
 
 mod common;
-use common::{scene, wrist};
+use common::{scene, unidentified, wrist};
 
 #[test]
 fn the_tall_thin_bottle_goes_first_from_the_side() {
@@ -273,17 +273,12 @@ fn a_tall_object_with_no_lateral_cone_is_taken_from_the_top_when_nothing_else_is
         .into_iter()
         .enumerate()
     {
-        bottle.push(PlannerObject {
-            obstacle: None,
-            top_only: false,
-            id: 10 + k as u32,
-            fitted: false,
-            params: [0.0; 11],
-            bbox: (
-                Vec3::new(x - 0.015, y - 0.015, 0.0),
-                Vec3::new(x + 0.015, y + 0.015, 0.04),
-            ),
-        });
+        bottle.push(unidentified(
+            10 + k as u32,
+            [x - 0.015, y - 0.015],
+            [x + 0.015, y + 0.015],
+            0.04,
+        ));
     }
     let p = Params::default();
     let out = plan_next(&bottle, 0.0, &wrist(), &p).expect("valid");
@@ -317,14 +312,7 @@ fn boxed_in() -> Vec<PlannerObject> {
             Vec3::new(0.016, 0.022, 0.05),
         ),
     };
-    let obstacle = |id: u32, lo: [f64; 2], hi: [f64; 2]| PlannerObject {
-        obstacle: None,
-        top_only: false,
-        id,
-        fitted: false,
-        params: [0.0; 11],
-        bbox: (Vec3::new(lo[0], lo[1], 0.0), Vec3::new(hi[0], hi[1], 0.05)),
-    };
+    let obstacle = |id: u32, lo: [f64; 2], hi: [f64; 2]| unidentified(id, lo, hi, 0.05);
     vec![
         target,
         obstacle(2, [0.0165, -0.03], [0.05, 0.03]),
@@ -531,14 +519,7 @@ fn tall_among(h: f64, target_e1: f64) -> Vec<PlannerObject> {
         ],
         bbox: (Vec3::new(-r, -r, 0.0), Vec3::new(r, r, 0.087)),
     };
-    let wall = |id: u32, lo: [f64; 2], hi: [f64; 2]| PlannerObject {
-        obstacle: None,
-        top_only: false,
-        id,
-        fitted: false,
-        params: [0.0; 11],
-        bbox: (Vec3::new(lo[0], lo[1], 0.0), Vec3::new(hi[0], hi[1], h)),
-    };
+    let wall = |id: u32, lo: [f64; 2], hi: [f64; 2]| unidentified(id, lo, hi, h);
     let (near, far) = (r + 0.010, 0.08);
     vec![
         target,

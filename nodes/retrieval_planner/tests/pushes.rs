@@ -6,7 +6,7 @@ use retrieval_planner::push::PushParams;
 use retrieval_planner::{Params, PlannerObject, plan_next};
 
 mod common;
-use common::{scene, shifted, wrist};
+use common::{scene, shifted, unidentified, wrist};
 
 /// An upright fitted cylinder of radius `r` and height `h` at `(x, y)`.
 fn cylinder(id: u32, x: f64, y: f64, r: f64, h: f64) -> PlannerObject {
@@ -20,16 +20,9 @@ fn cylinder(id: u32, x: f64, y: f64, r: f64, h: f64) -> PlannerObject {
     }
 }
 
-/// An unidentified obstacle (avoided by its box, never pushed).
+/// An unidentified obstacle 50 mm high (avoided by its box, never pushed).
 fn wall(id: u32, lo: [f64; 2], hi: [f64; 2]) -> PlannerObject {
-    PlannerObject {
-        obstacle: None,
-        top_only: false,
-        id,
-        fitted: false,
-        params: [0.0; 11],
-        bbox: (Vec3::new(lo[0], lo[1], 0.0), Vec3::new(hi[0], hi[1], 0.05)),
-    }
+    unidentified(id, lo, hi, 0.05)
 }
 
 /// A cylinder in the corner of two short walls touching its +x and +y

@@ -105,7 +105,17 @@ pub fn can_transport() -> Result<(bool, f64), String> {
     let mut held = p.held() == Some(1);
     let lift = tool_down(Vec3::new(0.0, 0.0, 0.435), 0.0);
     let carry = tool_down(Vec3::new(0.4, 0.0, 0.435), 0.0);
-    for (target, length) in [(lift, 0.2), (carry, 0.4)] {
+    held &= lift_and_carry(&mut p, &[(lift, 0.2), (carry, 0.4)]);
+    held &= p.held() == Some(1);
+    Ok((held, pose_of(&p, 1)?.translation.z))
+}
+
+/// Moves the hand through `legs` (each its end pose and its length,
+/// metres) in 50 steps each, at 0.2 m/s with 1 m/s^2 ramps from rest to
+/// rest, as the coordinator's lift and carry; whether nothing held was lost.
+pub fn lift_and_carry(p: &mut Physics, legs: &[(Iso3, f64)]) -> bool {
+    let mut held = true;
+    for (target, length) in legs {
         let from = p.tool();
         let steps = 50usize;
         #[allow(clippy::cast_precision_loss)]
@@ -113,12 +123,11 @@ pub fn can_transport() -> Result<(bool, f64), String> {
         for (k, dt) in d.iter().enumerate() {
             #[allow(clippy::cast_precision_loss)]
             let s = (k + 1) as f64 / steps as f64;
-            let c = p.advance(&from.lerp_slerp(&target, s), *dt);
+            let c = p.advance(&from.lerp_slerp(target, s), *dt);
             held &= c.lost.is_none();
         }
     }
-    held &= p.held() == Some(1);
-    Ok((held, pose_of(&p, 1)?.translation.z))
+    held
 }
 
 /// A pinch on a heavy, slippery brick (4 x 4 x 10 cm, 2500 kg/m^3, mu 0.1:

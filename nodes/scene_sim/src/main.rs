@@ -995,8 +995,6 @@ async fn follow_external_hand(sub: ros2_client::Subscription<JointState>, shared
     }
 }
 
-/// Switches the laser: on for a subscan (the frames' stamps), off with the
-/// count of frames it sent.
 /// Switches the laser and keeps the world on disk, under one lock (the
 /// file holds the instant the answer tells of).
 fn set_laser(shared: &Shared, req: &SetLaserRequest) -> SetLaserResponse {
@@ -1012,6 +1010,8 @@ fn set_laser(shared: &Shared, req: &SetLaserRequest) -> SetLaserResponse {
     resp
 }
 
+/// Switches the laser: on for a subscan (the frames' stamps), off with the
+/// count of frames it sent.
 fn switch_laser(w: &mut World, req: &SetLaserRequest) -> SetLaserResponse {
     let before = w.laser.take();
     if req.on {

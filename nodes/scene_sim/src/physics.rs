@@ -1421,18 +1421,9 @@ mod tests {
             let _ = p.advance(&tool_down(Vec3::new(0.0, 0.0, wrist), 0.0), 1.0);
             let _ = p.close(5.0);
             assert_eq!(p.held(), Some(1), "{layout:?}: held");
-            let mut held = true;
             let lift = tool_down(Vec3::new(0.0, 0.0, wrist + 0.2), 0.0);
             let carry = tool_down(Vec3::new(0.4, 0.0, wrist + 0.2), 0.0);
-            for (target, length) in [(lift, 0.2), (carry, 0.4)] {
-                let from = p.tool();
-                let d = trapezoid_durations(&[length / 50.0; 50], 0.2, 1.0);
-                for (k, dt) in d.iter().enumerate() {
-                    let s = f64::from(u32::try_from(k + 1).expect("small")) / 50.0;
-                    let c = p.advance(&from.lerp_slerp(&target, s), *dt);
-                    held &= c.lost.is_none();
-                }
-            }
+            let held = crate::canonical::lift_and_carry(&mut p, &[(lift, 0.2), (carry, 0.4)]);
             let can = p.poses()[0].1;
             let tilt = (can.rotation * Vec3::z()).angle(&Vec3::z());
             assert!(held && p.held() == Some(1), "{layout:?}: dropped");

@@ -25,6 +25,20 @@ pub fn scene(name: &str) -> Vec<PlannerObject> {
         .collect()
 }
 
+/// An unidentified region (avoided by its bounding box, never pushed): the
+/// box from `lo` to `hi` in the plane, from the table up to `top`.
+#[allow(dead_code)]
+pub fn unidentified(id: u32, lo: [f64; 2], hi: [f64; 2], top: f64) -> PlannerObject {
+    PlannerObject {
+        obstacle: None,
+        top_only: false,
+        id,
+        fitted: false,
+        params: [0.0; 11],
+        bbox: (Vec3::new(lo[0], lo[1], 0.0), Vec3::new(hi[0], hi[1], top)),
+    }
+}
+
 /// The hand's wrist at rest, tool down above the near edge of the table.
 pub fn wrist() -> Iso3 {
     retrieval_geometry::puma560::tool_down(Vec3::new(0.0, -0.3, 0.4), 0.0)
