@@ -309,9 +309,11 @@ pub fn finger_boxes_at(
 /// holds it. In the physical world, turning the wrist 180 degrees to the
 /// carrying posture, a can whose flank meets those edges 36 degrees off (34
 /// mm across) slides until a finger reads it on its outer sensor (packed
-/// seed 8409: 9 N, the attempt stopped), a 40 mm can (30 degrees) on some
-/// turns, a 50 mm can (24 degrees) and a box on none (`scene_sim`'s physics
-/// test `the_coupled_fingers_hold_what_they_bear_on_and_lose_what_slips_between_them`).
+/// seed 8409: 9 N, the attempt stopped); a 40 mm can (30 degrees), a 50 mm
+/// can (24 degrees) and a box on no turn (`scene_sim`'s physics test
+/// `the_coupled_fingers_hold_what_they_bear_on_and_lose_what_slips_between_them`;
+/// the 40 mm can slid on some turns while the simulated fingers did not yet
+/// hold where they closed, so this limit keeps 5 degrees in hand).
 pub const MAX_BEARING_TILT_DEG: f64 = 25.0;
 
 /// Where the inner face of a finger that stands `out` from the hand's axis
@@ -395,6 +397,36 @@ pub fn spherical_reach_spread(
             (lo.min(*r), hi.max(*r))
         });
     Some(hi - lo)
+}
+
+/// Where the three fingers of a spherical top grasp with hand rotation `rot`
+/// leave the object once they all touch it, relative to where it stood,
+/// metres (horizontal): the first to meet it (the farthest reach) shoves it
+/// until the others do. Fingers `k` close along `out_k` and meet the
+/// outline at reach `R_k`; shifted by `d` it meets them at `R_k + d . out_k`,
+/// all at their mean `m` when `d = 2/3 sum (m - R_k) out_k` (the three
+/// `out_k` at 120 degrees sum to zero and `sum out_k out_k^T = 3/2 I`).
+/// About two thirds of [`spherical_reach_spread`] long; `None` when a finger
+/// passes beside the object.
+pub fn spherical_shove(
+    f: &ObjectFrame,
+    rot: &retrieval_geometry::Rot3,
+    hand: &HandModel,
+) -> Option<Vec2> {
+    let (tx, ty) = plane_axes(rot);
+    let mut meets = Vec::with_capacity(3);
+    for k in 0..3 {
+        let a = f64::from(k) * 2.0 * std::f64::consts::PI / 3.0;
+        let out = tx * a.sin() + ty * (-a.cos());
+        meets.push((out, first_contact(f, out, 0.0, hand.finger_width)?.0));
+    }
+    let mean = meets.iter().map(|(_, r)| r).sum::<f64>() / 3.0;
+    Some(
+        meets
+            .iter()
+            .fold(Vec2::zeros(), |d, (out, r)| d + out * (mean - r))
+            * (2.0 / 3.0),
+    )
 }
 
 /// Whether the coupled fingers of a cylindrical top grasp with hand
@@ -523,6 +555,37 @@ mod tests {
             0.1,
         )
         .expect("upright")
+    }
+
+    #[test]
+    fn three_fingers_shove_an_ellipse_by_two_thirds_of_their_spread_away_from_the_first() {
+        let hand = HandModel::default();
+        // A can: they meet it together, no shove.
+        let can = upright(0.025, 0.025, 0.1, 1.0);
+        for r in top_orientations(&can) {
+            let d = spherical_shove(&can, &r, &hand).expect("meets it");
+            assert!(d.norm() < 1e-4, "{d}");
+        }
+        // An ellipse 50 x 40 mm, the hand's x along its major axis: the two
+        // fingers at 120 degrees from the first meet it nearer its ends,
+        // before the first (along -tool y) meets its flank, and shove it
+        // towards that one by about two thirds of the spread; the other way
+        // when the hand is turned by pi.
+        let e = upright(0.025, 0.020, 1.0, 1.0);
+        let [r0, r1] = top_orientations(&e);
+        let spread = spherical_reach_spread(&e, &r0, &hand).expect("meets it");
+        let (d0, d1) = (
+            spherical_shove(&e, &r0, &hand).expect("meets it"),
+            spherical_shove(&e, &r1, &hand).expect("meets it"),
+        );
+        assert!(
+            (d0.norm() - 2.0 / 3.0 * spread).abs() < 0.25 * spread,
+            "{} for a spread of {spread}",
+            d0.norm()
+        );
+        let (_, ty) = plane_axes(&r0);
+        assert!(d0.dot(&(-ty)) > 0.99 * d0.norm(), "{d0} against {ty}");
+        assert!((d0 + d1).norm() < 1e-6, "{d0} {d1}");
     }
 
     #[test]

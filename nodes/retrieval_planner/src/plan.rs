@@ -619,8 +619,20 @@ fn plan_pass(
                 // pass beside a narrow one or slide off a slanted one (the
                 // thumb would push it between them); a spherical grasp's
                 // three fingers meet it together (a round section), else the
-                // first to touch shoves it into what stands beside it, and a
-                // box met on two corners slides out between them when lifted.
+                // first to touch shoves it into what stands beside it (a box
+                // met on two corners by up to 4 mm), nor into a neighbour it
+                // touches (see `shoves_into`).
+                let touching = touching_sides(items, i);
+                // An ellipsoid (a curved flank, `e1` over 0.5) touching a
+                // neighbour: its fit, cut short where the two touch (see
+                // `TOUCH_GAP`), cannot tell which of three fingers meets it
+                // first; the one opposite the neighbour, meeting an outline
+                // longer towards it than fitted, shoves it in (packed seed
+                // 8733: fitted 44.0 x 45.5 mm with its long axis across the
+                // neighbour, truly 47.8 x 52.4 mm with it towards it; pressed
+                // at 0.36 N). Two fingers closing across the side they touch
+                // on move it along that side, not into it.
+                let curved_touching = !touching.is_empty() && items[i].obj.params[9] > 0.5;
                 let offered: Vec<bool> = orientations
                     .iter()
                     .map(|r| match t {
@@ -628,8 +640,11 @@ fn plan_pass(
                             crate::collision::coupled_fingers_bear(&f, r, &p.hand)
                         }
                         GraspType::Spherical => {
-                            crate::collision::spherical_reach_spread(&f, r, &p.hand)
-                                .is_some_and(|d| d <= p.max_spherical_reach_spread)
+                            !curved_touching
+                                && crate::collision::spherical_reach_spread(&f, r, &p.hand)
+                                    .is_some_and(|d| d <= p.max_spherical_reach_spread)
+                                && !crate::collision::spherical_shove(&f, r, &p.hand)
+                                    .is_some_and(|d| shoves_into(&touching, d))
                         }
                         GraspType::Pinch => true,
                     })
@@ -657,6 +672,19 @@ fn plan_pass(
                         let rot = &orientations[k];
                         let boxes = finger_boxes(&f, t, rot, &p.hand, opening);
                         let (boxes, palm) = if raise {
+                            // The fingers pass above the neighbours: one
+                            // touching the target along the closing direction
+                            // is what the first finger to meet it (off its
+                            // fitted centre by the fit's error) shoves it into
+                            // (packed seed 8703: a can shoved into an
+                            // ellipsoid, which rolled over).
+                            let (_, ty) = crate::grasp::plane_axes(rot);
+                            if touching
+                                .iter()
+                                .any(|u| u.dot(&ty).abs() > std::f64::consts::FRAC_1_SQRT_2)
+                            {
+                                continue;
+                            }
                             let Some(palm) = raised_palm(items, i, &f, &boxes, p) else {
                                 continue;
                             };
@@ -679,6 +707,20 @@ fn plan_pass(
                 let Some((rot, boxes, opening, raised)) = found else {
                     let reason = match blocker {
                         Some(b) => format!("finger boxes collide with object {b}"),
+                        None if t == GraspType::Spherical && curved_touching => {
+                            "its flank is curved and it touches a neighbour: the first of three fingers to meet it could shove it into that neighbour".to_string()
+                        }
+                        None if t == GraspType::Spherical
+                            && orientations.iter().any(|r| {
+                                crate::collision::spherical_reach_spread(&f, r, &p.hand)
+                                    .is_some_and(|d| d <= p.max_spherical_reach_spread)
+                            }) =>
+                        {
+                            format!(
+                                "the first finger to meet it would shove it into a neighbour it touches (more than {:.1} mm)",
+                                MAX_SHOVE_TOWARDS_TOUCHING * 1e3
+                            )
+                        }
                         None if t == GraspType::Spherical => format!(
                             "the three fingers would not meet it together (more than {:.1} mm apart: not round enough)",
                             p.max_spherical_reach_spread * 1e3
@@ -822,35 +864,9 @@ const DRAW_AWAY: f64 = 0.002;
 /// when touching neighbours stand on opposite sides, or when the finger and
 /// palm boxes (`boxes`) moved by it would reach any other object.
 fn draw_away(items: &[Item], i: usize, boxes: &[Box2]) -> Vec2 {
-    let target = &items[i];
-    let touch = Box2 {
-        half: target.footprint.half.add_scalar(TOUCH_GAP),
-        ..target.footprint
-    };
-    let ax = target.footprint.axis;
-    let axes = [ax, Vec2::new(-ax.y, ax.x)];
-    // A footprint's half extent along `u`.
-    let reach = |b: &Box2, u: &Vec2| {
-        let (bx, by) = (b.axis, Vec2::new(-b.axis.y, b.axis.x));
-        b.half.x * bx.dot(u).abs() + b.half.y * by.dot(u).abs()
-    };
-    let mut sum = Vec2::zeros();
-    for (j, it) in items.iter().enumerate() {
-        if j == i || !reaches_by(&touch, it, 0.0) {
-            continue;
-        }
-        let d = target.footprint.centre - it.footprint.centre;
-        // The separating axis: the one along which the two footprints'
-        // projections overlap least (or stand farthest apart).
-        let Some(u) = axes.iter().max_by(|u, v| {
-            let sep =
-                |w: &Vec2| d.dot(w).abs() - reach(&target.footprint, w) - reach(&it.footprint, w);
-            sep(u).total_cmp(&sep(v))
-        }) else {
-            continue;
-        };
-        sum += u * d.dot(u).signum();
-    }
+    let sum = touching_sides(items, i)
+        .iter()
+        .fold(Vec2::zeros(), |s, u| s + u);
     let Some(dir) = sum.try_normalize(1e-6) else {
         return Vec2::zeros();
     };
@@ -871,6 +887,60 @@ fn draw_away(items: &[Item], i: usize, boxes: &[Box2]) -> Vec2 {
         }
     }
     Vec2::zeros()
+}
+
+/// How far, metres, a spherical grasp's close may shove the target towards
+/// a neighbour it touches ([`TOUCH_GAP`]): the packed scenes' neighbours
+/// stand 0.5 mm apart, and an ellipsoid shoved 0.4 mm into its neighbour
+/// by the first finger to meet it presses it at 0.36 N as it is lifted, above the
+/// truth's 0.3 N (packed seed 8733).
+const MAX_SHOVE_TOWARDS_TOUCHING: f64 = 0.000_2;
+
+/// Whether a close that shoves the target by `shove` (see
+/// [`crate::collision::spherical_shove`]) moves it towards any neighbour
+/// it touches (`touching`, as from [`touching_sides`]) by more than
+/// [`MAX_SHOVE_TOWARDS_TOUCHING`].
+fn shoves_into(touching: &[Vec2], shove: Vec2) -> bool {
+    touching
+        .iter()
+        .any(|u| shove.dot(u) < -MAX_SHOVE_TOWARDS_TOUCHING)
+}
+
+/// The sides on which the target touches a neighbour (its footprint grown
+/// by [`TOUCH_GAP`] reaches their fitted cross-sections): for each, the
+/// target's own axis (major or minor) that separates the two best, as a
+/// unit vector pointing away from that neighbour.
+fn touching_sides(items: &[Item], i: usize) -> Vec<Vec2> {
+    let target = &items[i];
+    let touch = Box2 {
+        half: target.footprint.half.add_scalar(TOUCH_GAP),
+        ..target.footprint
+    };
+    let ax = target.footprint.axis;
+    let axes = [ax, Vec2::new(-ax.y, ax.x)];
+    // A footprint's half extent along `u`.
+    let reach = |b: &Box2, u: &Vec2| {
+        let (bx, by) = (b.axis, Vec2::new(-b.axis.y, b.axis.x));
+        b.half.x * bx.dot(u).abs() + b.half.y * by.dot(u).abs()
+    };
+    let mut sides = Vec::new();
+    for (j, it) in items.iter().enumerate() {
+        if j == i || !reaches_by(&touch, it, 0.0) {
+            continue;
+        }
+        let d = target.footprint.centre - it.footprint.centre;
+        // The separating axis: the one along which the two footprints'
+        // projections overlap least (or stand farthest apart).
+        let Some(u) = axes.iter().max_by(|u, v| {
+            let sep =
+                |w: &Vec2| d.dot(w).abs() - reach(&target.footprint, w) - reach(&it.footprint, w);
+            sep(u).total_cmp(&sep(v))
+        }) else {
+            continue;
+        };
+        sides.push(u * d.dot(u).signum());
+    }
+    sides
 }
 
 /// Least margin around a neighbour's fitted cross-section in the screening,

@@ -596,3 +596,88 @@ fn a_tall_can_among_short_neighbours_is_gripped_by_its_top_above_them() {
         );
     }
 }
+
+/// A near-round ellipsoid (44 x 45.4 mm, 60 mm tall) with a fitted box
+/// (32 x 44 mm, 30 mm tall) `gap` off one side.
+fn ellipsoid_beside(gap: f64) -> Vec<PlannerObject> {
+    let (a, b) = (0.022, 0.0227);
+    let x = a + gap + 0.016;
+    vec![
+        PlannerObject {
+            obstacle: None,
+            top_only: false,
+            id: 1,
+            fitted: true,
+            params: [0.0, 0.0, 0.03, 0.0, 0.0, 0.0, a, b, 0.03, 1.0, 1.0],
+            bbox: (Vec3::new(-a, -b, 0.0), Vec3::new(a, b, 0.06)),
+        },
+        PlannerObject {
+            obstacle: None,
+            top_only: false,
+            id: 2,
+            fitted: true,
+            params: [x, 0.0, 0.015, 0.0, 0.0, 0.0, 0.016, 0.022, 0.015, 0.2, 0.2],
+            bbox: (
+                Vec3::new(x - 0.016, -0.022, 0.0),
+                Vec3::new(x + 0.016, 0.022, 0.03),
+            ),
+        },
+    ]
+}
+
+#[test]
+fn an_ellipsoid_touching_a_neighbour_is_not_closed_on_by_three_fingers() {
+    let p = Params::default();
+    // 20 mm off: the three fingers take it.
+    let out = plan_next(&ellipsoid_beside(0.02), 0.0, &wrist(), &p).expect("valid");
+    let c = out.chosen.expect("a grasp");
+    assert_eq!((c.object_id, c.grasp), (1, GraspType::Spherical));
+    // Touching (0.5 mm as the packed scenes stand, 4 mm as their fits come
+    // out): two fingers across it, and the reason the three were not used.
+    for gap in [0.0005, 0.004] {
+        let out = plan_next(&ellipsoid_beside(gap), 0.0, &wrist(), &p).expect("valid");
+        let c = out.chosen.expect("a grasp");
+        assert_eq!(c.object_id, 1);
+        assert_ne!(c.grasp, GraspType::Spherical, "gap {gap}");
+        assert!(
+            out.rejected.iter().any(|r| r.object_id == 1
+                && r.grasp == Some(GraspType::Spherical)
+                && r.reason
+                    .contains("its flank is curved and it touches a neighbour")),
+            "gap {gap}: {:?}",
+            out.rejected
+        );
+    }
+}
+
+#[test]
+fn a_raised_grasp_does_not_close_towards_a_neighbour_the_can_touches() {
+    let p = Params::default();
+    let mut objects = tall_among(0.04, 0.1);
+    // The +x wall moved in to 1 mm off the can: raised, the fingers close
+    // along y, not into it.
+    let r = 0.018;
+    objects[1] = unidentified(2, [r + 0.001, -0.08], [0.08, 0.08], 0.04);
+    let out = plan_next(&objects, 0.0, &wrist(), &p).expect("valid");
+    let c = out.chosen.expect("a raised grasp");
+    assert_eq!(c.object_id, 1);
+    assert!(c.raised_depth.is_some());
+    let m = c.grasp_pose.rotation.to_rotation_matrix();
+    let ty = m.matrix().column(1);
+    assert!(ty.x.abs() < 0.1, "closing along {ty:?}");
+    // Touched along both axes: no raised grasp.
+    objects[4] = unidentified(5, [-r - 0.010, -0.08], [r + 0.010, -r - 0.001], 0.04);
+    let no_push = Params {
+        push: retrieval_planner::push::PushParams {
+            enabled: false,
+            ..p.push.clone()
+        },
+        ..Params::default()
+    };
+    let out = plan_next(&objects, 0.0, &wrist(), &no_push).expect("valid");
+    assert!(
+        out.chosen.is_none(),
+        "{:?}",
+        out.chosen.map(|c| c.grasp_pose)
+    );
+}

@@ -977,7 +977,42 @@ impl Physics {
         }
         acc.touch = self.touch();
         self.held = self.gripped(&acc.touch);
+        self.hold_fingers(grip);
         acc
+    }
+
+    /// Once closed, each finger squeezes with the force it closed with, as
+    /// a spring `HOLD_SQUEEZE` past where it stopped: a finger pushed out
+    /// pushes back harder and one let in pushes less, so what the fingers
+    /// hold stays where they closed on it. Still closing at full force
+    /// (the motors driving inwards, each at its limit), the fingers' forces
+    /// balance at any position and a gripped object drifts across the
+    /// grip as the hand moves: by 0 to 2.2 mm over a 50 mm lift, with the
+    /// hand's turn (a box gripped across 46.8 mm).
+    fn hold_fingers(&mut self, grip: f64) {
+        const HOLD_SQUEEZE: f64 = 0.001;
+        let t = self.hand.finger_thickness;
+        let opposing = match self.layout {
+            Layout::Spherical => 1.0,
+            _ => (self.fingers.len().max(2) - 1) as f64,
+        };
+        let radii = self.finger_radii();
+        for (k, (f, r)) in self.fingers.iter().zip(radii).enumerate() {
+            let force = if k == 0 { grip * opposing } else { grip };
+            let stiffness = force / HOLD_SQUEEZE;
+            let mass = self.params.finger_mass;
+            if let Some(j) = self.world.impulse_joints.get_mut(f.joint, true) {
+                j.data
+                    .set_motor(
+                        JointAxis::LinX,
+                        r + t / 2.0 - HOLD_SQUEEZE,
+                        0.0,
+                        stiffness,
+                        2.0 * (stiffness * mass).sqrt(),
+                    )
+                    .set_motor_max_force(JointAxis::LinX, 3.0 * force);
+            }
+        }
     }
 
     /// Opens the fingers to `aperture` (releasing what they hold) and lets
@@ -1233,11 +1268,10 @@ mod tests {
     /// and turned 178.5 degrees about the vertical at the wrist's 1 rad/s
     /// and 4 rad/s^2 (the turn to the carrying posture of packed seed 8409):
     /// a 50 mm can (its flank 24 degrees off where the coupled fingers' inner
-    /// edges meet it) and a lying ellipsoid across its narrow side stay held
-    /// with nothing on the outer sensors; a 34 mm can (36 degrees), and a 40
-    /// mm can (30 degrees) on some turns, slide in the wedge between the
-    /// coupled fingers until one reads the can on its outer sensor, where a
-    /// pinch holds it; a 26 mm can (50 degrees) is not even gripped (the
+    /// edges meet it), a 40 mm can (30 degrees) and a lying ellipsoid across
+    /// its narrow side stay held with nothing on the outer sensors; a 34 mm
+    /// can (36 degrees) slides in the wedge between the coupled fingers until
+    /// one reads the can on its outer sensor, where a pinch holds it; a 26 mm can (50 degrees) is not even gripped (the
     /// thumb pushes it between them), nor the ellipsoid across its long side
     /// (its narrow end slips between them), which a pinch holds.
     #[test]
@@ -1292,12 +1326,12 @@ mod tests {
                 "26 mm can, yaw {yaw}"
             );
         }
-        // A 40 mm can (30 degrees) holds through some turns, not all.
-        let (gripped, _, outer) = grip(&can(0.020), Layout::Cylindrical, 0.06, 0.4);
-        assert!(
-            gripped && outer > 5.0,
-            "40 mm can: gripped {gripped}, outer {outer} N"
-        );
+        // A 40 mm can (30 degrees) holds through every turn: the fingers
+        // hold where they closed (`hold_fingers`).
+        for yaw in [0.0, 0.4, 1.0, 2.0] {
+            let g = grip(&can(0.020), Layout::Cylindrical, 0.06, yaw);
+            assert!(holds(g), "40 mm can, yaw {yaw}: {g:?}");
+        }
         // The tool y (the closing direction) along the world x at yaw pi/2:
         // across the ellipsoid's 32 mm; at yaw 0 along its 60 mm.
         assert!(holds(grip(
@@ -1313,9 +1347,9 @@ mod tests {
     /// The physics under the planner's spherical rule
     /// (`MAX_SPHERICAL_REACH_SPREAD`): three fingers closing together from
     /// one opening leave a can where it stood, shove an ellipse by about two
-    /// thirds of how far apart they meet it, and hold a box met on two
-    /// corners so that it slides out between them as it is lifted; two
-    /// fingers across the box hold it still.
+    /// thirds of how far apart they meet it, and shove a box met on two
+    /// corners by up to 4 mm (then hold it where it went); two fingers
+    /// across the box leave it where it stood.
     #[test]
     fn three_fingers_closing_together_keep_a_can_still_and_shove_what_they_meet_apart() {
         // (shift by the close, shift in the hand over a 60 mm lift), mm.
@@ -1355,13 +1389,57 @@ mod tests {
             assert!((0.6..1.4).contains(&c), "near round, yaw {yaw}: {c} mm");
         }
         // A 54 x 48 mm box, one finger on its short end and two on the
-        // corners across: out between them.
-        let (_, l) = grip("box", 0.027, 0.024, Layout::Spherical, quarter);
-        assert!(l > 10.0, "box, spherical: {l} mm");
+        // corners across (yaw pi/2) or turned from that: shoved by the close,
+        // then held.
+        let mut most = 0.0f64;
+        for yaw in [quarter, 0.0, 0.3, 1.0] {
+            let (c, l) = grip("box", 0.027, 0.024, Layout::Spherical, yaw);
+            assert!(
+                c < 5.0 && (l - c).abs() < 0.3,
+                "box, spherical, yaw {yaw}: {c}, {l} mm"
+            );
+            most = most.max(c);
+        }
+        assert!(most > 2.0, "shoved by {most} mm at most");
         // Two fingers across its narrow side hold it within a millimetre.
         for layout in [Layout::Pinch, Layout::Cylindrical] {
             let (c, l) = grip("box", 0.027, 0.024, layout, 0.0);
             assert!(c < 0.5 && l < 1.0, "box, {layout:?}: {c}, {l} mm");
+        }
+    }
+
+    /// What `hold_fingers` is for: a box gripped across 46.8 mm in a
+    /// cylindrical grip, at any turn of the hand, stays where the fingers
+    /// closed on it as the hand rises 50 mm, and each finger squeezes with
+    /// the force it closed with (the thumb with the coupled fingers' sum).
+    #[test]
+    fn a_gripped_box_stays_where_the_fingers_closed_on_it_as_the_hand_rises() {
+        for a in [0.0165, 0.025] {
+            for yaw in [0.0f64, 0.5, 1.0, 1.5, 2.0, -1.974, 3.0] {
+                let scene = format!(
+                    "objects:\n  - {{name: o, shape: box, size: [{a}, 0.0234, 0.027], x: 0.0, y: 0.0, yaw: {yaw}}}\n"
+                );
+                let mut p = world(&scene, &far()).expect("world");
+                p.teleport_hand(&tool_down(Vec3::new(0.0, 0.0, 0.30), yaw));
+                p.set_layout(Layout::Cylindrical, 0.0643);
+                let _ = p.advance(&tool_down(Vec3::new(0.0, 0.0, 0.2), yaw), 1.0);
+                let _ = p.close(5.0);
+                assert_eq!(p.held(), Some(1));
+                let before = p.finger_radii();
+                let mut inner = Vec::new();
+                for k in 1..=100 {
+                    let at = Vec3::new(0.0, 0.0, 0.2 + 0.0005 * f64::from(k));
+                    inner = p.advance(&tool_down(at, yaw), 0.01).touch.inner;
+                }
+                assert_eq!(p.held(), Some(1));
+                for (b, r) in before.iter().zip(p.finger_radii()) {
+                    assert!((r - b).abs() < 1e-4, "{a}, yaw {yaw}: {b} -> {r} m");
+                }
+                for (k, f) in inner.iter().enumerate() {
+                    let want = if k == 0 { 10.0 } else { 5.0 };
+                    assert!((f - want).abs() < 0.2, "{a}, yaw {yaw}: finger {k} {f} N");
+                }
+            }
         }
     }
 
