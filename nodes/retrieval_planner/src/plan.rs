@@ -612,6 +612,19 @@ fn plan_pass(
                 .iter()
                 .flat_map(|&c| (0..orientations.len()).map(move |k| (c, k)))
                 .collect();
+            // The sides on which the target touches a neighbour (see
+            // `touching_sides`), for the spherical and raised grasps below.
+            let touching = touching_sides(items, i);
+            // An ellipsoid (a curved flank, `e1` over 0.5) touching a
+            // neighbour: its fit, cut short where the two touch (see
+            // `TOUCH_GAP`), cannot tell which of three fingers meets it
+            // first; the one opposite the neighbour, meeting an outline
+            // longer towards it than fitted, shoves it in (packed seed
+            // 8733: fitted 44.0 x 45.5 mm with its long axis across the
+            // neighbour, truly 47.8 x 52.4 mm with it towards it; pressed
+            // at 0.36 N). Two fingers closing across the side they touch
+            // on move it along that side, not into it.
+            let curved_touching = !touching.is_empty() && curved_flank(&items[i]);
             for (stab, t) in ranked {
                 // Beyond the paper: whether the grasp's fingers meet the
                 // object as they must, per orientation, whatever the opening.
@@ -622,17 +635,6 @@ fn plan_pass(
                 // first to touch shoves it into what stands beside it (a box
                 // met on two corners by up to 4 mm), nor into a neighbour it
                 // touches (see `shoves_into`).
-                let touching = touching_sides(items, i);
-                // An ellipsoid (a curved flank, `e1` over 0.5) touching a
-                // neighbour: its fit, cut short where the two touch (see
-                // `TOUCH_GAP`), cannot tell which of three fingers meets it
-                // first; the one opposite the neighbour, meeting an outline
-                // longer towards it than fitted, shoves it in (packed seed
-                // 8733: fitted 44.0 x 45.5 mm with its long axis across the
-                // neighbour, truly 47.8 x 52.4 mm with it towards it; pressed
-                // at 0.36 N). Two fingers closing across the side they touch
-                // on move it along that side, not into it.
-                let curved_touching = !touching.is_empty() && items[i].obj.params[9] > 0.5;
                 let offered: Vec<bool> = orientations
                     .iter()
                     .map(|r| match t {
@@ -802,7 +804,7 @@ fn raised_palm(
     boxes: &[Box2],
     p: &crate::Params,
 ) -> Option<f64> {
-    if p.raised_grasp_depth <= 0.0 || f.vertical_axis != 2 || items[i].obj.params[9] > 0.5 {
+    if p.raised_grasp_depth <= 0.0 || f.vertical_axis != 2 || curved_flank(&items[i]) {
         return None;
     }
     let highest = items
@@ -814,6 +816,13 @@ fn raised_palm(
     let tip = highest + p.raised_grasp_clearance;
     (highest.is_finite() && f.top_z - tip >= p.raised_grasp_depth)
         .then_some(tip + p.hand.finger_length)
+}
+
+/// Whether an object's fitted flank is curved (vertical squareness `e1`
+/// over 0.5: an ellipsoid's turns in towards its top and bottom), not
+/// straight (a box, a cylinder, a rounded block).
+fn curved_flank(it: &Item) -> bool {
+    it.obj.params[9] > 0.5
 }
 
 /// Whether a finger box reaches a neighbour: its bounding rectangle (the
