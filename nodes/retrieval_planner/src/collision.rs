@@ -384,19 +384,31 @@ pub fn spherical_reach_spread(
     rot: &retrieval_geometry::Rot3,
     hand: &HandModel,
 ) -> Option<f64> {
-    let (tx, ty) = plane_axes(rot);
-    let mut reach = Vec::with_capacity(3);
-    for k in 0..3 {
-        let a = f64::from(k) * 2.0 * std::f64::consts::PI / 3.0;
-        let out = tx * a.sin() + ty * (-a.cos());
-        reach.push(first_contact(f, out, 0.0, hand.finger_width)?.0);
-    }
-    let (lo, hi) = reach
+    let (lo, hi) = spherical_meets(f, rot, hand)?
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| {
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (_, r)| {
             (lo.min(*r), hi.max(*r))
         });
     Some(hi - lo)
+}
+
+/// Each finger of a spherical top grasp with hand rotation `rot`: the
+/// direction it closes from (`out`, horizontal, unit; radially at 120
+/// degrees, the first along -tool y as in `finger_boxes`) and its reach
+/// from the hand's axis where it meets the fitted mid-section outline;
+/// `None` when a finger passes beside it.
+fn spherical_meets(
+    f: &ObjectFrame,
+    rot: &retrieval_geometry::Rot3,
+    hand: &HandModel,
+) -> Option<[(Vec2, f64); 3]> {
+    let (tx, ty) = plane_axes(rot);
+    let meet = |k: u8| {
+        let a = f64::from(k) * 2.0 * std::f64::consts::PI / 3.0;
+        let out = tx * a.sin() + ty * (-a.cos());
+        Some((out, first_contact(f, out, 0.0, hand.finger_width)?.0))
+    };
+    Some([meet(0)?, meet(1)?, meet(2)?])
 }
 
 /// Where the three fingers of a spherical top grasp with hand rotation `rot`
@@ -413,13 +425,7 @@ pub fn spherical_shove(
     rot: &retrieval_geometry::Rot3,
     hand: &HandModel,
 ) -> Option<Vec2> {
-    let (tx, ty) = plane_axes(rot);
-    let mut meets = Vec::with_capacity(3);
-    for k in 0..3 {
-        let a = f64::from(k) * 2.0 * std::f64::consts::PI / 3.0;
-        let out = tx * a.sin() + ty * (-a.cos());
-        meets.push((out, first_contact(f, out, 0.0, hand.finger_width)?.0));
-    }
+    let meets = spherical_meets(f, rot, hand)?;
     let mean = meets.iter().map(|(_, r)| r).sum::<f64>() / 3.0;
     Some(
         meets

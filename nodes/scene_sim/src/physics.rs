@@ -721,14 +721,20 @@ impl Physics {
         }
     }
 
-    fn drive_fingers(&mut self, close: Option<f64>, radius: f64) {
-        let t = self.hand.finger_thickness;
-        // The thumb stands against the others: it pushes with their sum, so
-        // the object stays where it is (the spherical layout is balanced at 120 degrees).
-        let opposing = match self.layout {
+    /// How many times a finger's force the thumb pushes with: the thumb
+    /// stands against the others and pushes with their sum, so the object
+    /// stays where it is (the spherical layout is balanced at 120 degrees).
+    #[allow(clippy::cast_precision_loss)]
+    fn thumb_factor(&self) -> f64 {
+        match self.layout {
             Layout::Spherical => 1.0,
             _ => (self.fingers.len().max(2) - 1) as f64,
-        };
+        }
+    }
+
+    fn drive_fingers(&mut self, close: Option<f64>, radius: f64) {
+        let t = self.hand.finger_thickness;
+        let opposing = self.thumb_factor();
         for (k, f) in self.fingers.iter().enumerate() {
             if let Some(j) = self.world.impulse_joints.get_mut(f.joint, true) {
                 match close {
@@ -992,15 +998,12 @@ impl Physics {
     fn hold_fingers(&mut self, grip: f64) {
         const HOLD_SQUEEZE: f64 = 0.001;
         let t = self.hand.finger_thickness;
-        let opposing = match self.layout {
-            Layout::Spherical => 1.0,
-            _ => (self.fingers.len().max(2) - 1) as f64,
-        };
+        let opposing = self.thumb_factor();
+        let mass = self.params.finger_mass;
         let radii = self.finger_radii();
         for (k, (f, r)) in self.fingers.iter().zip(radii).enumerate() {
             let force = if k == 0 { grip * opposing } else { grip };
             let stiffness = force / HOLD_SQUEEZE;
-            let mass = self.params.finger_mass;
             if let Some(j) = self.world.impulse_joints.get_mut(f.joint, true) {
                 j.data
                     .set_motor(
@@ -1271,9 +1274,10 @@ mod tests {
     /// edges meet it), a 40 mm can (30 degrees) and a lying ellipsoid across
     /// its narrow side stay held with nothing on the outer sensors; a 34 mm
     /// can (36 degrees) slides in the wedge between the coupled fingers until
-    /// one reads the can on its outer sensor, where a pinch holds it; a 26 mm can (50 degrees) is not even gripped (the
-    /// thumb pushes it between them), nor the ellipsoid across its long side
-    /// (its narrow end slips between them), which a pinch holds.
+    /// one reads the can on its outer sensor, where a pinch holds it; a 26
+    /// mm can (50 degrees) is not even gripped (the thumb pushes it between
+    /// them), nor the ellipsoid across its long side (its narrow end slips
+    /// between them), which a pinch holds.
     #[test]
     fn the_coupled_fingers_hold_what_they_bear_on_and_lose_what_slips_between_them() {
         // (held after the close, held after the turn, the largest outer reading).
