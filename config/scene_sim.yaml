@@ -146,3 +146,5 @@ scene_sim:
       collision_force: 0.3
       # Angular damping of the objects, 1/s: the rolling resistance the engine lacks.
       angular_damping: 0.5
+      # Share of each contact's impulse of the last step the solver starts the next from, in (0, 1].
+      warmstart: 0.99

@@ -37,6 +37,15 @@ pub struct CaseResult {
 /// The world of the cases (and of the physics tests and bench): `scene` on
 /// a 0.6 m square table, the default hand open at `tool`, default parameters.
 pub fn world_of(scene: &SceneFile, tool: &Iso3) -> Result<Physics, String> {
+    world_with(scene, tool, PhysicsParams::default())
+}
+
+/// [`world_of`] with the physical world's parameters `params`.
+pub fn world_with(
+    scene: &SceneFile,
+    tool: &Iso3,
+    params: PhysicsParams,
+) -> Result<Physics, String> {
     let objects = scene.objects().map_err(|e| e.to_string())?;
     Physics::for_scene(
         scene,
@@ -44,7 +53,7 @@ pub fn world_of(scene: &SceneFile, tool: &Iso3) -> Result<Physics, String> {
         [-0.3, 0.3, -0.3, 0.3],
         HandModel::default(),
         tool,
-        PhysicsParams::default(),
+        params,
     )
 }
 

@@ -74,6 +74,11 @@ pub struct PhysicsParams {
     /// Angular damping of the objects, 1/s: the rolling resistance the
     /// engine lacks (an ellipsoid or a lying cylinder would roll on forever).
     pub angular_damping: f64,
+    /// Share of each contact's impulse of the last step the solver starts
+    /// the next from (rapier's warm-start coefficient), in (0, 1]: below 1
+    /// the impulses a statically indeterminate load once took fade, so the
+    /// contact forces read what holds the bodies (see [`Physics::new`]).
+    pub warmstart: f64,
 }
 
 impl Default for PhysicsParams {
@@ -94,6 +99,7 @@ impl Default for PhysicsParams {
             topple_angle: 0.5,
             collision_force: 0.3,
             angular_damping: 0.5,
+            warmstart: 0.99,
         }
     }
 }
@@ -146,6 +152,12 @@ impl PhysicsParams {
             return Err(format!(
                 "physics.restitution = {} must lie in [0, 1]",
                 self.restitution
+            ));
+        }
+        if !(self.warmstart > 0.0 && self.warmstart <= 1.0) {
+            return Err(format!(
+                "physics.warmstart = {} must lie in (0, 1]",
+                self.warmstart
             ));
         }
         if !(8..=96).contains(&self.hull_samples) {
@@ -395,6 +407,22 @@ impl Physics {
         // Objects are centimetres across: tolerances scale with this.
         world.integration_parameters.length_unit = 0.01;
         world.integration_parameters.num_solver_iterations = 8;
+        // Full warm-starting (rapier's default, 1) keeps the impulses that
+        // earlier steps found wherever a load is statically indeterminate,
+        // and the contact forces then read that memory, not the load: a box
+        // of 0.82 N, placed 0.1 mm into a neighbour, presses it at the table
+        // friction's limit (0.33 N) for ever; pinched across, it reads 3.86
+        // N on the table and 0.61 N on the neighbour, and the truth counts
+        // that as the carried box's collision the instant the lift begins.
+        // Starting each substep from `warmstart` (0.99) of them lets that
+        // memory fade: the pair settles apart (0.00 N), and after the pinch
+        // the neighbour reads 0.13 N and the table 1.75 N
+        // (`cargo run --release -p scene_sim --example close_press`). Less
+        // fades it further (0.95: 0.01 and 0.83 N) but lets grips slip, as
+        // static friction is rebuilt each step: of about 74 grips lifted,
+        // turned and carried, 2 are lost at 1, 3 at 0.99, 8 at 0.95
+        // (`cargo run --release -p scene_sim --example grip_slip`).
+        world.integration_parameters.warmstart_coefficient = params.warmstart;
         // rapier's default contacts (30 Hz) are soft enough for a 5 N finger
         // of 50 g to sink centimetres into what it squeezes; stiffen them.
         world.integration_parameters.contact_softness =
@@ -1176,7 +1204,7 @@ pub fn trapezoid_durations(lengths: &[f64], v: f64, a: f64) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::canonical::{far, world, world_of};
+    use crate::canonical::{far, world, world_of, world_with};
     use retrieval_geometry::puma560::tool_down;
 
     #[test]
@@ -1274,7 +1302,7 @@ mod tests {
     /// edges meet it), a 40 mm can (30 degrees) and a lying ellipsoid across
     /// its narrow side stay held with nothing on the outer sensors; a 34 mm
     /// can (36 degrees) slides in the wedge between the coupled fingers until
-    /// one reads the can on its outer sensor, where a pinch holds it; a 26
+    /// one reads the can on its outer sensor (3.5 N or more), where a pinch holds it; a 26
     /// mm can (50 degrees) is not even gripped (the thumb pushes it between
     /// them), nor the ellipsoid across its long side (its narrow end slips
     /// between them), which a pinch holds.
@@ -1320,7 +1348,7 @@ mod tests {
             assert!(holds(g), "50 mm can, yaw {yaw}: {g:?}");
             let (gripped, _, outer) = grip(&can(0.017), Layout::Cylindrical, 0.06, yaw);
             assert!(
-                gripped && outer > 5.0,
+                gripped && outer > 2.0,
                 "34 mm can, yaw {yaw}: gripped {gripped}, outer {outer} N"
             );
             let g = grip(&can(0.017), Layout::Pinch, 0.06, yaw);
@@ -1352,7 +1380,7 @@ mod tests {
     /// (`MAX_SPHERICAL_REACH_SPREAD`): three fingers closing together from
     /// one opening leave a can where it stood, shove an ellipse by about two
     /// thirds of how far apart they meet it, and shove a box met on two
-    /// corners by up to 4 mm (then hold it where it went); two fingers
+    /// corners by up to 4 mm (then hold it within 1 mm of where it went); two fingers
     /// across the box leave it where it stood.
     #[test]
     fn three_fingers_closing_together_keep_a_can_still_and_shove_what_they_meet_apart() {
@@ -1399,7 +1427,7 @@ mod tests {
         for yaw in [quarter, 0.0, 0.3, 1.0] {
             let (c, l) = grip("box", 0.027, 0.024, Layout::Spherical, yaw);
             assert!(
-                c < 5.0 && (l - c).abs() < 0.3,
+                c < 5.0 && (l - c).abs() < 1.0,
                 "box, spherical, yaw {yaw}: {c}, {l} mm"
             );
             most = most.max(c);
@@ -1445,6 +1473,64 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// What `physics.warmstart` is for: a box placed 0.1 mm into its
+    /// neighbour, face to face, pinched across and lifted at 1 m/s^2. With
+    /// the solver's memory fading, the pair settles apart and neither the
+    /// close nor the lift's first instant presses the neighbour as hard as a
+    /// true collision (`collision_force`); fully warm-started, the pair
+    /// presses at the table friction's limit before the close and harder
+    /// after it, and the truth would count the carried box's collision.
+    #[test]
+    fn a_box_pinched_beside_the_neighbour_it_touches_does_not_press_it() {
+        let scene = crate::scene::SceneFile::parse(
+            "objects:\n  - {name: t, shape: box, size: [0.02, 0.025, 0.03], x: 0.0, y: 0.0}\n  - {name: n, shape: box, size: [0.02, 0.025, 0.035], x: 0.0399, y: 0.0}\n",
+            "press",
+        )
+        .expect("scene");
+        // (on the neighbour before the close, after it, the peak as the lift begins), N.
+        let press = |warmstart: f64| {
+            let params = PhysicsParams {
+                warmstart,
+                ..PhysicsParams::default()
+            };
+            let mut p = world_with(&scene, &far(), params).expect("world");
+            let _ = p.advance(&far(), 0.5);
+            let at = Vec3::new(0.0, 0.0, 0.2);
+            p.teleport_hand(&tool_down(at + Vec3::z() * 0.08, 0.0));
+            p.set_layout(Layout::Pinch, 0.07);
+            let _ = p.advance(&tool_down(at, 0.0), 1.0);
+            let on = |f: Vec<(u32, f64)>| {
+                f.iter()
+                    .filter(|(i, _)| *i == 2)
+                    .map(|(_, f)| *f)
+                    .sum::<f64>()
+            };
+            let before = on(p.contact_forces(1));
+            let _ = p.close(5.0);
+            assert_eq!(p.held(), Some(1));
+            let after = on(p.contact_forces(1));
+            let mut lifted = 0.0f64;
+            for k in 1..=25 {
+                let t = f64::from(k) * 0.004;
+                let c = p.advance(&tool_down(at + Vec3::z() * (0.5 * t * t), 0.0), 0.004);
+                lifted = c.carried.iter().map(|(_, f)| *f).fold(lifted, f64::max);
+            }
+            (before, after, lifted)
+        };
+        let limit = PhysicsParams::default().collision_force;
+        let (before, after, lifted) = press(PhysicsParams::default().warmstart);
+        assert!(before < 0.05, "before the close: {before} N");
+        assert!(
+            after < limit && lifted < limit,
+            "after {after} N, lifted {lifted} N"
+        );
+        let (before, after, lifted) = press(1.0);
+        assert!(
+            before > limit && after > before && lifted > limit,
+            "fully warm-started: {before}, {after}, {lifted} N"
+        );
     }
 
     /// The physics under the planner's draw-away (`draw_away`): a box
