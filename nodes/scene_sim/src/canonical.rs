@@ -139,6 +139,63 @@ pub fn lift_and_carry(p: &mut Physics, legs: &[(Iso3, f64)]) -> bool {
     held
 }
 
+/// The forces of [`close_press`], newtons, and how far the close moved the box, metres.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Press {
+    /// The box on its neighbour before the close, and after it.
+    pub neighbour: [f64; 2],
+    /// The box on the table before the close, and after it.
+    pub table: [f64; 2],
+    /// How far the close moved the box, horizontally.
+    pub moved: f64,
+    /// The largest force of the carried box on its neighbour over the
+    /// lift's first 5 mm (1 m/s^2 from rest).
+    pub lifted: f64,
+}
+
+/// A 40 x 50 x 60 mm box (0.82 N) with its neighbour placed 0.1 mm into
+/// its +x face, pinched across by a hand `offset` metres off its centre
+/// along the closing direction, then lifted, in a world of `params`.
+pub fn close_press(params: PhysicsParams, offset: f64) -> Result<Press, String> {
+    let scene = SceneFile::parse(
+        "objects:\n  - {name: t, shape: box, size: [0.02, 0.025, 0.03], x: 0.0, y: 0.0}\n  - {name: n, shape: box, size: [0.02, 0.025, 0.035], x: 0.0399, y: 0.0}\n",
+        "close_press",
+    )
+    .map_err(|e| e.to_string())?;
+    let on = |f: &[(u32, f64)], id: u32| {
+        f.iter()
+            .filter(|(i, _)| *i == id)
+            .map(|(_, f)| *f)
+            .sum::<f64>()
+    };
+    let mut p = world_with(&scene, &far(), params)?;
+    let _ = p.advance(&far(), 0.5);
+    let at = Vec3::new(0.0, offset, 0.2);
+    p.teleport_hand(&tool_down(at + Vec3::z() * 0.08, 0.0));
+    p.set_layout(Layout::Pinch, 0.07);
+    let _ = p.advance(&tool_down(at, 0.0), 1.0);
+    let start = pose_of(&p, 1)?.translation.vector;
+    let before = p.contact_forces(1);
+    let _ = p.close(5.0);
+    if p.held() != Some(1) {
+        return Err("the pinch did not hold the box".into());
+    }
+    let after = p.contact_forces(1);
+    let moved = (pose_of(&p, 1)?.translation.vector - start).xy().norm();
+    let mut lifted = 0.0f64;
+    for k in 1..=25 {
+        let t = f64::from(k) * 0.004;
+        let c = p.advance(&tool_down(at + Vec3::z() * (0.5 * t * t), 0.0), 0.004);
+        lifted = lifted.max(on(&c.carried, 2));
+    }
+    Ok(Press {
+        neighbour: [on(&before, 2), on(&after, 2)],
+        table: [on(&before, 0), on(&after, 0)],
+        moved,
+        lifted,
+    })
+}
+
 /// A pinch on a heavy, slippery brick (4 x 4 x 10 cm, 2500 kg/m^3, mu 0.1:
 /// 2 N of weight against 2 x 0.1 x 5 N of friction), the hand lifted 15 cm
 /// in 1.5 s. Returns how far the brick rose, metres, and its mass, kg.

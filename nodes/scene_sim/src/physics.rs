@@ -1204,7 +1204,7 @@ pub fn trapezoid_durations(lengths: &[f64], v: f64, a: f64) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::canonical::{far, world, world_of, world_with};
+    use crate::canonical::{far, world, world_of};
     use retrieval_geometry::puma560::tool_down;
 
     #[test]
@@ -1484,40 +1484,13 @@ mod tests {
     /// after it, and the truth would count the carried box's collision.
     #[test]
     fn a_box_pinched_beside_the_neighbour_it_touches_does_not_press_it() {
-        let scene = crate::scene::SceneFile::parse(
-            "objects:\n  - {name: t, shape: box, size: [0.02, 0.025, 0.03], x: 0.0, y: 0.0}\n  - {name: n, shape: box, size: [0.02, 0.025, 0.035], x: 0.0399, y: 0.0}\n",
-            "press",
-        )
-        .expect("scene");
-        // (on the neighbour before the close, after it, the peak as the lift begins), N.
         let press = |warmstart: f64| {
             let params = PhysicsParams {
                 warmstart,
                 ..PhysicsParams::default()
             };
-            let mut p = world_with(&scene, &far(), params).expect("world");
-            let _ = p.advance(&far(), 0.5);
-            let at = Vec3::new(0.0, 0.0, 0.2);
-            p.teleport_hand(&tool_down(at + Vec3::z() * 0.08, 0.0));
-            p.set_layout(Layout::Pinch, 0.07);
-            let _ = p.advance(&tool_down(at, 0.0), 1.0);
-            let on = |f: Vec<(u32, f64)>| {
-                f.iter()
-                    .filter(|(i, _)| *i == 2)
-                    .map(|(_, f)| *f)
-                    .sum::<f64>()
-            };
-            let before = on(p.contact_forces(1));
-            let _ = p.close(5.0);
-            assert_eq!(p.held(), Some(1));
-            let after = on(p.contact_forces(1));
-            let mut lifted = 0.0f64;
-            for k in 1..=25 {
-                let t = f64::from(k) * 0.004;
-                let c = p.advance(&tool_down(at + Vec3::z() * (0.5 * t * t), 0.0), 0.004);
-                lifted = c.carried.iter().map(|(_, f)| *f).fold(lifted, f64::max);
-            }
-            (before, after, lifted)
+            let r = crate::canonical::close_press(params, 0.0).expect("close_press");
+            (r.neighbour[0], r.neighbour[1], r.lifted)
         };
         let limit = PhysicsParams::default().collision_force;
         let (before, after, lifted) = press(PhysicsParams::default().warmstart);
