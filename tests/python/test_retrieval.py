@@ -426,13 +426,13 @@ def test_a_free_move_through_the_scene_goes_over_it_or_is_refused_before_the_arm
 
 
 @pytest.mark.parametrize("pushes", [True, False])
-def test_a_boxed_in_can_is_freed_by_a_push_and_retrieved_touching_nothing_by_accident(procs, ros, tmp_path, pushes):
-    """Scene "boxed_in" (physical world): a can touching two crates too large
-    for the hand, no grasp of the can clear of them. The planner proposes a
+def test_a_boxed_in_block_is_freed_by_a_push_and_retrieved_touching_nothing_by_accident(procs, ros, tmp_path, pushes):
+    """Scene "boxed_in" (physical world): a square block touching two crates
+    too large for the hand, no grasp of the block clear of them. The planner proposes a
     push (a crate pushed away, square on its face); the coordinator executes
-    it, scans again and takes the can. The truth's only contacts are the
+    it, scans again and takes the block. The truth's only contacts are the
     push's own (intended) ones, and the crate moved as far as planned. With
-    pushes disabled the can is left, boxed in, with the reason."""
+    pushes disabled the block is left, boxed in, with the reason."""
     logs = truth_log(ros)
     procs.start("scene_sim", "--ros-args", "-p", "scene_file:=boxed_in", "-p", f"time_scale:={FAST}")
     procs.start("gus")
@@ -470,7 +470,7 @@ def test_a_boxed_in_can_is_freed_by_a_push_and_retrieved_touching_nothing_by_acc
             assert any(p["window"][0] <= a and b <= p["window"][1] for p in pushed), (e, pushed)
     # A crate pushed (the truth's ids are the scene file's: the crates are 2
     # and 3), moved as far as planned; whatever else moved is what the push
-    # pushed along (the can, when the crate's way meets it), never more
+    # pushed along (the block, when the crate's way meets it), never more
     # than the distance; nothing tilted.
     assert len(crates) >= 1
     moved_by_pushes = {i for p in pushed for i in [p["true_object_id"], *p["true_along_ids"]]}

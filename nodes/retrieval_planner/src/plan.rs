@@ -597,6 +597,21 @@ fn plan_pass(
                 let extra: Vec<Rot3> = orientations.iter().map(|r| r * quarter).collect();
                 orientations.extend(extra);
             }
+            // Beyond the paper: a round cross-section (about as wide as long,
+            // horizontal squareness `e2` at least `ROUND_E2`) has no sides
+            // to close across: the hand may close at any turn about the
+            // vertical, so the turns between those above are tried last,
+            // every `ROUND_YAW_STEP_DEG`, for a way between the neighbours
+            // that the fitted axes (arbitrary on a round outline) miss.
+            if f.horizontal.1 / f.horizontal.0 <= p.hand.spherical_aspect
+                && items[i].obj.params[10] >= ROUND_E2
+            {
+                let first = orientations[0];
+                orientations.extend(
+                    round_turns()
+                        .map(|a| first * Rot3::from_axis_angle(&Vec3::z_axis(), a.to_radians())),
+                );
+            }
             let mut ranked: Vec<(f64, GraspType)> = types
                 .iter()
                 .map(|&t| (stability(t, &f, &p.hand), t))
@@ -679,12 +694,11 @@ fn plan_pass(
                             // is what the first finger to meet it (off its
                             // fitted centre by the fit's error) shoves it into
                             // (packed seed 8703: a can shoved into an
-                            // ellipsoid, which rolled over).
+                            // ellipsoid, which rolled over); turned off the
+                            // target's axes (a round one), no more than 0.3
+                            // of the shove may point at it.
                             let (_, ty) = crate::grasp::plane_axes(rot);
-                            if touching
-                                .iter()
-                                .any(|u| u.dot(&ty).abs() > std::f64::consts::FRAC_1_SQRT_2)
-                            {
+                            if touching.iter().any(|u| u.dot(&ty).abs() > 0.3) {
                                 continue;
                             }
                             let Some(palm) = raised_palm(items, i, &f, &boxes, p) else {
@@ -789,6 +803,24 @@ fn plan_pass(
     outcome
 }
 
+/// Least horizontal squareness `e2` of a round cross-section (a cylinder's
+/// and an ellipsoid's fit near 1, a box's near 0.1, a rounded block's 0.5).
+const ROUND_E2: f64 = 0.8;
+
+/// Step, degrees, of the extra turns tried for a round cross-section.
+const ROUND_YAW_STEP_DEG: u32 = 15;
+
+/// The extra turns, degrees, about the vertical tried for a round
+/// cross-section, beyond the quarter turns: every [`ROUND_YAW_STEP_DEG`]
+/// round the full turn (a cylindrical grasp's thumb and coupled fingers
+/// change sides at 180), the multiples of 90 left out.
+fn round_turns() -> impl Iterator<Item = f64> {
+    (1..360 / ROUND_YAW_STEP_DEG)
+        .map(|k| k * ROUND_YAW_STEP_DEG)
+        .filter(|a| a % 90 != 0)
+        .map(f64::from)
+}
+
 /// Beyond the paper: the palm's height for a top grasp of item `i` (frame
 /// `f`) raised above the neighbours its finger and palm boxes at the usual
 /// depth (`boxes`) reach: the fingertips `raised_grasp_clearance` above the
@@ -863,6 +895,14 @@ const TOUCH_GAP: f64 = 0.005;
 /// fingers would reach something else there, else not at all).
 const DRAW_AWAY: f64 = 0.002;
 
+/// Gap, metres, between the fitted footprints within which a neighbour
+/// standing on the side a lift would draw the target towards forbids the
+/// draw-away ([`draw_away`]): twice [`TOUCH_GAP`], since the fit of a curved
+/// flank comes out short of the true outline by more than the fits of two
+/// touching boxes do (packed seed 8962: an upright ellipsoid between two
+/// neighbours, each within 1 mm of it, fitted touching only one).
+const AHEAD_GAP: f64 = 2.0 * TOUCH_GAP;
+
 /// Beyond the paper: the horizontal draw-away of a top grasp's lift from the
 /// neighbours the target touches (its footprint grown by [`TOUCH_GAP`]
 /// reaches their fitted cross-sections), made as the object leaves the table.
@@ -870,7 +910,8 @@ const DRAW_AWAY: f64 = 0.002;
 /// moved; packed seed 8509) drags along it for centimetres. The direction is
 /// the sum, over those neighbours, of the target's own axis (major or minor)
 /// that separates the two best, pointing away; zero when nothing touches,
-/// when touching neighbours stand on opposite sides, or when the finger and
+/// when touching neighbours stand on opposite sides, when a neighbour within
+/// [`AHEAD_GAP`] stands on the side it draws towards, or when the finger and
 /// palm boxes (`boxes`) moved by it would reach any other object.
 fn draw_away(items: &[Item], i: usize, boxes: &[Box2]) -> Vec2 {
     let sum = touching_sides(items, i)
@@ -879,6 +920,15 @@ fn draw_away(items: &[Item], i: usize, boxes: &[Box2]) -> Vec2 {
     let Some(dir) = sum.try_normalize(1e-6) else {
         return Vec2::zeros();
     };
+    // A neighbour ahead, farther in the fits than touching but within
+    // `AHEAD_GAP`, may truly touch the target too: drawn towards it, the
+    // target presses it as it leaves the table.
+    if sides_within(items, i, AHEAD_GAP)
+        .iter()
+        .any(|u| u.dot(&dir) < -std::f64::consts::FRAC_1_SQRT_2)
+    {
+        return Vec2::zeros();
+    }
     for dist in [DRAW_AWAY, DRAW_AWAY / 2.0] {
         let shift = dir * dist;
         let clear = boxes.iter().all(|b| {
@@ -920,9 +970,15 @@ fn shoves_into(touching: &[Vec2], shove: Vec2) -> bool {
 /// target's own axis (major or minor) that separates the two best, as a
 /// unit vector pointing away from that neighbour.
 fn touching_sides(items: &[Item], i: usize) -> Vec<Vec2> {
+    sides_within(items, i, TOUCH_GAP)
+}
+
+/// [`touching_sides`] for the neighbours within `gap` of the target's
+/// fitted footprint.
+fn sides_within(items: &[Item], i: usize, gap: f64) -> Vec<Vec2> {
     let target = &items[i];
     let touch = Box2 {
-        half: target.footprint.half.add_scalar(TOUCH_GAP),
+        half: target.footprint.half.add_scalar(gap),
         ..target.footprint
     };
     let ax = target.footprint.axis;

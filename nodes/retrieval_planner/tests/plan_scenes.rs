@@ -503,6 +503,92 @@ fn a_box_touching_a_neighbour_is_drawn_away_from_it_as_it_leaves_the_table() {
     );
 }
 
+#[test]
+fn a_lift_is_not_drawn_towards_a_neighbour_just_beyond_touching() {
+    // A 90 mm tall box (the first taken: the highest stratum) touching a
+    // 50 mm one on +x (0.5 mm apart), and a third 8 mm off its -x side: in
+    // the fits not touching it, but the fit of a curved flank comes out
+    // short of the truth by that much (packed seed 8962).
+    let p = Params::default();
+    let mut objects = beside(0.0005);
+    objects[0].params[2] = 0.045;
+    objects[0].params[8] = 0.045;
+    objects[0].bbox.1.z = 0.09;
+    let mut third = objects[1].clone();
+    third.id = 3;
+    third.params[0] = -0.032 - 0.008;
+    third.bbox.0.x = third.params[0] - 0.016;
+    third.bbox.1.x = third.params[0] + 0.016;
+    let away = |objects: &[PlannerObject]| {
+        let out = plan_next(objects, 0.0, &wrist(), &p).expect("valid");
+        let c = out.chosen.expect("a grasp");
+        assert_eq!(c.object_id, 1, "the tallest first");
+        (c.lift.translation.vector - c.grasp_pose.translation.vector).xy()
+    };
+    // Without the third, drawn 2 mm away from the one it touches.
+    let two = away(&objects);
+    assert!(
+        (two - retrieval_geometry::Vec2::new(-0.002, 0.0)).norm() < 1e-9,
+        "{two}"
+    );
+    // With it, towards the third: straight up.
+    objects.push(third);
+    let three = away(&objects);
+    assert!(three.norm() < 1e-12, "{three}");
+}
+
+/// A fitted upright object: centre (`x`, `y`), half sizes `a`, squareness
+/// (`e1`, `e2`), standing on the table.
+fn upright(id: u32, x: f64, y: f64, a: [f64; 3], e: [f64; 2]) -> PlannerObject {
+    PlannerObject {
+        obstacle: None,
+        top_only: false,
+        id,
+        fitted: true,
+        params: [x, y, a[2], 0.0, 0.0, 0.0, a[0], a[1], a[2], e[0], e[1]],
+        bbox: (
+            Vec3::new(x - a[0], y - a[1], 0.0),
+            Vec3::new(x + a[0], y + a[1], 2.0 * a[2]),
+        ),
+    }
+}
+
+#[test]
+fn a_round_object_is_grasped_between_neighbours_its_fitted_axes_point_at() {
+    // A 48 mm round object (100 mm tall, the highest stratum) with a 30 mm
+    // box 8 mm off it on each of its fitted axes: every closing direction
+    // along those axes meets a box. A box-like cross-section (e2 0.5) has
+    // no other; a round one (e2 1) may be closed on at any turn.
+    let p = Params::default();
+    let scene = |e2: f64| {
+        let mut objects = vec![upright(1, 0.0, 0.0, [0.024, 0.024, 0.05], [0.7, e2])];
+        let d = 0.024 + 0.008 + 0.015;
+        for (k, (x, y)) in [(d, 0.0), (0.0, d), (-d, 0.0), (0.0, -d)]
+            .into_iter()
+            .enumerate()
+        {
+            let id = u32::try_from(k).expect("small") + 2;
+            objects.push(upright(id, x, y, [0.015, 0.015, 0.025], [0.1, 0.1]));
+        }
+        objects
+    };
+    let square = plan_next(&scene(0.5), 0.0, &wrist(), &p).expect("valid");
+    assert!(
+        square.chosen.as_ref().is_none_or(|c| c.object_id != 1),
+        "{:?}",
+        square.chosen
+    );
+    let round = plan_next(&scene(1.0), 0.0, &wrist(), &p).expect("valid");
+    let c = round
+        .chosen
+        .unwrap_or_else(|| panic!("{:?}", round.rejected));
+    assert_eq!(c.object_id, 1);
+    // The hand turned off the axes: its x not along x or y.
+    let x = c.grasp_pose.rotation * Vec3::x();
+    let off = x.x.abs().min(x.y.abs());
+    assert!(off > 0.2, "tool x {x}");
+}
+
 /// A tall can (36 mm across, 87 mm tall) among four unidentified
 /// neighbours (avoided by their boxes) of height `h` standing 10 mm off its
 /// sides on both horizontal axes: too close for a 15 mm finger at any

@@ -37,8 +37,8 @@ fn cornered() -> Vec<PlannerObject> {
 }
 
 #[test]
-fn a_boxed_in_can_is_freed_by_pushing_a_crate_away_and_then_graspable() {
-    // The shipped scene: the can (1) boxed in by two crates too large for
+fn a_boxed_in_block_is_freed_by_pushing_a_crate_away_and_then_graspable() {
+    // The shipped scene: the square block (1) boxed in by two crates too large for
     // the hand (2, 3), the corner between the crates' ends open.
     let p = Params::default();
     let objects = scene("boxed_in");
@@ -46,10 +46,10 @@ fn a_boxed_in_can_is_freed_by_pushing_a_crate_away_and_then_graspable() {
     assert!(out.chosen.is_none(), "boxed in: {:?}", out.chosen);
     let push = out.push.clone().expect("pushes enabled").expect("a push");
     assert!(push.object_id == 2 || push.object_id == 3, "{push:?}");
-    assert_eq!(push.enables, 1, "the can graspable next");
+    assert_eq!(push.enables, 1, "the block graspable next");
     assert!(p.push.distances.contains(&push.distance));
     assert!(push.expected_gap > 0.0);
-    // Away from the can.
+    // Away from the block.
     let crate_at = objects[push.object_id as usize - 1].params;
     let away = nalgebra::Vector2::new(crate_at[0], crate_at[1]);
     assert!(push.direction.dot(&away) > 0.0, "{push:?}");
@@ -64,7 +64,7 @@ fn a_boxed_in_can_is_freed_by_pushing_a_crate_away_and_then_graspable() {
         "{along}"
     );
     assert!(push.lift.translation.z > end.translation.z);
-    // The scene moved as the push says: the can is graspable.
+    // The scene moved as the push says: the block is graspable.
     let by = Vec3::new(push.direction.x, push.direction.y, 0.0) * push.distance;
     let moved = shifted(&objects, &[push.object_id], by);
     let after = plan_next(&moved, 0.0, &wrist(), &p).expect("valid");
