@@ -32,6 +32,21 @@ def test_boxed_in_means_no_pair_of_opposite_sides_a_finger_reaches():
     # A round neighbour's empty corner is no obstacle.
     round_one = {"shape": "cylinder", "x": 0.048, "y": 0.048, "yaw": 0.0, "size": [0.03, 0.03, 0.03]}
     assert not boxed_in(target, [round_one])
+    # 30 mm boxes 8 mm off all four sides: no axis is free for a box, but a
+    # round one is closed on between them, turned 45 degrees (as the planner does).
+    d = 0.02 + 0.008 + 0.015
+    around = [box(x, y, 0.015, 0.015) for x, y in ((d, 0.0), (0.0, d), (-d, 0.0), (0.0, -d))]
+    assert boxed_in(target, around)
+    can = {"shape": "cylinder", "x": 0.0, "y": 0.0, "yaw": 0.0, "size": [0.02, 0.02, 0.03]}
+    assert not boxed_in(can, around)
+    # Crates touching its +x and +y sides with their ends (scene boxed_in):
+    # the diagonal between their ends is free for the can, not for the block.
+    crates = [box(0.0905, -0.065, 0.07, 0.07), box(-0.065, 0.0905, 0.07, 0.07)]
+    assert not boxed_in(can, crates)
+    assert boxed_in(target, crates)
+    # Closer all round, no turn passes.
+    d = 0.02 + 0.002 + 0.015
+    assert boxed_in(can, [box(x, y, 0.015, 0.015) for x, y in ((d, 0.0), (0.0, d), (-d, 0.0), (0.0, -d))])
 
 
 def test_objects_not_removed_are_put_down_to_the_first_physical_event_that_explains_them(tmp_path):

@@ -268,23 +268,41 @@ def _inside_true(o, x, y) -> bool:
     return abs(u / o["size"][0]) ** (2 / e) + abs(v / o["size"][1]) ** (2 / e) <= 1.0
 
 
+ROUND_E2 = 0.8  # the planner's least horizontal squareness of a round cross-section
+ROUND_ASPECT = 1.3  # the planner's hand.spherical_aspect
+ROUND_TURN_DEG = 15  # the planner's step of the turns it tries on a round cross-section
+
+
 def boxed_in(o, others) -> bool:
     """Whether the true geometry leaves ``o`` no pair of opposite sides a
-    finger can reach: along each horizontal axis, the band a finger sweeps
-    on one side or the other (the finger's thickness plus the planner's
-    tight opening out from the side, the finger's width across) reaches
-    into a neighbour."""
+    finger can reach: along each closing direction the planner tries (the
+    object's two horizontal axes; for a round cross-section, as the planner
+    does, every ``ROUND_TURN_DEG`` degrees), the band a finger sweeps on one
+    side or the other (the finger's thickness plus the planner's tight
+    opening out from the side, the finger's width across) reaches into a
+    neighbour."""
     thickness, width, opening = hand_geometry()
-    c, s = math.cos(o["yaw"]), math.sin(o["yaw"])
+    a, b = o["size"][0], o["size"][1]
+    e2 = o.get("e2", SQUARENESS.get(o["shape"], 1.0))
+    round_ = e2 >= ROUND_E2 and max(a, b) <= ROUND_ASPECT * min(a, b)
+    turns = range(0, 180, ROUND_TURN_DEG) if round_ else (0, 90)
 
-    def blocked(k, ux, uy, side):
+    def blocked(ux, uy, half, side):
         px, py = -uy, ux
-        bands = ((o["size"][k] + (thickness + opening) * i / 8, width * (j / 4 - 0.5))
+        bands = ((half + (thickness + opening) * i / 8, width * (j / 4 - 0.5))
                  for i in range(9) for j in range(5))
         return any(_inside_true(q, o["x"] + side * t * ux + l * px, o["y"] + side * t * uy + l * py)
                    for t, l in bands for q in others)
 
-    return all(blocked(k, ux, uy, 1) or blocked(k, ux, uy, -1) for k, (ux, uy) in enumerate(((c, s), (-s, c))))
+    for turn in turns:
+        t = math.radians(turn)
+        ux, uy = math.cos(o["yaw"] + t), math.sin(o["yaw"] + t)
+        # The outline's half extent along the turned direction (an
+        # ellipse's radius there; a box's half sizes on its axes).
+        half = a * b / math.hypot(b * math.cos(t), a * math.sin(t))
+        if not (blocked(ux, uy, half, 1) or blocked(ux, uy, half, -1)):
+            return False
+    return True
 
 
 def left_facts(d: Path):
@@ -445,8 +463,9 @@ def report(rounds, out: Path, settings: str) -> Path:
         t[2] += bool(n)
     if any(t[0] for t in boxed.values()):
         thickness, _, opening = hand_geometry()
-        lines += ["", "Objects left that the true geometry boxes in (each horizontal axis has a neighbour left on one "
-                  "side or the other within a finger's thickness plus the tight opening, "
+        lines += ["", "Objects left that the true geometry boxes in (each closing direction the planner tries, the "
+                  f"two horizontal axes and, for a round cross-section, every {ROUND_TURN_DEG} degrees, has a "
+                  "neighbour left on one side or the other within a finger's thickness plus the tight opening, "
                   f"{1e3 * (thickness + opening):.0f} mm: no collision-free top grasp exists for this hand):", "",
                   "| ablation | family | rounds with objects left | objects left | of them boxed in |", "|---|---|---|---|---|"]
         for (ab, fam), (n, b, rr) in sorted(boxed.items(), key=lambda kv: (list(ABLATIONS).index(kv[0][0]), kv[0][1])):
