@@ -590,7 +590,8 @@ fn plan_pass(
             // Beyond the paper: when the long side fits the hand too, the
             // pair turned by pi/2 (closing across the long side) is tried
             // last, for objects whose narrow sides touch a neighbour.
-            if f.horizontal.1 / f.horizontal.0 <= p.hand.spherical_aspect
+            let about_as_wide_as_long = f.horizontal.1 / f.horizontal.0 <= p.hand.spherical_aspect;
+            if about_as_wide_as_long
                 || 2.0 * (f.horizontal.1 + p.hand.clearance) <= p.hand.max_aperture
             {
                 let quarter = Rot3::from_axis_angle(&Vec3::z_axis(), std::f64::consts::FRAC_PI_2);
@@ -603,9 +604,7 @@ fn plan_pass(
             // vertical, so the turns between those above are tried last,
             // every `ROUND_YAW_STEP_DEG`, for a way between the neighbours
             // that the fitted axes (arbitrary on a round outline) miss.
-            if f.horizontal.1 / f.horizontal.0 <= p.hand.spherical_aspect
-                && items[i].obj.params[10] >= ROUND_E2
-            {
+            if about_as_wide_as_long && items[i].obj.params[10] >= ROUND_E2 {
                 let first = orientations[0];
                 orientations.extend(
                     round_turns()
@@ -695,10 +694,14 @@ fn plan_pass(
                             // fitted centre by the fit's error) shoves it into
                             // (packed seed 8703: a can shoved into an
                             // ellipsoid, which rolled over); turned off the
-                            // target's axes (a round one), no more than 0.3
-                            // of the shove may point at it.
+                            // target's axes (a round one), no more than
+                            // `MAX_RAISED_CLOSE_TOWARDS_TOUCHING` of the
+                            // shove may point at it.
                             let (_, ty) = crate::grasp::plane_axes(rot);
-                            if touching.iter().any(|u| u.dot(&ty).abs() > 0.3) {
+                            if touching
+                                .iter()
+                                .any(|u| u.dot(&ty).abs() > MAX_RAISED_CLOSE_TOWARDS_TOUCHING)
+                            {
                                 continue;
                             }
                             let Some(palm) = raised_palm(items, i, &f, &boxes, p) else {
@@ -806,6 +809,13 @@ fn plan_pass(
 /// Least horizontal squareness `e2` of a round cross-section (a cylinder's
 /// and an ellipsoid's fit near 1, a box's near 0.1, a rounded block's 0.5).
 const ROUND_E2: f64 = 0.8;
+
+/// Largest share of a raised grasp's closing direction that may point at a
+/// neighbour the target touches (the cosine between them): on the target's
+/// own axes a touching side lies along the closing direction (1) or across
+/// it (0); a round target's turns are kept within about 17 degrees of
+/// closing across every touching side.
+const MAX_RAISED_CLOSE_TOWARDS_TOUCHING: f64 = 0.3;
 
 /// Step, degrees, of the extra turns tried for a round cross-section.
 const ROUND_YAW_STEP_DEG: u32 = 15;

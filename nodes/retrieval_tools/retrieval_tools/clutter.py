@@ -251,9 +251,14 @@ def run_round(ablation, family, seed, out: Path, time_scale: float, domain: int,
 
 
 @functools.lru_cache(maxsize=None)
-def hand_geometry(config: Path = REPO / "config" / "retrieval_planner.yaml"):
+def planner_parameters(config: Path = REPO / "config" / "retrieval_planner.yaml"):
+    """The planner's configured parameters (its ``ros__parameters``)."""
+    return yaml.safe_load(config.read_text())["retrieval_planner"]["ros__parameters"]
+
+
+def hand_geometry():
     """(finger thickness, finger width, tight opening) of the planner's configuration, metres."""
-    p = yaml.safe_load(config.read_text())["retrieval_planner"]["ros__parameters"]
+    p = planner_parameters()
     return p["hand"]["finger_thickness"], p["hand"]["finger_width"], p["tight_clearance"]
 
 
@@ -269,7 +274,6 @@ def _inside_true(o, x, y) -> bool:
 
 
 ROUND_E2 = 0.8  # the planner's least horizontal squareness of a round cross-section
-ROUND_ASPECT = 1.3  # the planner's hand.spherical_aspect
 ROUND_TURN_DEG = 15  # the planner's step of the turns it tries on a round cross-section
 
 
@@ -284,7 +288,8 @@ def boxed_in(o, others) -> bool:
     thickness, width, opening = hand_geometry()
     a, b = o["size"][0], o["size"][1]
     e2 = o.get("e2", SQUARENESS.get(o["shape"], 1.0))
-    round_ = e2 >= ROUND_E2 and max(a, b) <= ROUND_ASPECT * min(a, b)
+    # About as wide as long: the planner's hand.spherical_aspect.
+    round_ = e2 >= ROUND_E2 and max(a, b) <= planner_parameters()["hand"]["spherical_aspect"] * min(a, b)
     turns = range(0, 180, ROUND_TURN_DEG) if round_ else (0, 90)
 
     def blocked(ux, uy, half, side):
